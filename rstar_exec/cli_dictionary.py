@@ -1,0 +1,3 @@
+"""`rstar dictionary`: placeholder until its issue lands (registers no command yet)."""
+
+COMMANDS: list = []

@@ -1,0 +1,3 @@
+"""`rstar validate`: placeholder until its issue lands (registers no command yet)."""
+
+COMMANDS: list = []

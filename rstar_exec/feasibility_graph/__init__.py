@@ -1,0 +1,1 @@
+"""The feasibility graph: verified postures (nodes) and primitives (edges), seed 002 §4."""

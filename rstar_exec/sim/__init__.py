@@ -1,0 +1,1 @@
+"""Plants (the robot or its models) and the scenarios they share."""

@@ -1,0 +1,336 @@
+"""The one door for input files: hostile-input-proof YAML reading with positions.
+
+Every file the project reads from a user (sequences, dictionaries, graphs, scenarios,
+campaigns, state) comes through :func:`load_file` or :func:`load_text`. The reader
+builds plain Python data (dict, list, str, int, float, bool, None) straight from the
+parser's event stream, so no YAML tag ever builds an object, and it refuses, with one
+located diagnostic each:
+
+- more bytes than a cap, text that is not UTF-8, more than one document, an empty file;
+- anchors and aliases (cheap to load, huge once expanded), merge keys (``<<``), explicit
+  tags of any kind;
+- nesting deeper than a cap, more nodes than a cap, a scalar longer than a cap;
+- duplicate keys (PyYAML silently keeps the last), keys that are not strings;
+- NaN or infinite numbers, YAML 1.1 traps: ``yes/no/on/off`` booleans and base-60
+  numbers such as ``1:30`` (write ``true``/``false`` or quote the value).
+
+It keeps the line and column of every value, so a checker can point at it:
+:meth:`Document.locate` maps a pydantic error location back to a line.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from collections.abc import Hashable, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from rstar_exec.diagnostics import Diagnostic
+from rstar_exec.errors import InputError
+
+try:  # libyaml's parser is ~10x faster; the pure-Python one behaves the same.
+    _Loader: type = yaml.CSafeLoader
+except AttributeError:  # pragma: no cover - depends on the PyYAML build
+    _Loader = yaml.SafeLoader
+
+Loc = tuple[Hashable, ...]
+
+
+@dataclass(frozen=True, slots=True)
+class Limits:
+    """Caps applied to one input file."""
+
+    max_bytes: int = 4 * 1024 * 1024
+    max_depth: int = 32
+    max_nodes: int = 1_000_000
+    max_scalar_chars: int = 4096
+
+
+DEFAULT_LIMITS = Limits()
+
+
+@dataclass(slots=True)
+class Document:
+    """Plain data read from one YAML file, with the position of every value and key."""
+
+    path: str
+    data: Any
+    positions: dict[Loc, tuple[int, int]] = field(default_factory=dict)
+    key_positions: dict[Loc, tuple[int, int]] = field(default_factory=dict)
+
+    def locate(self, loc: Sequence[Hashable]) -> tuple[int, int]:
+        """Return the (line, column) of the deepest known value along ``loc``.
+
+        Segments that are not data keys (a pydantic union tag, say) are skipped, so a
+        pydantic ``ValidationError`` location maps to the nearest value in the file.
+        """
+        best = self.positions.get((), (1, 1))
+        prefix: Loc = ()
+        for seg in loc:
+            candidate = (*prefix, seg)
+            if candidate in self.positions:
+                prefix = candidate
+                best = self.positions[candidate]
+        return best
+
+    def locate_key(self, loc: Sequence[Hashable]) -> tuple[int, int]:
+        """Return the position of the key ``loc`` itself, else of its nearest value."""
+        key = tuple(loc)
+        if key in self.key_positions:
+            return self.key_positions[key]
+        return self.locate(loc)
+
+    def diagnostic(self, loc: Sequence[Hashable], rule: str, message: str, *,
+                   key: bool = False, severity: str = "error") -> Diagnostic:
+        """Build a diagnostic located at ``loc`` (at the key itself when ``key``)."""
+        line, col = self.locate_key(loc) if key else self.locate(loc)
+        return Diagnostic(self.path, line, col, rule, message, severity)  # type: ignore[arg-type]
+
+
+_AMBIGUOUS_BOOL = {"yes", "no", "on", "off", "y", "n"}
+_INT_DEC = re.compile(r"^[-+]?(0|[1-9][0-9_]*)$")
+_FLOAT_SPECIAL = re.compile(r"^[-+]?\.(inf|nan)$", re.IGNORECASE)
+_resolver = yaml.resolver.Resolver()
+
+
+def _fail(path: str, mark: Any, rule: str, message: str) -> InputError:
+    line = (mark.line + 1) if mark is not None else 1
+    col = (mark.column + 1) if mark is not None else 1
+    return InputError([Diagnostic(path, line, col, rule, message)])
+
+
+def _scalar(path: str, ev: yaml.ScalarEvent, limits: Limits) -> Any:
+    value = ev.value
+    if len(value) > limits.max_scalar_chars:
+        raise _fail(path, ev.start_mark, "yaml-scalar-too-long",
+                    f"scalar of {len(value):,} characters exceeds the cap of "
+                    f"{limits.max_scalar_chars:,}")
+    if ev.style is not None and ev.style != "":  # quoted or block scalar: always a string
+        return value
+    tag = _resolver.resolve(yaml.ScalarNode, value, (True, False))
+    if tag.endswith(":null"):
+        return None
+    if tag.endswith(":bool"):
+        if value.lower() in _AMBIGUOUS_BOOL:
+            raise _fail(path, ev.start_mark, "yaml-ambiguous",
+                        f"'{value}' is a boolean in YAML 1.1; write true/false, or quote it "
+                        f"to mean the string")
+        return value.lower() == "true"
+    if tag.endswith(":int"):
+        text = value.replace("_", "")
+        if ":" in text:
+            raise _fail(path, ev.start_mark, "yaml-ambiguous",
+                        f"'{value}' is a base-60 number in YAML 1.1; quote it if it is text")
+        sign = -1 if text.startswith("-") else 1
+        body = text.lstrip("+-")
+        if body.startswith("0b"):
+            return sign * int(body[2:], 2)
+        if body.startswith("0x"):
+            return sign * int(body[2:], 16)
+        if body.startswith("0o"):
+            return sign * int(body[2:], 8)
+        if len(body) > 1 and body.startswith("0"):
+            raise _fail(path, ev.start_mark, "yaml-ambiguous",
+                        f"'{value}' is an octal number in YAML 1.1; drop the leading 0 "
+                        f"or quote it")
+        if not _INT_DEC.match(text):  # pragma: no cover - resolver and regex agree
+            return value
+        return int(text)
+    if tag.endswith(":float"):
+        text = value.replace("_", "")
+        if ":" in text:
+            raise _fail(path, ev.start_mark, "yaml-ambiguous",
+                        f"'{value}' is a base-60 number in YAML 1.1; quote it if it is text")
+        if _FLOAT_SPECIAL.match(text):
+            raise _fail(path, ev.start_mark, "yaml-non-finite",
+                        f"'{value}' is not a finite number")
+        number = float(text)
+        if not math.isfinite(number):
+            raise _fail(path, ev.start_mark, "yaml-non-finite",
+                        f"'{value}' overflows to an infinite number")
+        return number
+    # timestamps and anything else implicit stay the text that was written
+    return value
+
+
+def load_text(text: str | bytes, path: str = "<string>",
+              limits: Limits = DEFAULT_LIMITS, *, expect_mapping: bool = True) -> Document:
+    """Read one YAML document from text, refusing hostile input with a located error.
+
+    Args:
+        text: the document, as text or UTF-8 bytes.
+        path: the name diagnostics carry.
+        limits: caps on size, depth, node count and scalar length.
+        expect_mapping: refuse a document whose top level is not a mapping.
+
+    Returns:
+        The plain data and the positions of its values.
+
+    Raises:
+        InputError: with exactly one diagnostic, for the first problem found.
+    """
+    if isinstance(text, bytes):
+        if len(text) > limits.max_bytes:
+            raise _too_large(path, len(text), limits)
+        try:
+            text = text.decode("utf-8-sig")
+        except UnicodeDecodeError as exc:
+            raise InputError([Diagnostic(path, 1, 1, "yaml-encoding",
+                                         f"not UTF-8 text (byte {exc.start})")]) from None
+    elif len(text.encode("utf-8", "surrogatepass")) > limits.max_bytes:
+        raise _too_large(path, len(text.encode("utf-8", "surrogatepass")), limits)
+    if not text.strip():
+        raise InputError([Diagnostic(path, 1, 1, "yaml-empty", "the file is empty")])
+    try:
+        return _build(text, path, limits, expect_mapping)
+    except yaml.MarkedYAMLError as exc:
+        mark = exc.problem_mark or exc.context_mark
+        problem = exc.problem or exc.context or "malformed YAML"
+        raise _fail(path, mark, "yaml-syntax", f"not valid YAML: {problem}") from None
+    except yaml.YAMLError as exc:
+        raise InputError([Diagnostic(path, 1, 1, "yaml-syntax",
+                                     f"not valid YAML: {exc}")]) from None
+    except RecursionError:  # pragma: no cover - the depth cap fires first
+        raise InputError([Diagnostic(path, 1, 1, "yaml-too-deep",
+                                     "nesting too deep")]) from None
+
+
+def _too_large(path: str, size: int, limits: Limits) -> InputError:
+    return InputError([Diagnostic(path, 1, 1, "yaml-too-large",
+                                  f"file of {size:,} bytes exceeds the cap of "
+                                  f"{limits.max_bytes:,} bytes")])
+
+
+def load_file(path: str | Path, limits: Limits = DEFAULT_LIMITS, *,
+              expect_mapping: bool = True) -> Document:
+    """Read one YAML file through :func:`load_text`, never more than the byte cap."""
+    name = str(path)
+    try:
+        with open(path, "rb") as fh:
+            raw = fh.read(limits.max_bytes + 1)
+    except IsADirectoryError:
+        raise InputError([Diagnostic(name, 1, 1, "file-unreadable",
+                                     "is a directory, not a file")]) from None
+    except OSError as exc:
+        raise InputError([Diagnostic(name, 1, 1, "file-unreadable",
+                                     f"cannot read: {exc.strerror or exc}")]) from None
+    if len(raw) > limits.max_bytes:
+        raise InputError([Diagnostic(name, 1, 1, "yaml-too-large",
+                                     f"file exceeds the cap of {limits.max_bytes:,} bytes")])
+    return load_text(raw, name, limits, expect_mapping=expect_mapping)
+
+
+def _build(text: str, path: str, limits: Limits, expect_mapping: bool) -> Document:
+    doc = Document(path=path, data=None)
+    # Each frame: [container, loc, pending_key, key_mark, seen_keys]
+    stack: list[list[Any]] = []
+    nodes = 0
+    documents = 0
+    root: Any = None
+    root_set = False
+
+    def attach(value: Any, mark: Any) -> None:
+        nonlocal root, root_set
+        pos = (mark.line + 1, mark.column + 1)
+        if not stack:
+            root, root_set = value, True
+            doc.positions[()] = pos
+            return
+        frame = stack[-1]
+        container, loc = frame[0], frame[1]
+        if isinstance(container, list):
+            child_loc = (*loc, len(container))
+            container.append(value)
+            doc.positions[child_loc] = pos
+            if isinstance(value, dict | list):
+                return_loc[id(value)] = child_loc
+            return
+        if frame[2] is _NO_KEY:  # this scalar is a key
+            if not isinstance(value, str):
+                raise _fail(path, mark, "yaml-key-type",
+                            f"mapping keys must be strings, got {value!r}")
+            if value in frame[4]:
+                raise _fail(path, mark, "yaml-duplicate-key",
+                            f"duplicate key '{value}' (first at line {frame[4][value]})")
+            frame[4][value] = mark.line + 1
+            frame[2] = value
+            doc.key_positions[(*loc, value)] = pos
+            return
+        key = frame[2]
+        child_loc = (*loc, key)
+        container[key] = value
+        doc.positions[child_loc] = pos
+        frame[2] = _NO_KEY
+        if isinstance(value, dict | list):
+            return_loc[id(value)] = child_loc
+
+    return_loc: dict[int, Loc] = {}
+
+    def open_container(container: dict | list, ev: Any) -> None:
+        if stack and isinstance(stack[-1][0], dict) and stack[-1][2] is _NO_KEY:
+            raise _fail(path, ev.start_mark, "yaml-key-type",
+                        "mapping keys must be strings, not a nested mapping or list")
+        if len(stack) >= limits.max_depth:
+            raise _fail(path, ev.start_mark, "yaml-too-deep",
+                        f"nesting deeper than {limits.max_depth} levels")
+        attach(container, ev.start_mark)
+        loc = return_loc.get(id(container), ()) if stack else ()
+        stack.append([container, loc, _NO_KEY, None, {}])
+
+    for ev in yaml.parse(text, Loader=_Loader):
+        if isinstance(ev, yaml.AliasEvent):
+            raise _fail(path, ev.start_mark, "yaml-alias",
+                        f"alias '*{ev.anchor}': anchors and aliases are not allowed")
+        if isinstance(ev, yaml.NodeEvent) and ev.anchor is not None:
+            raise _fail(path, ev.start_mark, "yaml-alias",
+                        f"anchor '&{ev.anchor}': anchors and aliases are not allowed")
+        if isinstance(ev, yaml.DocumentStartEvent):
+            documents += 1
+            if documents > 1:
+                raise _fail(path, ev.start_mark, "yaml-multi-document",
+                            "more than one YAML document in the file")
+            continue
+        if isinstance(ev, yaml.ScalarEvent | yaml.SequenceStartEvent | yaml.MappingStartEvent):
+            nodes += 1
+            if nodes > limits.max_nodes:
+                raise _fail(path, ev.start_mark, "yaml-too-many-nodes",
+                            f"more than {limits.max_nodes:,} nodes")
+            explicit = ev.tag is not None
+            if explicit:
+                raise _fail(path, ev.start_mark, "yaml-tag",
+                            f"explicit tag '{ev.tag}': YAML tags are not allowed")
+        if isinstance(ev, yaml.ScalarEvent):
+            if (stack and isinstance(stack[-1][0], dict) and stack[-1][2] is _NO_KEY
+                    and ev.value == "<<" and not ev.style):
+                raise _fail(path, ev.start_mark, "yaml-merge-key",
+                            "merge keys ('<<') are not allowed")
+            attach(_scalar(path, ev, limits), ev.start_mark)
+        elif isinstance(ev, yaml.MappingStartEvent):
+            open_container({}, ev)
+        elif isinstance(ev, yaml.SequenceStartEvent):
+            open_container([], ev)
+        elif isinstance(ev, yaml.MappingEndEvent | yaml.SequenceEndEvent):
+            stack.pop()
+    if not root_set or root is None:
+        raise InputError([Diagnostic(path, 1, 1, "yaml-empty",
+                                     "the file holds no data")])
+    if expect_mapping and not isinstance(root, dict):
+        kind = "a list" if isinstance(root, list) else f"a {type(root).__name__}"
+        raise InputError([Diagnostic(path, *doc.positions.get((), (1, 1)), "yaml-not-mapping",
+                                     f"the top level must be a mapping, not {kind}")])
+    doc.data = root
+    return doc
+
+
+class _NoKey:
+    __slots__ = ()
+
+    def __repr__(self) -> str:
+        return "<no key>"
+
+
+_NO_KEY = _NoKey()
