@@ -1,0 +1,30 @@
+"""Read-only, live mapping views over a policy's per-action lists."""
+
+from __future__ import annotations
+
+from collections.abc import Iterator, Mapping
+
+
+class ActionView(Mapping[str, float]):
+    """A read-only mapping action -> value over a list the policy keeps updating.
+
+    Cheap to create and never copied: reading it after an update shows the new values.
+    """
+
+    __slots__ = ("_index", "_values")
+
+    def __init__(self, index: Mapping[str, int], values: list[float]) -> None:
+        self._index = index
+        self._values = values
+
+    def __getitem__(self, key: str) -> float:
+        return self._values[self._index[key]]
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self._index)
+
+    def __len__(self) -> int:
+        return len(self._index)
+
+    def __repr__(self) -> str:
+        return f"ActionView({dict(self)!r})"
