@@ -45,3 +45,14 @@ class Primitive(_Strict):
     energy_j: PositiveFloat
     lower_bound_j_per_m: PositiveFloat | None = None
     description: str = Field(default="", max_length=500)
+
+
+class GraphHeader(_Strict):
+    """The top level of a graph file; postures and primitives are checked one by one."""
+
+    graph: Annotated[str, Field(pattern=r"^[a-z][a-z0-9_-]{0,63}$")]
+    version: Annotated[int, Field(ge=1, le=1_000_000)]
+    description: str = Field(default="", max_length=2000)
+    modes: tuple[Name, ...] = Field(min_length=1, max_length=64)
+    postures: Annotated[list, Field(min_length=1, max_length=100_000)]
+    primitives: Annotated[list, Field(min_length=1, max_length=1_000_000)]
