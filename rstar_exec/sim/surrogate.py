@@ -1,0 +1,222 @@
+"""The surrogate plant: a fast stochastic energy model of the robot on a scenario.
+
+A mobility primitive of mode ``m`` at the robot's true position ``x`` (segment ``s``):
+
+- nominal distance ``d = unit_distance(m) x speed_factor(s, m)``; the primitive takes its
+  nominal duration (gaits are timed cycles);
+- energy ``E = cost(s, m) x d x max(1 + energy_rel z0, 0)``: power stays nominal, as in
+  seed 002's slip runs ("the change in power consumption was minimal");
+- progress: each rope pull armed when ``x`` first reached its ``at_m`` acts for its
+  duration; over the overlapping fraction ``f`` of the step the mode makes
+  ``progress(m)`` of nominal (``1 + f (progress - 1)``); a patch multiplies by its
+  ``progress(m)``; true distance ``d x progress``;
+- faults: the first listed fault reached, in this mode, with count left: ``locked-wheel``
+  and ``joint-tracking`` make no progress; ``nan-odometry`` / ``nan-power`` report NaN;
+- odometry: ``measured = true + sqrt((odometry_rel d)^2 + odometry_abs^2) z1``.
+
+A transition primitive takes its nominal energy and duration, moves nothing and changes
+the posture. ``z0, z1`` are two standard normals per mobility step, from the plant's
+generator, in order: :class:`BatchSurrogate` draws the same numbers in blocks, so replica
+``i`` of a batch equals a :class:`SurrogatePlant` built with the same generator seed.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from rstar_exec.sim.plant import Outcome
+from rstar_exec.sim.scenario import MODES, Scenario
+from rstar_exec.sim.terrain import FAULT_CODES, TerrainTables, resolve
+
+if TYPE_CHECKING:
+    from rstar_exec.feasibility_graph import FeasibilityGraph
+    from rstar_exec.feasibility_graph.model import Primitive
+
+_MODE_INDEX = {m: i for i, m in enumerate(MODES)}
+_NO_PROGRESS = (FAULT_CODES.index("locked-wheel"), FAULT_CODES.index("joint-tracking"))
+_NAN_ODOMETRY = FAULT_CODES.index("nan-odometry")
+_NAN_POWER = FAULT_CODES.index("nan-power")
+
+
+class SurrogatePlant:
+    """The scalar surrogate: one robot, one primitive at a time (the ``Plant`` protocol).
+
+    Args:
+        scenario: the terrain, slips and faults.
+        graph: the feasibility graph (nominal figures and postures).
+        rng: the plant's own seeded generator (odometry and power noise).
+        posture: the starting posture (None: the graph's safe posture).
+        position_m: the starting true position along the heading.
+    """
+
+    def __init__(self, scenario: Scenario, graph: FeasibilityGraph, rng: np.random.Generator,
+                 *, posture: str | None = None, position_m: float = 0.0) -> None:
+        self._tables = resolve(scenario, graph)
+        self._rng = rng
+        self.posture: str = graph.safe_posture if posture is None else posture
+        self.position_m = float(position_m)
+        self.time_s = 0.0
+        self._armed = [math.nan] * len(self._tables.pull_at)
+        self._fault_left = [int(c) for c in self._tables.fault_count]
+
+    @property
+    def tables(self) -> TerrainTables:
+        """The resolved terrain tables this plant reads."""
+        return self._tables
+
+    def execute(self, primitive: Primitive) -> Outcome:
+        """Run one primitive from the current posture; a wrong start posture is a fault."""
+        if primitive.from_posture != self.posture:
+            return Outcome(0.0, 0.0, 0.0, self._telemetry(0.0, 1.0), fault="posture-mismatch")
+        if primitive.kind == "transition":
+            self.time_s += primitive.duration_s
+            self.posture = primitive.to_posture
+            return Outcome(0.0, primitive.energy_j, primitive.duration_s,
+                           self._telemetry(0.0, 1.0))
+        return self._mobility(_MODE_INDEX[primitive.mode or ""])
+
+    def _mobility(self, j: int) -> Outcome:
+        tb = self._tables
+        z0, z1 = self._rng.standard_normal(2)
+        x, t = self.position_m, self.time_s
+        s = tb.segment_index(x)
+        dur = float(tb.unit_duration_s[j])
+        d_nom = float(tb.unit_distance_m[j]) * float(tb.speed_factor[s, j])
+        energy = float(tb.cost_j_per_m[s, j]) * d_nom * max(1.0 + tb.energy_rel * float(z0), 0.0)
+        progress = 1.0
+        for p in range(len(tb.pull_at)):
+            if math.isnan(self._armed[p]) and x >= tb.pull_at[p]:
+                self._armed[p] = t
+            a = self._armed[p]
+            if not math.isnan(a):
+                overlap = max(min(t + dur, a + float(tb.pull_duration[p])) - max(t, a), 0.0)
+                progress += (overlap / dur) * (float(tb.pull_progress[p, j]) - 1.0)
+        for q in range(len(tb.patch_at)):
+            if tb.patch_at[q] <= x < tb.patch_end[q]:
+                progress *= float(tb.patch_progress[q, j])
+        true = d_nom * progress
+        code = 0
+        for f in range(len(tb.fault_at)):
+            if x >= tb.fault_at[f] and tb.fault_modes[f, j] and self._fault_left[f] != 0:
+                code = int(tb.fault_code[f])
+                if self._fault_left[f] > 0:
+                    self._fault_left[f] -= 1
+                break
+        if code in _NO_PROGRESS:
+            true = 0.0
+        sigma = math.sqrt((tb.odometry_rel * d_nom) ** 2 + tb.odometry_abs_m ** 2)
+        measured = true + sigma * float(z1)
+        self.position_m = x + true
+        self.time_s = t + dur
+        reported_energy = math.nan if code == _NAN_POWER else energy
+        if code == _NAN_ODOMETRY:
+            measured = math.nan
+        return Outcome(measured, reported_energy, dur, self._telemetry(true, progress),
+                       fault=FAULT_CODES[code] if code in _NO_PROGRESS else None)
+
+    def _telemetry(self, true: float, progress: float) -> dict[str, float]:
+        return {"position_m": self.position_m, "true_distance_m": true,
+                "slip_progress": progress, "time_s": self.time_s}
+
+
+@dataclass(frozen=True, slots=True)
+class BatchOutcome:
+    """What one mobility step did in every replica (inactive replicas: zeros, code 0)."""
+
+    distance_m: np.ndarray       # measured (NaN: no odometry)
+    energy_j: np.ndarray         # reported (NaN: no power measurement)
+    duration_s: np.ndarray
+    true_distance_m: np.ndarray
+    fault: np.ndarray            # int codes into FAULT_CODES; 0 = none
+
+
+class BatchSurrogate:
+    """N independent surrogate robots advanced in lockstep with numpy.
+
+    Replica ``i`` draws from ``rngs[i]`` exactly the numbers a :class:`SurrogatePlant`
+    given that generator would, so the two are equal replica by replica.
+
+    Args:
+        scenario: the terrain, slips and faults (shared by all replicas).
+        graph: the feasibility graph.
+        rngs: one seeded generator per replica.
+        block: normals drawn per replica at a time.
+    """
+
+    def __init__(self, scenario: Scenario, graph: FeasibilityGraph,
+                 rngs: Sequence[np.random.Generator], *, block: int = 64) -> None:
+        self.tables = resolve(scenario, graph)
+        self._rngs = list(rngs)
+        self.n = len(self._rngs)
+        self._block = block
+        self.position_m = np.zeros(self.n)
+        self.time_s = np.zeros(self.n)
+        self._armed = np.full((self.n, len(self.tables.pull_at)), np.nan)
+        self._fault_left = np.tile(self.tables.fault_count, (self.n, 1))
+        self._step = np.zeros(self.n, dtype=np.int64)
+        self._z = np.empty((self.n, 0, 2))
+        self._rows = np.arange(self.n)
+
+    def _normals(self, active: np.ndarray) -> np.ndarray:
+        need = int(self._step[active].max(initial=-1)) + 1
+        while need > self._z.shape[1]:
+            more = np.stack([g.standard_normal((self._block, 2)) for g in self._rngs])
+            self._z = np.concatenate([self._z, more], axis=1)
+        z = self._z[self._rows, np.minimum(self._step, self._z.shape[1] - 1)]
+        self._step = self._step + active
+        return z
+
+    def advance_time(self, duration_s: np.ndarray, active: np.ndarray) -> None:
+        """Let time pass in the active replicas (a transition primitive: no distance)."""
+        self.time_s = np.where(active, self.time_s + duration_s, self.time_s)
+
+    def mobility(self, mode: np.ndarray, active: np.ndarray) -> BatchOutcome:
+        """Run one unit mobility primitive of ``mode[i]`` in every active replica ``i``."""
+        tb = self.tables
+        z = self._normals(active)
+        x, t = self.position_m, self.time_s
+        s = np.maximum(np.searchsorted(tb.seg_start, x, side="right") - 1, 0)
+        dur = tb.unit_duration_s[mode]
+        d_nom = tb.unit_distance_m[mode] * tb.speed_factor[s, mode]
+        energy = tb.cost_j_per_m[s, mode] * d_nom * np.maximum(1.0 + tb.energy_rel * z[:, 0], 0.0)
+        progress = np.ones(self.n)
+        for p in range(len(tb.pull_at)):
+            arm = active & np.isnan(self._armed[:, p]) & (x >= tb.pull_at[p])
+            self._armed[:, p] = np.where(arm, t, self._armed[:, p])
+            a = self._armed[:, p]
+            overlap = np.maximum(np.minimum(t + dur, a + tb.pull_duration[p]) - np.maximum(t, a),
+                                 0.0)
+            gain = (overlap / dur) * (tb.pull_progress[p, mode] - 1.0)
+            progress = np.where(np.isnan(a), progress, progress + gain)
+        for q in range(len(tb.patch_at)):
+            inside = (tb.patch_at[q] <= x) & (x < tb.patch_end[q])
+            progress = np.where(inside, progress * tb.patch_progress[q, mode], progress)
+        true = d_nom * progress
+        code = np.zeros(self.n, dtype=np.int64)
+        undecided = active.copy()
+        for f in range(len(tb.fault_at)):
+            hit = (undecided & (x >= tb.fault_at[f]) & tb.fault_modes[f, mode]
+                   & (self._fault_left[:, f] != 0))
+            code = np.where(hit, tb.fault_code[f], code)
+            self._fault_left[:, f] -= hit & (self._fault_left[:, f] > 0)
+            undecided &= ~hit
+        true = np.where(np.isin(code, _NO_PROGRESS), 0.0, true)
+        sigma = np.sqrt((tb.odometry_rel * d_nom) ** 2 + tb.odometry_abs_m ** 2)
+        measured = true + sigma * z[:, 1]
+        measured = np.where(code == _NAN_ODOMETRY, np.nan, measured)
+        energy_rep = np.where(code == _NAN_POWER, np.nan, energy)
+        zero = np.zeros(self.n)
+        self.position_m = np.where(active, x + true, x)
+        self.time_s = np.where(active, t + dur, t)
+        return BatchOutcome(
+            distance_m=np.where(active, measured, zero),
+            energy_j=np.where(active, energy_rep, zero),
+            duration_s=np.where(active, dur, zero),
+            true_distance_m=np.where(active, true, zero),
+            fault=np.where(active & np.isin(code, _NO_PROGRESS), code, 0),
+        )
