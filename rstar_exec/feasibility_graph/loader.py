@@ -97,7 +97,8 @@ def parse_document(doc: Document) -> tuple[FeasibilityGraph | None, list[Diagnos
     primitives, bad = _validate_items(doc, "primitives", Primitive, data.get("primitives"))
     problems.extend(bad)
     modes = header.modes if header is not None else _modes_or_none(data.get("modes"))
-    problems.extend(check_parts(doc, modes, postures, primitives))
+    complete = not problems
+    problems.extend(check_parts(doc, modes, postures, primitives, complete=complete))
     if any(d.severity == "error" for d in problems) or header is None:
         return None, problems
     graph = FeasibilityGraph(header.graph, header.version, header.modes,

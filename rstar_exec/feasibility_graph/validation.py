@@ -56,7 +56,7 @@ def _duplicates(doc: Document, section: str, names: Sequence[tuple[int, str]],
 
 
 def check_parts(doc: Document, modes: Sequence[str] | None, postures: Indexed,
-                primitives: IndexedPrim) -> list[Diagnostic]:
+                primitives: IndexedPrim, *, complete: bool = True) -> list[Diagnostic]:
     """Check modes, postures and primitives against every structural rule.
 
     Args:
@@ -64,6 +64,9 @@ def check_parts(doc: Document, modes: Sequence[str] | None, postures: Indexed,
         modes: the graph's modes, or ``None`` if the header itself was invalid.
         postures: (index in the file's ``postures`` list, posture) of each valid posture.
         primitives: (index in ``primitives``, primitive) of each valid primitive.
+        complete: False when some entry failed its schema: the graph-wide rules
+            (reachability, zero-cost cycles) are then skipped, since a missing edge
+            would only echo the schema error as a false "unreachable".
 
     Returns:
         Every problem found, in file order within each rule.
@@ -81,7 +84,8 @@ def check_parts(doc: Document, modes: Sequence[str] | None, postures: Indexed,
     safe = [(i, p) for i, p in postures if p.safe]
     if not safe and postures:
         out.append(doc.diagnostic(("postures",), "graph-no-safe",
-                                  "no posture is marked safe: true (the stowed posture)"))
+                                  "no posture is marked safe: true (the stowed posture)",
+                                  key=True))
     for i, p in safe[1:]:
         out.append(doc.diagnostic(("postures", i, "safe"), "graph-multiple-safe",
                                   f"posture {p.name} is a second safe posture "
@@ -116,8 +120,9 @@ def check_parts(doc: Document, modes: Sequence[str] | None, postures: Indexed,
             out.append(doc.diagnostic(("modes", i), "graph-no-mobility",
                                       f"mode {m} has no mobility primitive"))
 
-    out.extend(_check_reachability(doc, postures, primitives, by_name, safe))
-    out.extend(_check_zero_cost_cycles(doc, primitives, by_name))
+    if complete:
+        out.extend(_check_reachability(doc, postures, primitives, by_name, safe))
+        out.extend(_check_zero_cost_cycles(doc, primitives, by_name))
     return out
 
 
