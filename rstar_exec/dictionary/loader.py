@@ -1,0 +1,65 @@
+"""Load a command dictionary from YAML (the shipped ``robosimian`` one by default)."""
+
+from __future__ import annotations
+
+from functools import lru_cache
+from pathlib import Path
+
+from pydantic import ValidationError
+
+from rstar_exec.dictionary.canonical import sha256_of
+from rstar_exec.dictionary.located_errors import ErrorDict, located
+from rstar_exec.dictionary.model import Dictionary
+from rstar_exec.errors import InputError
+from rstar_exec.yamlio import Document, load_file, load_text
+
+DATA_DIR = Path(__file__).resolve().parent / "data"
+DEFAULT_DICTIONARY_PATH = DATA_DIR / "robosimian.yaml"
+
+
+def _rule(err: ErrorDict) -> tuple[str, str]:
+    loc = ".".join(str(p) for p in err.get("loc", ()))
+    where = f"{loc}: " if loc else ""
+    if err["type"] == "dictionary_duplicate":
+        return "dictionary-duplicate", err["msg"]
+    if err["type"] == "missing":
+        return "dictionary-schema", f"{where}required field is missing"
+    if err["type"] == "extra_forbidden":
+        return "dictionary-schema", f"{where}unknown field"
+    msg = err["msg"].removeprefix("Value error, ")
+    return "dictionary-schema", f"{where}{msg}"
+
+
+def dictionary_from_document(doc: Document) -> Dictionary:
+    """Build a :class:`Dictionary` from read YAML, stamping its content hash.
+
+    Raises:
+        InputError: with every located problem pydantic found.
+    """
+    try:
+        model = Dictionary.model_validate(doc.data)
+    except ValidationError as exc:
+        raise InputError(located(doc, exc, rule_for=_rule)) from None
+    return model.model_copy(update={"sha256": sha256_of(model)})
+
+
+def load_dictionary(path: str | Path | None = None) -> Dictionary:
+    """Load and check a dictionary file; ``None`` gives the shipped ``robosimian`` one.
+
+    Raises:
+        InputError: the file is not a valid dictionary (every problem, located).
+    """
+    if path is None:
+        return _shipped()
+    return dictionary_from_document(load_file(path))
+
+
+def load_dictionary_text(text: str, path: str = "<string>") -> Dictionary:
+    """Load a dictionary from YAML text (tests and tools)."""
+    return dictionary_from_document(load_text(text, path))
+
+
+@lru_cache(maxsize=1)
+def _shipped() -> Dictionary:
+    # The shipped file is package data; read it once per process (it is frozen).
+    return dictionary_from_document(load_file(DEFAULT_DICTIONARY_PATH))

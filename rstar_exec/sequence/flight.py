@@ -1,0 +1,196 @@
+"""Feasibility and resource flight rules: track the posture, add up energy and time.
+
+The checker walks the sequence the way the executive will run it nominally: it starts
+in ``start_posture`` (default: the graph's safe posture); GOTO_POSTURE moves along the
+graph's cheapest transitions; a command with a precondition posture first moves there;
+a TRAVERSE (or manual SET_DISTANCE_GOAL) first moves to its mode's posture, then takes
+``ceil(distance / unit)`` unit primitives of that mode. Every figure comes from the
+graph's primitives (their one home): mobility energy and duration per unit step, and
+the energy and duration of each transition path. WAIT and IMU_CALIBRATE add their
+``duration_s``. R*'s deviations are not predicted: the estimate is nominal.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+from rstar_exec.diagnostics import Diagnostic
+from rstar_exec.dictionary.model import Dictionary
+from rstar_exec.errors import GraphError
+from rstar_exec.feasibility_graph import FeasibilityGraph, GraphPath
+from rstar_exec.sequence.model import Sequence, SequenceCommand
+
+
+@dataclass(frozen=True, slots=True)
+class Estimate:
+    """Nominal resources of a sequence, and where the robot is assumed to start."""
+
+    start_posture: str
+    energy_j: float
+    duration_s: float
+    end_posture: str
+
+
+@dataclass(slots=True)
+class _Walk:
+    """Mutable state of one walk through the sequence (local to :func:`track`)."""
+
+    sequence: Sequence
+    graph: FeasibilityGraph
+    posture: str
+    energy_j: float = 0.0
+    duration_s: float = 0.0
+    energy_over_at: SequenceCommand | None = None
+    duration_over_at: SequenceCommand | None = None
+    paths: dict[tuple[str, str], GraphPath | None] = field(default_factory=dict)
+
+    def move(self, target: str) -> bool:
+        """Follow the cheapest transitions to ``target``; False if it cannot be reached."""
+        if target not in self.graph.postures:
+            return False
+        key = (self.posture, target)
+        if key not in self.paths:  # a 10,000-command sequence asks the same few pairs
+            try:
+                self.paths[key] = self.graph.shortest_path(*key, weight="energy")
+            except GraphError:
+                self.paths[key] = None
+        path = self.paths[key]
+        if path is None:
+            return False
+        self.energy_j += path.energy_j
+        self.duration_s += path.duration_s
+        self.posture = target
+        return True
+
+
+def _at(walk: _Walk, cmd: SequenceCommand, rule: str, message: str) -> Diagnostic:
+    return walk.sequence.document.diagnostic(("commands", cmd.index, "cmd"), rule, message)
+
+
+def _goto(walk: _Walk, cmd: SequenceCommand) -> Diagnostic | None:
+    target = cmd.args["posture"]
+    before = walk.posture
+    if walk.move(target):
+        return None
+    why = ("is not a posture of the graph" if target not in walk.graph.postures
+           else f"cannot be reached from {before}")
+    return _at(walk, cmd, "posture-unreachable", f"GOTO_POSTURE {target}: {target} {why}")
+
+
+def _mobility(walk: _Walk, cmd: SequenceCommand) -> Diagnostic | None:
+    mode, distance = cmd.args["mode"], cmd.args["distance_m"]
+    try:
+        primitive = walk.graph.mobility_primitive(mode)
+        stance = walk.graph.mode_posture(mode)
+    except GraphError:
+        return _at(walk, cmd, "mode-unreachable",
+                   f"{cmd.name} in {mode}: the graph has no mobility primitive for {mode}")
+    before = walk.posture
+    if not walk.move(stance):
+        return _at(walk, cmd, "mode-unreachable",
+                   f"{cmd.name} in {mode}: its posture {stance} cannot be reached from "
+                   f"{before}")
+    # The executive takes whole unit steps until the goal is met (rstar.md, Algorithm 1).
+    steps = math.ceil(distance / primitive.distance_m - 1e-9)
+    walk.energy_j += steps * primitive.energy_j
+    walk.duration_s += steps * primitive.duration_s
+    return None
+
+
+def _wait(walk: _Walk, cmd: SequenceCommand) -> Diagnostic | None:
+    walk.duration_s += float(cmd.args["duration_s"])
+    return None
+
+
+# Closed dispatch: the commands that move the robot or take time, by mnemonic.
+EFFECTS: dict[str, Callable[[_Walk, SequenceCommand], Diagnostic | None]] = {
+    "GOTO_POSTURE": _goto,
+    "TRAVERSE": _mobility,
+    "SET_DISTANCE_GOAL": _mobility,
+    "WAIT": _wait,
+    "IMU_CALIBRATE": _wait,
+}
+
+
+def _preconditions(walk: _Walk, cmd: SequenceCommand, dictionary: Dictionary
+                   ) -> Diagnostic | None:
+    wanted = [p.posture for p in dictionary.commands[cmd.name].preconditions]
+    if not wanted or walk.posture in wanted:
+        return None
+    # Any listed posture will do: go to the cheapest reachable one.
+    options = []
+    for name in wanted:
+        if name in walk.graph.postures and walk.graph.reachable(walk.posture, name):
+            options.append((walk.graph.shortest_path(walk.posture, name).energy_j, name))
+    if not options:
+        return _at(walk, cmd, "precondition-unreachable",
+                   f"{cmd.name} needs posture {' or '.join(wanted)}, which cannot be "
+                   f"reached from {walk.posture}")
+    walk.move(min(options)[1])
+    return None
+
+
+def track(sequence: Sequence, dictionary: Dictionary, graph: FeasibilityGraph,
+          energy_budget_j: float, duration_budget_s: float
+          ) -> tuple[list[Diagnostic], Estimate]:
+    """Walk the sequence through the graph, reporting feasibility and budget rules.
+
+    Args:
+        sequence: a sequence whose commands all passed the type checks.
+        dictionary: its dictionary (for preconditions).
+        graph: the feasibility graph.
+        energy_budget_j: the sol's energy budget.
+        duration_budget_s: the sol's duration budget.
+
+    Returns:
+        The diagnostics and the nominal estimate.
+    """
+    doc = sequence.document
+    start = sequence.start_posture or graph.safe_posture
+    if start not in graph.postures:
+        diag = doc.diagnostic(("start_posture",), "start-posture-unknown",
+                              f"start posture {start} is not a posture of the graph; "
+                              f"known: {', '.join(graph.postures)}")
+        return [diag], Estimate(start, 0.0, 0.0, start)
+    walk = _Walk(sequence, graph, start)
+    out: list[Diagnostic] = []
+    for cmd in sequence.commands:
+        problem = _preconditions(walk, cmd, dictionary)
+        effect = EFFECTS.get(cmd.name)
+        if problem is None and effect is not None:
+            problem = effect(walk, cmd)
+        if problem is not None:
+            out.append(problem)
+        if walk.energy_over_at is None and walk.energy_j > energy_budget_j:
+            walk.energy_over_at = cmd
+        if walk.duration_over_at is None and walk.duration_s > duration_budget_s:
+            walk.duration_over_at = cmd
+        if cmd.name == "STOP":
+            break
+    if sequence.commands and not graph.reachable(walk.posture, graph.safe_posture):
+        last = sequence.commands[-1]
+        out.append(_at(walk, last, "unsafe-end",
+                       f"the sequence ends in {walk.posture}, from which the safe posture "
+                       f"{graph.safe_posture} cannot be reached"))
+    out.extend(_budget_diagnostics(walk, energy_budget_j, duration_budget_s))
+    return out, Estimate(start, walk.energy_j, walk.duration_s, walk.posture)
+
+
+def _budget_diagnostics(walk: _Walk, energy_budget_j: float, duration_budget_s: float
+                        ) -> list[Diagnostic]:
+    out: list[Diagnostic] = []
+    stated = walk.sequence.budgets
+    if walk.energy_over_at is not None:
+        source = "the sequence's" if stated.energy_j is not None else "the dictionary's default"
+        out.append(_at(walk, walk.energy_over_at, "energy-budget",
+                       f"estimated energy {walk.energy_j:,.0f} J exceeds {source} sol budget "
+                       f"of {energy_budget_j:,.0f} J (first exceeded at this command)"))
+    if walk.duration_over_at is not None:
+        source = ("the sequence's" if stated.duration_s is not None
+                  else "the dictionary's default")
+        out.append(_at(walk, walk.duration_over_at, "duration-budget",
+                       f"estimated duration {walk.duration_s:,.0f} s exceeds {source} sol "
+                       f"budget of {duration_budget_s:,.0f} s (first exceeded at this command)"))
+    return out
