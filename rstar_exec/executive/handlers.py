@@ -1,0 +1,209 @@
+"""Command handlers, dispatched by dictionary category then mnemonic (closed dict literals).
+
+Each handler takes the executive and one plan step and returns ``None`` (completed) or
+a :class:`Fault`. A test holds the tables' keys equal to the dictionary's categories and
+mnemonics, so a command the dictionary adds cannot go unhandled silently.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import TYPE_CHECKING, Any
+
+from rstar_exec.executive.decisions import (
+    PolicyView,
+    max_unit_steps,
+    policy_effects,
+    traverse_done,
+    unit_cost,
+)
+from rstar_exec.executive.eventlog import Event
+from rstar_exec.executive.faults import Fault, ProgressMark, check_budgets, check_progress
+
+if TYPE_CHECKING:
+    from rstar_exec.executive.runner import Executive, Step
+
+Handler = Callable[["Executive", "Step"], Fault | None]
+
+
+def _view(agent: Any) -> PolicyView:
+    return PolicyView(agent.action, dict(agent.q), dict(agent.lower_bounds))
+
+
+def _move(ex: Executive, goal_m: float, mode: str, agent: Any | None) -> Fault | None:
+    """Algorithm 1's main loop: unit steps until ``d >= Δ`` (R* picks the mode if given).
+
+    With ``agent`` None this is manual operation: every step in ``mode``, nothing learned.
+    """
+    graph, ob, b = ex.graph, ex.onboard, ex.budgets
+    if ex.plant.posture != graph.mode_posture(mode):
+        fault = ex.goto_posture(graph.mode_posture(mode))
+        if fault is not None:
+            return fault
+    ob.mode = mode
+    start_d, start_t = ob.distance_m, ob.time_s
+    mark = ProgressMark(0.0, 0.0)
+    unit = graph.mobility_primitive(mode)
+    cap = max_unit_steps(goal_m, unit.distance_m, b.no_progress_time_s, unit.duration_s)
+    for _ in range(cap):
+        d = ob.distance_m - start_d
+        if traverse_done(d, goal_m):
+            return None
+        current = agent.action if agent is not None else mode
+        prim = graph.mobility_primitive(current)
+        ob.mode = current
+        outcome, fault = ex.run_primitive(prim, unit_step=True)
+        if fault is not None:
+            if outcome is not None:
+                ex.record(prim, outcome, q=None if agent is None else agent.q)
+            return fault
+        d = ob.distance_m - start_d
+        # C = energy / max(ξ, ξ_min): no division by zero, never negative.
+        cost = unit_cost(outcome.energy_j, outcome.distance_m, b.xi_min_m)
+        if agent is None:
+            ex.record(prim, outcome, cost=cost)
+        else:
+            before = _view(agent)
+            agent.update(cost)
+            after = _view(agent)
+            ob.lower_bounds.update(after.lower_bounds)
+            ex.record(prim, outcome, cost=cost, q=after.q)
+            ex.apply(policy_effects(before, after, reference=agent.reference, cost=cost,
+                                    distance_m=d))
+            if after.action != before.action:
+                ob.switches.append({"cmd_index": ex.cmd_index, "at_m": ob.distance_m,
+                                    "from_mode": before.action, "to_mode": after.action})
+                # Transitions: energy and time count, but are not fed to update.
+                fault = ex.goto_posture(graph.mode_posture(after.action))
+                if fault is not None:
+                    return fault
+        if ob.settings.get("fault_protection", True):
+            mark, fault = check_progress(mark, ob.time_s - start_t, ob.distance_m - start_d,
+                                         b.no_progress_distance_m, b.no_progress_time_s)
+            if fault is not None:
+                return fault
+    return Fault("no-progress", f"{cap} unit steps without reaching {goal_m} m",
+                 {"steps": cap, "goal_m": goal_m})
+
+
+def traverse(ex: Executive, step: Step) -> Fault | None:
+    """TRAVERSE(distance_m, mode): a fresh R* latched on the mode, current learned bounds."""
+    from rstar_exec.policy import RStar, RStarConfig
+
+    p = ex.onboard.params
+    agent = RStar(ex.onboard.lower_bounds, reference=step.args["mode"],
+                  config=RStarConfig(alpha=p["alpha"], delta=p["delta"], lam=p["lam"],
+                                     rho=p["rho"]),
+                  actions=ex.graph.modes)
+    return _move(ex, float(step.args["distance_m"]), step.args["mode"], agent)
+
+
+def set_distance_goal(ex: Executive, step: Step) -> Fault | None:
+    """SET_DISTANCE_GOAL(mode, distance_m): manual, exactly this mode, no learning."""
+    return _move(ex, float(step.args["distance_m"]), step.args["mode"], None)
+
+
+def goto_posture(ex: Executive, step: Step) -> Fault | None:
+    """GOTO_POSTURE(posture) along the cheapest graph path."""
+    return ex.goto_posture(step.args["posture"])
+
+
+def set_params(ex: Executive, step: Step) -> Fault | None:
+    """RSTAR_SET_PARAMS: change α, δ, λ, ρ for the following TRAVERSE commands."""
+    names = {"alpha": "alpha", "delta": "delta", "lambda": "lam", "rho": "rho"}
+    for arg, key in names.items():
+        if step.args.get(arg) is not None:
+            ex.onboard.params[key] = float(step.args[arg])
+    shown = ", ".join(f"{k}={v:g}" for k, v in ex.onboard.params.items())
+    ex.emit(Event.PARAMS_SET, params=shown, values=dict(ex.onboard.params))
+    return None
+
+
+def set_lower_bound(ex: Executive, step: Step) -> Fault | None:
+    """RSTAR_SET_LOWER_BOUND(mode, value_j_per_m): ground sets C̄ of one mode."""
+    mode, new = step.args["mode"], float(step.args["value_j_per_m"])
+    old = ex.onboard.lower_bounds[mode]
+    ex.onboard.lower_bounds[mode] = new
+    ex.emit(Event.LOWER_BOUND_UPDATE, mode=mode, old=old, new=new, source="ground")
+    return None
+
+
+def reset_bounds(ex: Executive, step: Step) -> Fault | None:
+    """RSTAR_RESET_BOUNDS: back to the graph's ground-verified figures."""
+    for mode, new in ex.graph.lower_bounds().items():
+        old = ex.onboard.lower_bounds[mode]
+        ex.onboard.lower_bounds[mode] = float(new)
+        ex.emit(Event.LOWER_BOUND_UPDATE, mode=mode, old=old, new=float(new), source="reset")
+    return None
+
+
+def _hold(ex: Executive, duration_s: float) -> Fault | None:
+    ex.onboard.time_s += duration_s
+    b = ex.budgets
+    return check_budgets(ex.onboard.energy_j, ex.onboard.time_s, b.energy_j, b.time_s)
+
+
+def wait(ex: Executive, step: Step) -> Fault | None:
+    """WAIT(duration_s): hold still (time counts against the sol budget)."""
+    return _hold(ex, float(step.args["duration_s"]))
+
+
+def imu_calibrate(ex: Executive, step: Step) -> Fault | None:
+    """IMU_CALIBRATE(duration_s): rest on the sled (precondition STOWED) for the time."""
+    return _hold(ex, float(step.args["duration_s"]))
+
+
+def stop(ex: Executive, step: Step) -> Fault | None:
+    """STOP: end the sequence after this command; the robot holds its posture."""
+    ex.stop_requested = True
+    return None
+
+
+def downlink(ex: Executive, step: Step) -> Fault | None:
+    """DOWNLINK: queue a product (recorded as an event with the running figures)."""
+    ob = ex.onboard
+    ex.emit(Event.DOWNLINK, product=step.args.get("product") or "SUMMARY",
+            priority=step.args.get("priority") or 5, label=step.args.get("label") or "",
+            distance_m=ob.distance_m, energy_j=ob.energy_j, time_s=ob.time_s)
+    return None
+
+
+def _setting(key: str, arg: str) -> Handler:
+    def handler(ex: Executive, step: Step) -> Fault | None:
+        ex.onboard.settings[key] = step.args[arg]
+        return None
+    handler.__doc__ = f"Store the on-board setting {key} from argument {arg}."
+    return handler
+
+
+def set_gains(ex: Executive, step: Step) -> Fault | None:
+    """SET_CONTROLLER_GAINS(mode, kp, kd): stored for the mode (manual operation)."""
+    mode = step.args["mode"]
+    ex.onboard.settings[f"kp_{mode}"] = float(step.args["kp"])
+    ex.onboard.settings[f"kd_{mode}"] = float(step.args["kd"])
+    return None
+
+
+HANDLERS: dict[str, dict[str, Handler]] = {
+    "mobility": {"TRAVERSE": traverse},
+    "posture": {"GOTO_POSTURE": goto_posture},
+    "rstar": {"RSTAR_SET_PARAMS": set_params, "RSTAR_SET_LOWER_BOUND": set_lower_bound,
+              "RSTAR_RESET_BOUNDS": reset_bounds},
+    "system": {"WAIT": wait, "STOP": stop, "DOWNLINK": downlink,
+               "IMU_CALIBRATE": imu_calibrate,
+               "FAULT_PROTECTION": _setting("fault_protection", "enabled")},
+    "manual": {"SET_DISTANCE_GOAL": set_distance_goal,
+               "SET_ARTICULATION": _setting("articulation", "enabled"),
+               "SET_CONTROLLER_GAINS": set_gains},
+}
+"""Category -> mnemonic -> handler."""
+
+
+def dispatch(ex: Executive, step: Step) -> Fault | None:
+    """Run one command through its category's table (an unhandled one is a fault, not a crash)."""
+    category = ex.dictionary.commands[step.name].category
+    handler = HANDLERS.get(category, {}).get(step.name)
+    if handler is None:
+        return Fault("no-path", f"no handler for {category} command {step.name}",
+                     {"category": category})
+    return handler(ex, step)
