@@ -1,3 +1,89 @@
-"""`rstar dictionary`: placeholder until its issue lands (registers no command yet)."""
+"""`rstar dictionary show|schema`: print the command dictionary, export JSON Schemas."""
 
-COMMANDS: list = []
+from __future__ import annotations
+
+import json
+import os
+import tempfile
+from pathlib import Path
+
+import click
+
+_DICT_OPTION = click.option("--dictionary", "dictionary_path", type=click.Path(),
+                            default=None,
+                            help="Dictionary YAML (default: the shipped robosimian one).")
+
+
+@click.group("dictionary")
+def dictionary_group() -> None:
+    """Inspect the command dictionary."""
+
+
+@dictionary_group.command("show")
+@_DICT_OPTION
+@click.option("--format", "fmt", type=click.Choice(["text", "json"]), default="text",
+              show_default=True, help="A readable listing, or the canonical JSON form.")
+def show_command(dictionary_path: str | None, fmt: str) -> int:
+    """Print the dictionary: commands and their arguments, events, telemetry, constants."""
+    from rstar_exec.dictionary import load_dictionary
+    from rstar_exec.dictionary.listing import render_text
+
+    dictionary = load_dictionary(dictionary_path)
+    if fmt == "json":
+        body = {"sha256": dictionary.sha256, **dictionary.model_dump(mode="json")}
+        click.echo(json.dumps(body, indent=2, sort_keys=False))
+    else:
+        click.echo(render_text(dictionary))
+    return 0
+
+
+@dictionary_group.command("schema")
+@_DICT_OPTION
+@click.option("--out", "out_dir", type=click.Path(file_okay=False), default=None,
+              help="Write dictionary.schema.json and sequence.schema.json here "
+                   "(default: print both as one JSON object).")
+def schema_command(dictionary_path: str | None, out_dir: str | None) -> int:
+    """Export JSON Schemas of the dictionary format and of the sequence format."""
+    from rstar_exec.dictionary import load_dictionary
+    from rstar_exec.dictionary.schema import dictionary_schema, sequence_schema
+
+    dictionary = load_dictionary(dictionary_path)
+    schemas = {"dictionary.schema.json": dictionary_schema(),
+               "sequence.schema.json": sequence_schema(dictionary)}
+    if out_dir is None:
+        click.echo(json.dumps({"dictionary": schemas["dictionary.schema.json"],
+                               "sequence": schemas["sequence.schema.json"]}, indent=2))
+        return 0
+    target = Path(out_dir)
+    try:
+        target.mkdir(parents=True, exist_ok=True)
+        for name, schema in schemas.items():
+            _write_atomic(target / name, json.dumps(schema, indent=2) + "\n")
+    except OSError as exc:
+        raise click.ClickException(f"cannot write schemas to {target}: "
+                                   f"{exc.strerror or exc}") from None
+    for name in schemas:
+        click.echo(str(target / name))
+    return 0
+
+
+def _write_atomic(path: Path, text: str) -> None:
+    # Same-directory temp file, fsync, rename, fsync the directory: never a partial file.
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8") as fh:
+            fh.write(text)
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+    dir_fd = os.open(path.parent, os.O_RDONLY)
+    try:
+        os.fsync(dir_fd)
+    finally:
+        os.close(dir_fd)
+
+
+COMMANDS: list[click.Command] = [dictionary_group]

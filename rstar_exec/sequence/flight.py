@@ -125,9 +125,11 @@ def _preconditions(walk: _Walk, cmd: SequenceCommand, dictionary: Dictionary
         if name in walk.graph.postures and walk.graph.reachable(walk.posture, name):
             options.append((walk.graph.shortest_path(walk.posture, name).energy_j, name))
     if not options:
+        missing = [n for n in wanted if n not in walk.graph.postures]
+        why = (f"which {'is' if len(missing) == 1 else 'are'} not in the graph"
+               if len(missing) == len(wanted) else f"which cannot be reached from {walk.posture}")
         return _at(walk, cmd, "precondition-unreachable",
-                   f"{cmd.name} needs posture {' or '.join(wanted)}, which cannot be "
-                   f"reached from {walk.posture}")
+                   f"{cmd.name} needs posture {' or '.join(wanted)}, {why}")
     walk.move(min(options)[1])
     return None
 

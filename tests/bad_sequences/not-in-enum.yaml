@@ -1,0 +1,7 @@
+# expect: not-in-enum
+sequence: bad-10
+sol: 9
+dictionary: {name: robosimian, version: 1}
+commands:
+  - cmd: TRAVERSE
+    args: {distance_m: 1.0, mode: FLY}

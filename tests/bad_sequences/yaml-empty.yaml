@@ -1,0 +1,4 @@
+# expect: yaml-empty
+
+
+   

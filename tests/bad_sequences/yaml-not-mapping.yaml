@@ -1,0 +1,3 @@
+# expect: yaml-not-mapping
+- cmd: TRAVERSE
+  args: {distance_m: 1.0, mode: DRIVE}

@@ -1,0 +1,3 @@
+# expect: yaml-syntax
+sequence: [unclosed
+sol: 9
