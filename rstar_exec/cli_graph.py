@@ -1,3 +1,149 @@
-"""`rstar graph`: placeholder until its issue lands (registers no command yet)."""
+"""`rstar graph show|path|dot|check`: inspect the feasibility graph."""
 
-COMMANDS: list = []
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import subprocess
+import tempfile
+from pathlib import Path
+
+import click
+
+_GRAPH_OPTION = click.option("--graph", "graph_path", type=click.Path(), default=None,
+                             help="Graph YAML (default: the shipped robosimian one).")
+_FORMAT_OPTION = click.option("--format", "fmt", type=click.Choice(["text", "json"]),
+                              default="text", show_default=True)
+
+
+def _write_atomic(path: Path, text: str) -> None:
+    # Temp file beside the target, fsync, rename: a reader never sees half a file.
+    directory = path.parent if str(path.parent) else Path(".")
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=directory)
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8") as fh:
+            fh.write(text)
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+    dir_fd = os.open(directory, os.O_RDONLY)
+    try:
+        os.fsync(dir_fd)
+    finally:
+        os.close(dir_fd)
+
+
+@click.group("graph")
+def graph_group() -> None:
+    """Inspect the feasibility graph of postures and primitives (seed 002, Fig. 4)."""
+
+
+@graph_group.command("show")
+@_GRAPH_OPTION
+@_FORMAT_OPTION
+def show_command(graph_path: str | None, fmt: str) -> int:
+    """Print the graph: modes with their posture and primitive, postures, transitions."""
+    from rstar_exec.feasibility_graph import load_graph
+    from rstar_exec.feasibility_graph.render import graph_to_dict, graph_to_text
+
+    graph = load_graph(graph_path)
+    if fmt == "json":
+        click.echo(json.dumps(graph_to_dict(graph), indent=2))
+    else:
+        click.echo(graph_to_text(graph))
+    return 0
+
+
+@graph_group.command("path")
+@click.argument("start")
+@click.argument("end")
+@click.option("--by", "weight", type=click.Choice(["energy", "duration"]), default="energy",
+              show_default=True, help="Cheapest by nominal energy or by duration.")
+@_GRAPH_OPTION
+@_FORMAT_OPTION
+def path_command(start: str, end: str, weight: str, graph_path: str | None, fmt: str) -> int:
+    """Print the cheapest chain of transitions from posture START to posture END.
+
+    A mode name (DRIVE, WALK, ...) stands for the posture its primitive starts in.
+    Exit 1 with a message for an unknown posture or an unreachable one.
+    """
+    from rstar_exec.feasibility_graph import load_graph
+    from rstar_exec.feasibility_graph.render import path_to_dict, path_to_text
+
+    graph = load_graph(graph_path)
+
+    def resolve(name: str) -> str:
+        return graph.mode_posture(name) if name in graph.modes else name
+
+    path = graph.shortest_path(resolve(start), resolve(end), weight)
+    if fmt == "json":
+        click.echo(json.dumps(path_to_dict(path, weight), indent=2))
+    else:
+        click.echo(path_to_text(path, weight))
+    return 0
+
+
+@graph_group.command("dot")
+@_GRAPH_OPTION
+@click.option("--out", "out_path", type=click.Path(dir_okay=False), default=None,
+              help="Write the DOT text here (default: print it); with Graphviz's `dot` "
+                   "on PATH, also render a PNG beside it (same name, .png).")
+@click.option("--png/--no-png", default=True, show_default=True,
+              help="Render the PNG when --out is given and `dot` is installed.")
+def dot_command(graph_path: str | None, out_path: str | None, png: bool) -> int:
+    """Export the graph as Graphviz DOT text (and a PNG if Graphviz is installed)."""
+    from rstar_exec.feasibility_graph import load_graph
+    from rstar_exec.feasibility_graph.render import to_dot
+
+    text = to_dot(load_graph(graph_path))
+    if out_path is None:
+        click.echo(text, nl=False)
+        return 0
+    target = Path(out_path)
+    _write_atomic(target, text)
+    click.echo(f"wrote {target}")
+    if not png:
+        return 0
+    dot = shutil.which("dot")
+    if dot is None:
+        click.echo("Graphviz `dot` is not installed: no PNG rendered", err=True)
+        return 0
+    image = target.with_suffix(".png")
+    fd, tmp = tempfile.mkstemp(prefix=f".{image.name}.", dir=image.parent or Path("."))
+    os.close(fd)
+    try:
+        done = subprocess.run([dot, "-Tpng", "-o", tmp, str(target)], capture_output=True,
+                              text=True, timeout=120, check=False)
+        if done.returncode != 0:
+            click.echo(f"rstar: error: dot failed: {done.stderr.strip()}", err=True)
+            return 1
+        os.replace(tmp, image)
+    except subprocess.TimeoutExpired:
+        click.echo("rstar: error: dot did not finish within 120 s", err=True)
+        return 1
+    finally:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+    click.echo(f"wrote {image}")
+    return 0
+
+
+@graph_group.command("check")
+@click.argument("files", nargs=-1, required=True, type=click.Path())
+@_FORMAT_OPTION
+def check_command(files: tuple[str, ...], fmt: str) -> int:
+    """Validate graph files; print every located diagnostic. Exit 0 valid, 1 invalid."""
+    from rstar_exec.cli import emit_diagnostics
+    from rstar_exec.feasibility_graph import check_graph_file
+
+    found = [d for f in files for d in check_graph_file(f)]
+    emit_diagnostics(found, fmt)
+    return 1 if any(d.severity == "error" for d in found) else 0
+
+
+COMMANDS: list[click.Command] = [graph_group]
