@@ -189,9 +189,7 @@ class Executive:
 
     # -- fault response ------------------------------------------------------------------
     def safe_stop(self, fault: Fault) -> None:
-        """Record the fault and stop in the graph's safe posture (best effort, never raises)."""
-        self.emit(Event.FAULT, code=fault.kind, detail=fault.message, kind=fault.kind,
-                  details=fault.details, posture=self.plant.posture)
+        """Stop in the graph's safe posture (best effort, never raises) and record it."""
         target = self.graph.safe_posture
         reached = self.plant.posture == target
         problem = ""
@@ -231,6 +229,8 @@ class Executive:
             if fault is None:
                 fault = dispatch(self, step)
             if fault is not None:
+                self.emit(Event.FAULT, code=fault.kind, detail=fault.message, kind=fault.kind,
+                          details=fault.details, posture=self.plant.posture)
                 self.onboard.failed += 1
                 self.emit(Event.CMD_FAILED, index=step.index, cmd=step.name,
                           reason=fault.message, fault=fault.kind)
