@@ -11,6 +11,8 @@ from pathlib import Path
 
 import click
 
+from rstar_exec.errors import InputError
+
 _GRAPH_OPTION = click.option("--graph", "graph_path", type=click.Path(), default=None,
                              help="Graph YAML (default: the shipped robosimian one).")
 _FORMAT_OPTION = click.option("--format", "fmt", type=click.Choice(["text", "json"]),
@@ -135,13 +137,29 @@ def dot_command(graph_path: str | None, out_path: str | None, png: bool) -> int:
 
 @graph_group.command("check")
 @click.argument("files", nargs=-1, required=True, type=click.Path())
+@click.option("--dictionary", "dictionary_path", type=click.Path(), default=None,
+              help="Also check each valid graph against this dictionary YAML.")
 @_FORMAT_OPTION
-def check_command(files: tuple[str, ...], fmt: str) -> int:
+def check_command(files: tuple[str, ...], dictionary_path: str | None, fmt: str) -> int:
     """Validate graph files; print every located diagnostic. Exit 0 valid, 1 invalid."""
     from rstar_exec.cli import emit_diagnostics
-    from rstar_exec.feasibility_graph import check_graph_file
+    from rstar_exec.feasibility_graph import check_against_dictionary, parse_document
+    from rstar_exec.yamlio import load_file
 
-    found = [d for f in files for d in check_graph_file(f)]
+    dictionary = None
+    if dictionary_path is not None:
+        from rstar_exec.dictionary import load_dictionary
+
+        dictionary = load_dictionary(dictionary_path)
+    found = []
+    for name in files:
+        try:
+            graph, problems = parse_document(load_file(name))
+        except InputError as exc:
+            graph, problems = None, list(exc.diagnostics)
+        found.extend(problems)
+        if graph is not None and dictionary is not None:
+            found.extend(check_against_dictionary(graph, dictionary))
     emit_diagnostics(found, fmt)
     return 1 if any(d.severity == "error" for d in found) else 0
 

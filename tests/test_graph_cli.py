@@ -103,3 +103,11 @@ def test_check_command(capsys):
 def test_unwritable_out_is_a_clean_error(capsys, tmp_path):
     code, _, err = run(["graph", "dot", "--out", str(tmp_path / "missing" / "g.dot")], capsys)
     assert code == 1 and "Traceback" not in err and os.listdir(tmp_path) == []
+
+
+def test_check_against_a_dictionary(capsys):
+    from rstar_exec.dictionary import DEFAULT_DICTIONARY_PATH
+
+    code, out, _ = run(["graph", "check", str(DATA / "mini_graph.yaml"), "--dictionary",
+                        str(DEFAULT_DICTIONARY_PATH)], capsys)
+    assert code == 1 and "graph-dict-no-mobility" in out and "INCHWORM" in out

@@ -8,6 +8,7 @@ Public API::
     g.path_to_mode("STOWED", "SCULL"); g.transition_matrix(); g.lower_bounds()
 """
 
+from rstar_exec.feasibility_graph.dictionary_check import check_against_dictionary
 from rstar_exec.feasibility_graph.graph import FeasibilityGraph
 from rstar_exec.feasibility_graph.loader import (
     build_graph,
@@ -23,5 +24,5 @@ Path = GraphPath  # the name interfaces.md gives the path value
 
 __all__ = [
     "N_JOINTS", "WEIGHTS", "FeasibilityGraph", "GraphPath", "Path", "Posture", "Primitive",
-    "build_graph", "check_graph_file", "load_graph", "parse_document", "shipped_path",
+    "build_graph", "check_against_dictionary", "check_graph_file", "load_graph", "parse_document", "shipped_path",
 ]

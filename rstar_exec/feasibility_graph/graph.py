@@ -39,8 +39,23 @@ class FeasibilityGraph:
     """
 
     def __init__(self, name: str, version: int, modes: Sequence[str],
-                 postures: Iterable[Posture], primitives: Iterable[Primitive]) -> None:
-        """Index already-validated parts; use ``load_graph``/``build_graph`` instead."""
+                 postures: Iterable[Posture], primitives: Iterable[Primitive], *,
+                 source: str = "<graph>",
+                 locations: Mapping[tuple[str, ...], tuple[int, int]] | None = None) -> None:
+        """Index already-validated parts; use ``load_graph``/``build_graph`` instead.
+
+        Args:
+            name: the graph's name.
+            version: its version.
+            modes: the modes, in dictionary order.
+            postures: the postures.
+            primitives: the primitives.
+            source: the file it came from (diagnostics carry it).
+            locations: ``("modes",)``, ``("postures", NAME)`` or ``("primitives", NAME)``
+                -> (line, column) in ``source``, for later located diagnostics.
+        """
+        self.source = source
+        self._locations = dict(locations or {})
         self.name = name
         self.version = version
         self.modes: tuple[str, ...] = tuple(modes)
@@ -79,6 +94,10 @@ class FeasibilityGraph:
                 "primitives": [p.model_dump(mode="json") for p in self.primitives.values()]}
         text = json.dumps(body, sort_keys=True, separators=(",", ":"), allow_nan=False)
         return hashlib.sha256(text.encode("utf-8")).hexdigest()
+
+    def locate(self, *key: str) -> tuple[int, int]:
+        """Return the (line, column) of ``("modes",)`` or ``(section, name)`` in the source."""
+        return self._locations.get(tuple(key), (1, 1))
 
     # -- lookups ---------------------------------------------------------------------
 

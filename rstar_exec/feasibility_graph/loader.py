@@ -101,8 +101,13 @@ def parse_document(doc: Document) -> tuple[FeasibilityGraph | None, list[Diagnos
     problems.extend(check_parts(doc, modes, postures, primitives, complete=complete))
     if any(d.severity == "error" for d in problems) or header is None:
         return None, problems
+    locations = {("modes",): doc.locate_key(("modes",))}
+    for section, items in (("postures", postures), ("primitives", primitives)):
+        for i, item in items:
+            locations[(section, item.name)] = doc.locate((section, i, "name"))
     graph = FeasibilityGraph(header.graph, header.version, header.modes,
-                             (p for _, p in postures), (p for _, p in primitives))
+                             (p for _, p in postures), (p for _, p in primitives),
+                             source=doc.path, locations=locations)
     return graph, problems
 
 
