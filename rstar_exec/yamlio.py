@@ -11,8 +11,9 @@ located diagnostic each:
   tags of any kind;
 - nesting deeper than a cap, more nodes than a cap, a scalar longer than a cap;
 - duplicate keys (PyYAML silently keeps the last), keys that are not strings;
-- NaN or infinite numbers, YAML 1.1 traps: ``yes/no/on/off`` booleans and base-60
-  numbers such as ``1:30`` (write ``true``/``false`` or quote the value).
+- NaN or infinite numbers, YAML 1.1 traps: ``yes/no/on/off`` booleans, base-60
+  numbers such as ``1:30``, leading-zero octals and exponents without a sign such as
+  ``1.5e3`` (a string in YAML 1.1; write ``true``/``false``, ``1.5e+3``, or quote it).
 
 It keeps the line and column of every value, so a checker can point at it:
 :meth:`Document.locate` maps a pydantic error location back to a line.
@@ -94,6 +95,9 @@ class Document:
 _AMBIGUOUS_BOOL = {"yes", "no", "on", "off", "y", "n"}
 _INT_DEC = re.compile(r"^[-+]?(0|[1-9][0-9_]*)$")
 _FLOAT_SPECIAL = re.compile(r"^[-+]?\.(inf|nan)$", re.IGNORECASE)
+# 1e5, 1.5e3: numbers in YAML 1.2 and JSON, strings in YAML 1.1 (its float needs "e+3")
+_UNSIGNED_EXPONENT = re.compile(
+    r"^[-+]?([0-9][0-9_]*(\.[0-9_]*)?|\.[0-9][0-9_]*)[eE][0-9]+$")
 _resolver = yaml.resolver.Resolver()
 
 
@@ -153,8 +157,19 @@ def _scalar(path: str, ev: yaml.ScalarEvent, limits: Limits) -> Any:
             raise _fail(path, ev.start_mark, "yaml-non-finite",
                         f"'{value}' overflows to an infinite number")
         return number
+    if _UNSIGNED_EXPONENT.match(value):
+        raise _fail(path, ev.start_mark, "yaml-ambiguous",
+                    f"'{value}' is a string in YAML 1.1 (an exponent needs its sign); write "
+                    f"{_signed_exponent(value)} for the number, or quote it for the text")
     # timestamps and anything else implicit stay the text that was written
     return value
+
+
+def _signed_exponent(value: str) -> str:
+    mantissa, _, exponent = value.lower().partition("e")
+    if "." not in mantissa:
+        mantissa += ".0"
+    return f"{mantissa}e+{exponent}"
 
 
 def load_text(text: str | bytes, path: str = "<string>",
@@ -190,6 +205,11 @@ def load_text(text: str | bytes, path: str = "<string>",
     except yaml.MarkedYAMLError as exc:
         mark = exc.problem_mark or exc.context_mark
         problem = exc.problem or exc.context or "malformed YAML"
+        if "nesting depth" in problem:
+            # libyaml's scanner reads ahead and hits its own depth limit (1000) before the
+            # parser hands over the event that would trip our cap: same refusal, same rule.
+            raise _fail(path, mark, "yaml-too-deep",
+                        f"nesting deeper than {limits.max_depth} levels") from None
         raise _fail(path, mark, "yaml-syntax", f"not valid YAML: {problem}") from None
     except yaml.YAMLError as exc:
         raise InputError([Diagnostic(path, 1, 1, "yaml-syntax",

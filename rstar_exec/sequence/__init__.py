@@ -29,9 +29,10 @@ from rstar_exec.sequence.model import (
     SequenceHeader,
 )
 from rstar_exec.sequence.parse import parse_sequence
+from rstar_exec.sequence.rules import RULES
 
 __all__ = [
-    "EFFECTS", "Budgets", "CheckResult", "DictionaryPin", "Estimate", "Plan", "PlanCommand",
+    "EFFECTS", "RULES", "Budgets", "CheckResult", "DictionaryPin", "Estimate", "Plan", "PlanCommand",
     "Sequence", "SequenceCommand", "SequenceHeader", "budgets_of", "check_document",
     "check_file", "load_sequence", "make_plan", "parse_sequence", "validate",
 ]

@@ -113,7 +113,7 @@ def _command_diagnostic(doc: Document, dictionary: Dictionary, index: int, entry
         return doc.diagnostic(where, "out-of-range",
                               f"{name}.{arg_name} = {_show(value)} is out of range: "
                               f"{arg.describe()}")
-    if kind == "literal_error":
+    if kind == "literal_error" and isinstance(value, str):
         hint = did_you_mean(str(value), arg.values)
         return doc.diagnostic(where, "not-in-enum",
                               f"{name}.{arg_name} = {_show(value)} is not one of "

@@ -1,4 +1,8 @@
-"""Static rules that need only the sequence and its dictionary: pin and hazards."""
+"""Static rules that need only the sequence and its dictionary: pin and hazards.
+
+:data:`RULES` lists every rule id the sequence checker reports (besides the YAML door's
+``yaml-*`` and ``file-unreadable``), with what it means.
+"""
 
 from __future__ import annotations
 
@@ -6,6 +10,31 @@ from rstar_exec.diagnostics import Diagnostic
 from rstar_exec.dictionary.model import Dictionary
 from rstar_exec.sequence.commands import ACK_FIELD
 from rstar_exec.sequence.model import Sequence
+
+RULES: dict[str, str] = {
+    "missing-field": "a required top-level or command field is absent (sol, cmd, ...)",
+    "unknown-field": "a field the sequence format does not have (did-you-mean given)",
+    "field-invalid": "a top-level field of the wrong type or out of its range",
+    "too-many-commands": "more commands than the dictionary's max_sequence_commands",
+    "command-shape": "a command entry (or its args) is not a mapping",
+    "unknown-command": "a mnemonic the dictionary does not define (did-you-mean given)",
+    "unknown-argument": "an argument the command does not take",
+    "missing-argument": "a required argument is absent",
+    "argument-type": "a value of the wrong type (a bool where a number belongs, ...)",
+    "out-of-range": "a number outside the argument's [min, max], a string too long",
+    "not-in-enum": "a name that is not one of the argument's values",
+    "dictionary-pin": "the sequence's dictionary name, version or sha256 does not match",
+    "hazard-unacknowledged": "a hazardous command without an ack_hazard reason",
+    "command-after-stop": "a command after STOP, which would never run",
+    "start-posture-unknown": "start_posture is not a posture of the graph",
+    "posture-unreachable": "GOTO_POSTURE to a posture the graph cannot reach from here",
+    "mode-unreachable": "a TRAVERSE whose mode's posture (or primitive) is out of reach",
+    "precondition-unreachable": "a command whose precondition posture is out of reach",
+    "unsafe-end": "the sequence ends where the safe posture cannot be reached",
+    "energy-budget": "estimated energy exceeds the sol's energy budget",
+    "duration-budget": "estimated duration exceeds the sol's duration budget",
+    "sequence-incomplete": "make_plan() on a sequence whose commands did not all type-check",
+}
 
 
 def check_pin(sequence: Sequence, dictionary: Dictionary) -> list[Diagnostic]:
