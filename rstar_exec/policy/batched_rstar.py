@@ -50,7 +50,7 @@ def check_costs(costs: object, valid: object, n: int) -> tuple[np.ndarray, np.nd
     if not ok.all():
         k = int(np.flatnonzero(~ok)[0])
         raise CostError(f"replica {k}: measured cost must be a finite number >= 0 J/m, got "
-                        f"{c[k]!r} ({int((~ok).sum())} bad); no replica was updated")
+                        f"{float(c[k])!r} ({int((~ok).sum())} bad); no replica was updated")
     return c, v
 
 
