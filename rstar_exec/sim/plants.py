@@ -27,8 +27,15 @@ def _surrogate(scenario: Scenario, graph: FeasibilityGraph, seed: Seed, **opts: 
     return SurrogatePlant(scenario, graph, np.random.default_rng(seed), **opts)
 
 
+def _pybullet(scenario: Scenario, graph: FeasibilityGraph, seed: Seed, **opts: Any) -> Plant:
+    from rstar_exec.sim.pybullet.plant import PybulletPlant
+
+    return PybulletPlant(scenario, graph, seed, **opts)
+
+
 PLANTS: dict[str, Callable[..., Plant]] = {
     "surrogate": _surrogate,
+    "pybullet": _pybullet,
 }
 
 

@@ -1,0 +1,128 @@
+"""PD torque control and the motor/energy model (pure numpy: no simulator in here).
+
+Every joint runs in ``TORQUE_CONTROL`` with this PD, so the torque integrated for energy
+is exactly the torque applied (pybullet-notes: the built-in motors' reported torques move
+with the solver settings).
+
+Motor model, per joint, a voltage-driven DC motor behind its gearbox: electrical power
+is mechanical power plus copper loss, ``P = tau * omega + k_cu * tau**2``, where
+``k_cu = R / (k_t G)^2``. Regeneration is not recovered: the energy charged is
+``sum_j integral (max(tau_j omega_j, 0) + k_cu_j tau_j^2) dt`` (positive work + copper loss);
+net work ``integral tau omega dt`` is reported beside it. A joint whose brake is engaged
+(RoboSimian's limbs carry brakes; seed 002's operators switched "active articulation" on
+and off) holds with the brake, which costs nothing: its torque is applied but not charged.
+
+The wheels' velocity loop is the voltage drive itself: commanding the motor voltage for a
+speed omega* gives ``tau = k_b (omega* - omega)`` with the motor's own damping
+``k_b = (k_t G)^2 / R = 1 / k_cu``, which is why a pulled, driving robot is back-driven
+at a finite speed rather than held (seed 002's rope pulls drag it back).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from rstar_exec.sim.pybullet.model import JOINTS_PER_LIMB, N_JOINTS
+
+WHEEL_SLOTS = np.arange(JOINTS_PER_LIMB - 1, N_JOINTS, JOINTS_PER_LIMB)
+LIMB_SLOTS = np.array([i for i in range(N_JOINTS) if i % JOINTS_PER_LIMB != 7])
+
+
+@dataclass(frozen=True, slots=True)
+class MotorModel:
+    """Gains and motor constants (one frozen set for the whole robot).
+
+    Attributes:
+        kp: limb joint stiffness, N m/rad.
+        kd: limb joint damping, N m s/rad (explicit: wants dt < 2 I_min / kd).
+        ki: limb joint integral gain, N m/(rad s): removes the sag under the body's weight.
+        i_limit: cap of the integral term, N m.
+        tau_max: limb joint torque limit, N m (the URDF effort).
+        wheel_kb: wheel motor damping k_b = (k_t G)^2 / R, N m s/rad (its velocity loop).
+        wheel_kp_hold: stiffness of a braked wheel about its held angle, N m/rad.
+        wheel_tau_max: wheel motor torque limit, N m.
+        brake_tau_max: holding limit of a brake, N m.
+        k_cu_limb: limb copper-loss coefficient R / (k_t G)^2, W/(N m)^2.
+    """
+
+    kp: float = 3000.0
+    kd: float = 30.0
+    ki: float = 3000.0
+    i_limit: float = 300.0
+    tau_max: float = 1000.0
+    wheel_kb: float = 16.0
+    wheel_kp_hold: float = 400.0
+    wheel_tau_max: float = 60.0
+    brake_tau_max: float = 1000.0
+    k_cu_limb: float = 0.002
+
+    @property
+    def k_cu_wheel(self) -> float:
+        """Return the wheel copper-loss coefficient, 1 / k_b (same motor constants)."""
+        return 1.0 / self.wheel_kb
+
+
+# wheel control modes (per wheel, per phase of a gait)
+WHEEL_DRIVE, WHEEL_HOLD, WHEEL_FREE = 0, 1, 2
+
+
+def pd_torques(motor: MotorModel, q: np.ndarray, qd: np.ndarray, q_ref: np.ndarray,
+               qd_ref: np.ndarray, integral: np.ndarray, wheel_mode: np.ndarray,
+               wheel_hold: np.ndarray) -> np.ndarray:
+    """Return the 32 commanded torques.
+
+    Args:
+        motor: gains and limits.
+        q, qd: measured joint angles and speeds (32).
+        q_ref, qd_ref: reference angles and speeds (32; wheel slots of ``q_ref`` unused).
+        integral: the limb joints' integral-term state (32), already updated.
+        wheel_mode: per wheel (4) one of WHEEL_DRIVE, WHEEL_HOLD, WHEEL_FREE.
+        wheel_hold: per wheel (4) the angle a held wheel keeps.
+    """
+    tau = motor.kp * (q_ref - q) + motor.kd * (qd_ref - qd) + integral
+    np.clip(tau, -motor.tau_max, motor.tau_max, out=tau)
+    wq, wqd = q[WHEEL_SLOTS], qd[WHEEL_SLOTS]
+    drive = np.clip(motor.wheel_kb * (qd_ref[WHEEL_SLOTS] - wqd),
+                    -motor.wheel_tau_max, motor.wheel_tau_max)
+    hold = np.clip(motor.wheel_kp_hold * (wheel_hold - wq) - motor.wheel_kb * wqd,
+                   -motor.brake_tau_max, motor.brake_tau_max)
+    tau[WHEEL_SLOTS] = np.where(wheel_mode == WHEEL_DRIVE, drive,
+                                np.where(wheel_mode == WHEEL_HOLD, hold, 0.0))
+    return tau
+
+
+@dataclass(slots=True)
+class EnergyMeter:
+    """Integrates power of the torques commanded over one primitive (the mutable shell)."""
+
+    positive_work_j: float = 0.0
+    net_work_j: float = 0.0
+    copper_loss_j: float = 0.0
+    braked_work_j: float = 0.0  # net work done by brakes (not charged; for the record)
+
+    @property
+    def energy_j(self) -> float:
+        """Return the charged electrical energy: positive work + copper loss."""
+        return self.positive_work_j + self.copper_loss_j
+
+    def add(self, tau: np.ndarray, omega: np.ndarray, charged: np.ndarray, k_cu: np.ndarray,
+            dt: float) -> None:
+        """Add one step: torque ``tau`` held for ``dt`` while the joints turned at ``omega``.
+
+        ``omega`` is the speed after the step: with the semi-implicit integrator the angle
+        advanced by ``omega * dt``, so ``tau * omega * dt`` is the work the torque did.
+        """
+        p = tau * omega
+        self.positive_work_j += float(np.sum(np.maximum(p, 0.0), where=charged)) * dt
+        self.net_work_j += float(np.sum(p, where=charged)) * dt
+        self.copper_loss_j += float(np.sum(k_cu * tau * tau, where=charged)) * dt
+        self.braked_work_j += float(np.sum(p, where=~charged)) * dt
+
+
+def copper_coefficients(motor: MotorModel) -> np.ndarray:
+    """Return the 32 copper-loss coefficients (limb joints, then wheels by slot)."""
+    k = np.full(N_JOINTS, motor.k_cu_limb)
+    k[WHEEL_SLOTS] = motor.k_cu_wheel
+    return k

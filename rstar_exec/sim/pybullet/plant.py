@@ -1,0 +1,194 @@
+"""``PybulletPlant``: the physics robot behind the ``Plant`` protocol.
+
+One world per process and settings, built once and re-used: a new plant restores the
+saved start state (``restoreState``, microseconds) instead of reloading the model
+(pybullet-notes). Each ``execute`` runs one feasibility-graph edge as a real motion and
+reports body displacement along +x (with the scenario's seeded odometry noise) and the
+electrical energy of the torques commanded (``motor.py``).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from rstar_exec.errors import PlantError
+from rstar_exec.sim.plant import Outcome
+from rstar_exec.sim.pybullet import gaits
+from rstar_exec.sim.pybullet.motor import LIMB_SLOTS, WHEEL_HOLD, EnergyMeter
+from rstar_exec.sim.pybullet.world import PhysicsWorld, WorldConfig
+from rstar_exec.sim.scenario import PullSlip
+
+if TYPE_CHECKING:
+    from rstar_exec.feasibility_graph import FeasibilityGraph
+    from rstar_exec.feasibility_graph.model import Primitive
+    from rstar_exec.sim.scenario import Scenario
+
+JOINT_TOLERANCE_RAD = 0.05  # a primitive must end within this of its target posture
+TILT_LIMIT_RAD = 0.35  # beyond this the body is taken as fallen
+START_SETTLE_S = 1.0
+
+# Worlds by (dt, solver iterations, start posture joints): the imperative shell's cache,
+# so that a campaign's many plants in one process share one client (never reload).
+_WORLDS: dict[tuple, tuple[PhysicsWorld, int]] = {}
+
+_GAITS = {"DRIVE": gaits.drive, "INCHWORM": gaits.inchworm, "SCULL": gaits.scull,
+          "WALK": gaits.walk}
+
+
+def _world(config: WorldConfig, friction: float, q0: np.ndarray) -> tuple[PhysicsWorld, int]:
+    key = (config, tuple(q0.tolist()))
+    if config.gui or key not in _WORLDS:
+        world = PhysicsWorld(config, friction, q0)
+        meter, hold = EnergyMeter(), np.zeros(4)
+        charged = np.ones(len(q0), bool)
+        zero = np.zeros(len(q0))
+        world.run(lambda t: (q0, zero, np.full(4, WHEEL_HOLD), charged), START_SETTLE_S,
+                  meter, hold)
+        entry = (world, world.save())
+        if config.gui:
+            return entry
+        _WORLDS[key] = entry
+    return _WORLDS[key]
+
+
+class PybulletPlant:
+    """The simulated RoboSimian-style robot.
+
+    Args:
+        scenario: terrain (friction, slope per segment), rope pulls, faults, noise.
+        graph: the feasibility graph: posture joint targets, primitive units and times.
+        seed: seeds the odometry and power noise (same draws, in the same order, as the
+            surrogate: two standard normals per mobility step).
+        gui: open the PyBullet viewer (a fresh world; never cached).
+        dt: physics time step in seconds.
+        posture: the starting posture (None: the graph's safe posture).
+    """
+
+    def __init__(self, scenario: Scenario, graph: FeasibilityGraph,
+                 seed: int | np.random.SeedSequence = 0, *, gui: bool = False,
+                 dt: float = 0.002, posture: str | None = None,
+                 solver_iterations: int = 30) -> None:
+        if not (0.0002 <= dt <= 0.004):
+            raise PlantError(f"dt {dt} s is outside [0.0002, 0.004] (PD stability, notes)")
+        self.scenario = scenario
+        self.graph = graph
+        self.posture: str = graph.safe_posture if posture is None else posture
+        if self.posture not in graph.postures:
+            raise PlantError(f"unknown start posture {self.posture!r}")
+        self._rng = np.random.default_rng(seed)
+        self.config = WorldConfig(dt=dt, solver_iterations=solver_iterations, gui=gui)
+        q0 = np.array(graph.postures[self.posture].joints)
+        friction = scenario.surface_at(0.0).friction
+        self.world, state = _world(self.config, friction, q0)
+        self.world.restore(state)
+        self.world.set_friction(friction)
+        self.world.set_slope(scenario.segment_at(0.0).slope_deg)
+        self._x_origin = float(self.world.base_pose()[0][0])
+        self.time_s = 0.0
+        self.steps = 0
+        self._wheel_hold = self.world.joint_state()[0][7::8].copy()
+        self._armed = [math.nan] * len(scenario.slips)
+        self._fault_left = [f.count if f.count is not None else -1 for f in scenario.faults]
+
+    @property
+    def position_m(self) -> float:
+        """Return the body's true displacement along +x since the start."""
+        return float(self.world.base_pose()[0][0]) - self._x_origin
+
+    def close(self) -> None:
+        """Release a viewer world (cached headless worlds stay for re-use)."""
+        if self.config.gui:
+            self.world.close()
+
+    # -- one edge ------------------------------------------------------------------
+    def _motion(self, primitive: Primitive) -> gaits.Motion:
+        q_from = np.array(self.graph.postures[primitive.from_posture].joints)
+        q_to = np.array(self.graph.postures[primitive.to_posture].joints)
+        if primitive.kind == "transition":
+            return gaits.transition(q_from, q_to, primitive.duration_s)
+        return _GAITS[primitive.mode or ""](q_from, primitive.distance_m, primitive.duration_s)
+
+    def _pull(self, x: float) -> list[tuple[float, float, float]]:
+        pulls = []
+        for i, slip in enumerate(self.scenario.slips):
+            if isinstance(slip, PullSlip):
+                if math.isnan(self._armed[i]) and x >= slip.at_m:
+                    self._armed[i] = self.time_s
+                if not math.isnan(self._armed[i]):
+                    pulls.append((self._armed[i], self._armed[i] + slip.duration_s,
+                                  slip.force_n))
+        return pulls
+
+    def _fault(self, x: float, mode: str) -> str | None:
+        for i, f in enumerate(self.scenario.faults):
+            if x >= f.at_m and mode in f.modes and self._fault_left[i] != 0:
+                if self._fault_left[i] > 0:
+                    self._fault_left[i] -= 1
+                return f.kind
+        return None
+
+    def execute(self, primitive: Primitive) -> Outcome:
+        """Run one primitive from the current posture as a real motion and measure it."""
+        if primitive.from_posture != self.posture:
+            return Outcome(0.0, 0.0, 0.0, {"position_m": self.position_m},
+                           fault="posture-mismatch")
+        x0 = self.position_m
+        seg = self.scenario.segment_at(x0)
+        self.world.set_friction(self.scenario.surfaces[seg.surface].friction)
+        self.world.set_slope(seg.slope_deg)
+        motion = self._motion(primitive)
+        mobility = primitive.kind == "mobility"
+        injected = self._fault(x0, primitive.mode or "") if mobility else None
+        reference = motion.reference
+        if injected == "locked-wheel":
+            # the FR wheel's brake seizes: the wheel is held whatever the gait asks
+            def reference(t: float, _ref=motion.reference):  # type: ignore[no-untyped-def]
+                q, qd, modes, charged = _ref(t)
+                modes = modes.copy()
+                modes[0] = WHEEL_HOLD
+                return q, qd, modes, charged
+        pulls = self._pull(x0)
+
+        def force(t: float) -> float:
+            return sum(f for a, b, f in pulls if a <= t < b)
+
+        meter = EnergyMeter()
+        self.world.t = self.time_s  # pulls are timed on the plant's clock
+        q, _ = self.world.run(reference, motion.duration_s, meter, self._wheel_hold,
+                              force if pulls else None)
+        n = int(round(motion.duration_s / self.config.dt))
+        self.steps += n
+        duration = n * self.config.dt
+        self.time_s += duration
+        true = self.position_m - x0
+        err = float(np.max(np.abs(q[LIMB_SLOTS] - motion.target[LIMB_SLOTS])))
+        tilt = self.world.tilt_rad()
+        fault = injected if injected in ("locked-wheel", "joint-tracking") else None
+        if err > JOINT_TOLERANCE_RAD or tilt > TILT_LIMIT_RAD:
+            fault = "joint-tracking"
+        else:
+            self.posture = primitive.to_posture
+        energy = meter.energy_j
+        measured = true
+        if mobility:
+            z0, z1 = self._rng.standard_normal(2)
+            nz = self.scenario.noise
+            sigma = math.hypot(nz.odometry_rel * primitive.distance_m, nz.odometry_abs_m)
+            measured = true + sigma * float(z1)
+            energy = energy * max(1.0 + nz.energy_rel * float(z0), 0.0)
+            if injected == "nan-odometry":
+                measured = math.nan
+            if injected == "nan-power":
+                energy = math.nan
+        telemetry = {
+            "position_m": self.position_m, "true_distance_m": true, "time_s": self.time_s,
+            "positive_work_j": meter.positive_work_j, "net_work_j": meter.net_work_j,
+            "copper_loss_j": meter.copper_loss_j, "braked_work_j": meter.braked_work_j,
+            "pull_n": max((f for a, b, f in pulls
+                           if a < self.time_s and b > self.time_s - duration), default=0.0),
+            "tilt_rad": tilt, "joint_error_rad": err, "sim_steps": float(n),
+        }
+        return Outcome(measured, energy, duration, telemetry, fault=fault)

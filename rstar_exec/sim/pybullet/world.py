@@ -1,0 +1,236 @@
+"""One PyBullet world: the ground, the robot, and the stepping loop with PD and metering.
+
+The world is built once per plant (one DIRECT client per process, pybullet-notes) and
+re-used across runs with ``saveState``/``restoreState``; motor commands are re-sent on
+every step anyway (torque commands last one step), so a restore loses nothing.
+
+Ground: one plane whose friction is the scenario surface's under the body (changed when
+the robot crosses into a new segment), and whose slope is modelled by tilting gravity
+(the robot feels the along-track component of its weight; the plane stays level, so a
+slope change at a segment boundary is a change of gravity, not a kink in the ground).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from rstar_exec.errors import PlantError
+from rstar_exec.sim.pybullet.model import N_JOINTS, WHEEL_RADIUS, joint_names, write_urdf
+from rstar_exec.sim.pybullet.motor import (
+    WHEEL_FREE,
+    EnergyMeter,
+    MotorModel,
+    copper_coefficients,
+    pd_torques,
+)
+
+GRAVITY = 9.81
+WHEEL_ROLLING_FRICTION = 0.0  # m: rolling-resistance coefficient 0.02 x wheel radius 0.12
+GROUND_FRICTION = 1.0  # contact mu = mu_wheel x mu_ground: the physical mu sits on the robot
+
+
+@dataclass(frozen=True, slots=True)
+class WorldConfig:
+    """Frozen settings of one world."""
+
+    dt: float = 0.002
+    solver_iterations: int = 30
+    gui: bool = False
+    motor: MotorModel = MotorModel()
+
+
+# A reference provider: t -> (q_ref[32], qd_ref[32], wheel_mode[4], charged[32])
+Reference = Callable[[float], tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]]
+
+
+class PhysicsWorld:
+    """A PyBullet client holding the ground and the robot, stepped under PD torque control."""
+
+    def __init__(self, config: WorldConfig, friction: float, start_q: np.ndarray) -> None:
+        """Connect, build the ground and robot, settle it in ``start_q`` and save the state.
+
+        Raises:
+            PlantError: when PyBullet cannot connect or load the robot.
+        """
+        import pybullet as p
+
+        self._p = p
+        self.config = config
+        self.cid = p.connect(p.GUI if config.gui else p.DIRECT)
+        if self.cid < 0:
+            raise PlantError("could not connect to PyBullet")
+        c = self.cid
+        p.setPhysicsEngineParameter(fixedTimeStep=config.dt, numSubSteps=0,
+                                    numSolverIterations=config.solver_iterations,
+                                    deterministicOverlappingPairs=1, physicsClientId=c)
+        p.setGravity(0, 0, -GRAVITY, physicsClientId=c)
+        plane = p.createCollisionShape(p.GEOM_PLANE, physicsClientId=c)
+        self.ground = p.createMultiBody(0, plane, physicsClientId=c)
+        p.changeDynamics(self.ground, -1, lateralFriction=GROUND_FRICTION, restitution=0.0,
+                         rollingFriction=0.0, spinningFriction=0.0, physicsClientId=c)
+        try:
+            self.robot = p.loadURDF(str(write_urdf()), basePosition=(0, 0, 1.2),
+                                    flags=p.URDF_USE_INERTIA_FROM_FILE, physicsClientId=c)
+        except p.error as exc:  # pragma: no cover - depends on the file system
+            raise PlantError(f"could not load the robot: {exc}") from None
+        names = [p.getJointInfo(self.robot, j, physicsClientId=c)[1].decode()
+                 for j in range(p.getNumJoints(self.robot, physicsClientId=c))]
+        if tuple(names) != joint_names():
+            raise PlantError("robot joints are not in the shared order")
+        self.joints = list(range(N_JOINTS))
+        for link in range(-1, N_JOINTS):
+            p.changeDynamics(self.robot, link, linearDamping=0.0, angularDamping=0.0,
+                             lateralFriction=friction, restitution=0.0,
+                             activationState=p.ACTIVATION_STATE_DISABLE_SLEEPING,
+                             physicsClientId=c)
+        for link in range(7, N_JOINTS, 8):
+            p.changeDynamics(self.robot, link, rollingFriction=WHEEL_ROLLING_FRICTION,
+                             physicsClientId=c)
+        # the default velocity motors would fight the PD: switch them off (pybullet-notes)
+        p.setJointMotorControlArray(self.robot, self.joints, p.VELOCITY_CONTROL,
+                                    forces=[0.0] * N_JOINTS, physicsClientId=c)
+        self.k_cu = copper_coefficients(config.motor)
+        self.t = 0.0
+        self.integral = np.zeros(N_JOINTS)
+        self.friction = friction
+        self.slope_deg = 0.0
+        self.external_force_n = 0.0
+        self._place(start_q)
+
+    # -- state -------------------------------------------------------------------------
+    def _place(self, q: np.ndarray) -> None:
+        """Put the robot in joint configuration ``q`` standing on the ground, at rest."""
+        p, c = self._p, self.cid
+        for j in self.joints:
+            p.resetJointState(self.robot, j, float(q[j]), 0.0, physicsClientId=c)
+        p.resetBasePositionAndOrientation(self.robot, (0, 0, 2.0), (0, 0, 0, 1),
+                                          physicsClientId=c)
+        lowest = min(p.getAABB(self.robot, link, physicsClientId=c)[0][2]
+                     for link in range(-1, N_JOINTS))
+        p.resetBasePositionAndOrientation(self.robot, (0, 0, 2.0 - lowest + 0.002),
+                                          (0, 0, 0, 1), physicsClientId=c)
+
+    def save(self) -> int:
+        """Return a saved-state id of the world as it is now."""
+        return self._p.saveState(physicsClientId=self.cid)
+
+    def restore(self, state_id: int, t: float = 0.0) -> None:
+        """Restore a saved state (motor commands are re-sent every step, so nothing is lost)."""
+        self._p.restoreState(stateId=state_id, physicsClientId=self.cid)
+        self.t = t
+        self.integral[:] = 0.0
+
+    def close(self) -> None:
+        """Disconnect the client (idempotent)."""
+        if self.cid >= 0:
+            try:
+                self._p.disconnect(physicsClientId=self.cid)
+            finally:
+                self.cid = -1
+
+    # -- environment -------------------------------------------------------------------
+    def set_friction(self, friction: float) -> None:
+        """Set the robot's contact friction (the ground is 1.0: this is the contact mu)."""
+        if friction != self.friction:
+            for link in range(-1, N_JOINTS):
+                self._p.changeDynamics(self.robot, link, lateralFriction=friction,
+                                       physicsClientId=self.cid)
+            self.friction = friction
+
+    def set_slope(self, slope_deg: float) -> None:
+        """Tilt gravity for a slope of ``slope_deg`` (uphill along +x is positive)."""
+        if slope_deg != self.slope_deg:
+            a = math.radians(slope_deg)
+            self._p.setGravity(-GRAVITY * math.sin(a), 0, -GRAVITY * math.cos(a),
+                               physicsClientId=self.cid)
+            self.slope_deg = slope_deg
+
+    # -- measurement -------------------------------------------------------------------
+    def joint_state(self) -> tuple[np.ndarray, np.ndarray]:
+        """Return joint angles and speeds (32 each)."""
+        states = self._p.getJointStates(self.robot, self.joints, physicsClientId=self.cid)
+        q = np.fromiter((s[0] for s in states), float, N_JOINTS)
+        qd = np.fromiter((s[1] for s in states), float, N_JOINTS)
+        return q, qd
+
+    def base_pose(self) -> tuple[np.ndarray, np.ndarray]:
+        """Return the base centre of mass position and its orientation quaternion."""
+        pos, orn = self._p.getBasePositionAndOrientation(self.robot, physicsClientId=self.cid)
+        return np.array(pos), np.array(orn)
+
+    def tilt_rad(self) -> float:
+        """Return the angle between the body's up axis and the world's up axis."""
+        _, orn = self.base_pose()
+        m = self._p.getMatrixFromQuaternion(orn)
+        return math.acos(max(-1.0, min(1.0, m[8])))
+
+    def wheel_contacts(self) -> int:
+        """Return how many wheels touch the ground now."""
+        n = 0
+        for link in range(7, N_JOINTS, 8):
+            if self._p.getContactPoints(self.robot, self.ground, linkIndexA=link,
+                                        physicsClientId=self.cid):
+                n += 1
+        return n
+
+    def lowest_point_z(self) -> float:
+        """Return the lowest z of the torso and sled box (ground contact of the belly)."""
+        return self._p.getAABB(self.robot, -1, physicsClientId=self.cid)[0][2]
+
+    # -- stepping ----------------------------------------------------------------------
+    def run(self, reference: Reference, duration_s: float, meter: EnergyMeter,
+            wheel_hold: np.ndarray,
+            force_n: Callable[[float], float] | None = None) -> tuple[np.ndarray, np.ndarray]:
+        """Step for ``duration_s`` tracking ``reference``; meter the energy; return (q, qd).
+
+        Args:
+            reference: t (since the start of this run) -> q_ref, qd_ref, wheel modes, charged.
+            duration_s: how long to run.
+            meter: accumulates positive work, net work and copper loss.
+            wheel_hold: per wheel, the angle a held wheel keeps (updated in place when a
+                wheel switches to held, so it holds where it stopped).
+            force_n: t -> backward pull on the torso in newtons (re-applied every step:
+                PyBullet clears external forces after each step).
+        """
+        p, c, dt = self._p, self.cid, self.config.dt
+        motor = self.config.motor
+        n = max(int(round(duration_s / dt)), 1)
+        q, qd = self.joint_state()
+        prev_mode = None
+        tau = np.zeros(N_JOINTS)
+        charged = np.zeros(N_JOINTS, bool)
+        ki_dt = motor.ki * dt
+        for i in range(n):
+            t = i * dt
+            q_ref, qd_ref, wheel_mode, charged = reference(t)
+            if prev_mode is not None:
+                switched = (wheel_mode != prev_mode) & (wheel_mode != WHEEL_FREE)
+                if switched.any():
+                    wheel_hold[switched] = q[7::8][switched]
+            prev_mode = wheel_mode
+            self.integral += ki_dt * (q_ref - q)
+            np.clip(self.integral, -motor.i_limit, motor.i_limit, out=self.integral)
+            self.integral[7::8] = 0.0
+            tau = pd_torques(motor, q, qd, q_ref, qd_ref, self.integral, wheel_mode, wheel_hold)
+            p.setJointMotorControlArray(self.robot, self.joints, p.TORQUE_CONTROL,
+                                        forces=tau.tolist(), physicsClientId=c)
+            if force_n is not None:
+                f = force_n(self.t)
+                if f:
+                    p.applyExternalForce(self.robot, -1, (-f, 0.0, 0.0), (0.0, 0.0, 0.0),
+                                         p.LINK_FRAME, physicsClientId=c)
+                self.external_force_n = f
+            p.stepSimulation(physicsClientId=c)
+            self.t += dt
+            q, qd = self.joint_state()
+            meter.add(tau, qd, charged, self.k_cu, dt)
+        return q, qd
+
+
+def wheel_ground_speed(omega: float) -> float:
+    """Return the ground speed of a wheel rolling without slip at ``omega`` rad/s."""
+    return omega * WHEEL_RADIUS
