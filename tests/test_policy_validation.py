@@ -132,6 +132,7 @@ def test_rng_refused() -> None:
 @pytest.mark.parametrize(("mutate", "message"), [
     (lambda s: s.update(policy="nope"), "not a policy snapshot"),
     (lambda s: s.update(version=2), "version 2 is not 1"),
+    (lambda s: s.update(extra=1), "unknown keys: extra"),
     (lambda s: s.pop("q"), "lacks 'q'"),
     (lambda s: s.update(q=[0.0]), "lists of one length"),
     (lambda s: s.update(q=[0.0, None, 0.0, 0.0]), "q values must be finite numbers"),

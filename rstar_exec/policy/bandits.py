@@ -35,6 +35,7 @@ class _Bandit:
     __slots__ = ("_actions", "_index", "_n", "_epsilon", "_rng", "_i", "_value", "_count",
                  "_last_explored")
     _name = ""
+    _extra_keys: tuple[str, ...] = ()
 
     def __init__(self, actions: Sequence[str], epsilon: float, rng: np.random.Generator) -> None:
         self._actions = check_actions(actions)
@@ -123,6 +124,11 @@ class _Bandit:
         name = cls._name
         if not isinstance(snap, Mapping) or snap.get("policy") != name:
             raise StateError(f"not a {name} snapshot: {str(snap)[:80]}")
+        keys = {"policy", "version", "actions", "epsilon", "value", "count", "action",
+                "explored", "rng", *cls._extra_keys}
+        unknown = sorted(set(map(str, snap)) - keys)
+        if unknown:
+            raise StateError(f"{name} snapshot has unknown keys: {', '.join(unknown)}")
         if snap.get("version") != SNAPSHOT_VERSION:
             raise StateError(f"{name} snapshot version {snap.get('version')!r} is not "
                              f"{SNAPSHOT_VERSION}")
@@ -166,6 +172,7 @@ class EpsilonGreedyBandit(_Bandit):
 
     __slots__ = ("_total",)
     _name = "mab"
+    _extra_keys = ("total",)
 
     def __init__(self, actions: Sequence[str], epsilon: float, rng: np.random.Generator) -> None:
         super().__init__(actions, epsilon, rng)
@@ -204,6 +211,7 @@ class NonStationaryBandit(_Bandit):
 
     __slots__ = ("_alpha",)
     _name = "mab-nonstationary"
+    _extra_keys = ("alpha",)
 
     def __init__(self, actions: Sequence[str], epsilon: float, alpha: float,
                  rng: np.random.Generator) -> None:

@@ -30,6 +30,9 @@ from rstar_exec.policy.views import ActionView
 
 _INF = math.inf
 SNAPSHOT_VERSION = 1
+_RSTAR_KEYS = frozenset({"policy", "version", "actions", "reference", "config", "q",
+                         "lower_bounds", "action"})
+_EPSILON_RSTAR_KEYS = _RSTAR_KEYS | {"epsilon", "rng", "explored"}
 
 
 @dataclass(frozen=True, slots=True)
@@ -216,15 +219,18 @@ class RStar:
         Raises:
             StateError: a malformed snapshot (wrong policy, version, shapes or values).
         """
-        agent = cls._restore_common(snap, "rstar")
-        return agent
+        return cls._restore_common(snap, "rstar", _RSTAR_KEYS)
 
     @classmethod
-    def _restore_common(cls, snap: Mapping, name: str, **extra: object) -> RStar:
+    def _restore_common(cls, snap: Mapping, name: str, keys: frozenset[str],
+                        **extra: object) -> RStar:
         from rstar_exec.errors import ConfigError
 
         if not isinstance(snap, Mapping) or snap.get("policy") != name:
             raise StateError(f"not a {name} snapshot: {str(snap)[:80]}")
+        unknown = sorted(set(map(str, snap)) - keys)
+        if unknown:
+            raise StateError(f"{name} snapshot has unknown keys: {', '.join(unknown)}")
         if snap.get("version") != SNAPSHOT_VERSION:
             raise StateError(f"{name} snapshot version {snap.get('version')!r} is not "
                              f"{SNAPSHOT_VERSION}")
@@ -315,6 +321,7 @@ class EpsilonRStar(RStar):
         if not isinstance(snap, Mapping) or "rng" not in snap or "epsilon" not in snap:
             raise StateError("epsilon-rstar snapshot lacks epsilon or rng")
         rng = generator_from_snapshot(snap["rng"])
-        agent = cls._restore_common(snap, "epsilon-rstar", epsilon=snap["epsilon"], rng=rng)
+        agent = cls._restore_common(snap, "epsilon-rstar", _EPSILON_RSTAR_KEYS,
+                                    epsilon=snap["epsilon"], rng=rng)
         agent._last_explored = bool(snap.get("explored", False))
         return agent
