@@ -7,7 +7,6 @@ from pathlib import Path
 
 from pydantic import ValidationError
 
-from rstar_exec.dictionary.canonical import sha256_of
 from rstar_exec.dictionary.located_errors import ErrorDict, located
 from rstar_exec.dictionary.model import Dictionary
 from rstar_exec.errors import InputError
@@ -31,7 +30,7 @@ def _rule(err: ErrorDict) -> tuple[str, str]:
 
 
 def dictionary_from_document(doc: Document) -> Dictionary:
-    """Build a :class:`Dictionary` from read YAML, stamping its content hash.
+    """Build a :class:`Dictionary` from read YAML.
 
     Raises:
         InputError: with every located problem pydantic found.
@@ -44,7 +43,7 @@ def dictionary_from_document(doc: Document) -> Dictionary:
         model = Dictionary.model_validate(doc.data)
     except ValidationError as exc:
         raise InputError(located(doc, exc, rule_for=_rule)) from None
-    return model.model_copy(update={"sha256": sha256_of(model)})
+    return model
 
 
 def load_dictionary(path: str | Path | None = None) -> Dictionary:

@@ -244,7 +244,6 @@ class Dictionary(_Strict):
     events: dict[Name, EventDef] = Field(default_factory=dict, max_length=4096)
     telemetry: dict[ChannelName, TelemetryChannel] = Field(default_factory=dict,
                                                            max_length=4096)
-    sha256: str = Field(default="", exclude=True)
 
     @model_validator(mode="before")
     @classmethod
@@ -265,6 +264,13 @@ class Dictionary(_Strict):
         _no_repeats("opcode", "commands", {n: c.opcode for n, c in self.commands.items()})
         _no_repeats("id", "events", {n: e.id for n, e in self.events.items()})
         return self
+
+    @property
+    def sha256(self) -> str:
+        """Return the hex sha256 of the canonical JSON form (recomputed: copies stay true)."""
+        from rstar_exec.dictionary.canonical import sha256_of
+
+        return sha256_of(self)
 
     def command(self, name: str) -> Command:
         """Return the command called ``name`` (KeyError if the dictionary has none)."""

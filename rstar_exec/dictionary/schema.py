@@ -20,7 +20,6 @@ SCHEMA_DRAFT = "https://json-schema.org/draft/2020-12/schema"
 def dictionary_schema() -> dict[str, Any]:
     """Return the JSON Schema of a dictionary file."""
     schema = Dictionary.model_json_schema(mode="validation")
-    schema.get("properties", {}).pop("sha256", None)  # computed, never written
     return {"$schema": SCHEMA_DRAFT, "$id": "rstar-exec/dictionary.schema.json", **schema}
 
 

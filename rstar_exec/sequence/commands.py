@@ -83,7 +83,7 @@ _CACHE: dict[str, CommandModels] = {}
 
 def models_for(dictionary: Dictionary) -> CommandModels:
     """Return the models of ``dictionary``, built once per content hash."""
-    key = dictionary.sha256 or f"{dictionary.name}:{dictionary.version}:{id(dictionary)}"
+    key = dictionary.sha256  # content, so an edited copy never reuses stale models
     models = _CACHE.get(key)
     if models is None:
         models = build_models(dictionary)
