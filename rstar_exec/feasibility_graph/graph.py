@@ -16,12 +16,14 @@ from types import MappingProxyType
 from rstar_exec.errors import GraphError
 from rstar_exec.feasibility_graph.model import Posture, Primitive
 from rstar_exec.feasibility_graph.planner import (
+    WEIGHTS,
     GraphPath,
+    Weighted,
     make_path,
     reachable_from,
     search,
-    shortest_path,
     unwind,
+    weigh,
     weight_of,
 )
 
@@ -77,6 +79,8 @@ class FeasibilityGraph:
                 self._mobility.setdefault(prim.mode, prim)
         # Out-edges sorted by name so every search visits them in one fixed order.
         self._out = {k: tuple(v) for k, v in out.items()}
+        # One weighted adjacency per weight: the search then reads plain floats.
+        self._by_weight = {w: weigh(self._out, w) for w in WEIGHTS}
         self._in = {k: tuple(v) for k, v in inbound.items()}
         self._callable = {k: tuple(v) for k, v in callable_from.items()}
         self._mode_posture = {p.mode: p.name for p in self.postures.values()
@@ -163,6 +167,10 @@ class FeasibilityGraph:
         self.posture(posture)
         return self._callable[posture]
 
+    def _weighted(self, weight: str) -> Mapping[str, Weighted]:
+        weight_of(weight)
+        return self._by_weight[weight]
+
     # -- paths -------------------------------------------------------------------------
 
     def shortest_path(self, a: str, b: str, weight: str = "energy") -> GraphPath:
@@ -185,7 +193,7 @@ class FeasibilityGraph:
         weight_of(weight)
         if a == b:
             return make_path(a, ())
-        return shortest_path(self._out, a, b, weight)
+        return unwind(search(self._weighted(weight), a, b), a, b)
 
     def path_to_mode(self, posture: str, mode: str, weight: str = "energy") -> GraphPath:
         """Return the cheapest path from ``posture`` to where ``mode``'s primitive starts."""
@@ -226,7 +234,7 @@ class FeasibilityGraph:
         matrix: dict[tuple[str, str], GraphPath] = {}
         for src in chosen:
             start = self._mode_posture[src]
-            settled = search(self._out, start, weight)
+            settled = search(self._weighted(weight), start)
             for dst in chosen:
                 end = self._mode_posture[dst]
                 matrix[(src, dst)] = (make_path(start, ()) if start == end

@@ -53,6 +53,6 @@ class GraphHeader(_Strict):
     graph: Annotated[str, Field(pattern=r"^[a-z][a-z0-9_-]{0,63}$")]
     version: Annotated[int, Field(ge=1, le=1_000_000)]
     description: str = Field(default="", max_length=2000)
-    modes: tuple[Name, ...] = Field(min_length=1, max_length=64)
+    modes: tuple[Name, ...] = Field(min_length=1, max_length=1024)
     postures: Annotated[list, Field(min_length=1, max_length=100_000)]
     primitives: Annotated[list, Field(min_length=1, max_length=1_000_000)]

@@ -29,6 +29,7 @@ WEIGHTS: dict[str, Callable[[Primitive], float]] = {
 }
 
 OutEdges = Mapping[str, Sequence[Primitive]]
+Weighted = tuple[tuple[str, float, Primitive], ...]
 
 
 @dataclass(frozen=True, slots=True)
@@ -85,42 +86,73 @@ def make_path(start: str, primitives: Sequence[Primitive]) -> GraphPath:
                      distance_m=sum((p.distance_m for p in chain), 0.0))
 
 
-def search(out_edges: OutEdges, source: str, weight: str = "energy",
+def weigh(out_edges: OutEdges, weight: str) -> dict[str, Weighted]:
+    """Return posture -> ((next posture, edge weight, primitive), ...), order kept.
+
+    Raises:
+        GraphError: if ``weight`` is unknown.
+    """
+    cost_of = weight_of(weight)
+    return {node: tuple((e.to_posture, cost_of(e), e) for e in edges)
+            for node, edges in out_edges.items()}
+
+
+def search(adjacency: Mapping[str, Weighted], source: str,
            target: str | None = None) -> dict[str, Primitive | None]:
     """Run Dijkstra from ``source`` and return the predecessor edge of each posture reached.
 
     Args:
-        out_edges: posture -> its outgoing transition primitives (all weights > 0).
+        adjacency: from :func:`weigh` (every weight > 0).
         source: the start posture (maps to ``None`` in the result).
-        weight: ``energy`` or ``duration``.
         target: stop as soon as this posture is settled.
 
     Returns:
         posture -> the last primitive of its cheapest path (``None`` for ``source``),
         for every posture settled.
     """
-    cost_of = weight_of(weight)
-    best: dict[str, tuple[float, int, tuple[str, ...]]] = {source: (0.0, 0, ())}
+    # The heap orders by (cost, hops) only: appending an edge always raises hops, so two
+    # labels equal in (cost, hops) never improve each other and their pop order is moot.
+    # Name sequences are compared only on an exact (cost, hops) tie, by walking the
+    # (already final) predecessor chains — rare with real figures, so nearly free.
+    best: dict[str, tuple[float, int]] = {source: (0.0, 0)}
     pred: dict[str, Primitive | None] = {source: None}
     settled: dict[str, Primitive | None] = {}
-    heap: list[tuple[float, int, tuple[str, ...], str]] = [(0.0, 0, (), source)]
+    heap: list[tuple[float, int, str]] = [(0.0, 0, source)]
+    pop, push = heapq.heappop, heapq.heappush
     while heap:
-        cost, hops, names, node = heapq.heappop(heap)
-        if node in settled or best[node] != (cost, hops, names):
-            continue  # a stale entry: a better label was pushed since
+        cost, hops, node = pop(heap)
+        if node in settled:
+            continue  # a stale entry: the posture was settled by a better label
         settled[node] = pred[node]
         if node == target:
             break
-        for edge in out_edges.get(node, ()):
-            nxt = edge.to_posture
+        hops += 1
+        for nxt, w, edge in adjacency.get(node, ()):
             if nxt in settled:
                 continue
-            label = (cost + cost_of(edge), hops + 1, (*names, edge.name))
-            if nxt not in best or label < best[nxt]:
+            label = (cost + w, hops)
+            old = best.get(nxt)
+            if old is None or label < old:
                 best[nxt] = label
                 pred[nxt] = edge
-                heapq.heappush(heap, (*label, nxt))
+                push(heap, (cost + w, hops, nxt))
+            elif label == old and (_names(settled, node) + (edge.name,)
+                                   < _names(settled, nxt, pred[nxt])):
+                pred[nxt] = edge
     return settled
+
+
+def _names(settled: Mapping[str, Primitive | None], node: str,
+           last: Primitive | None = None) -> tuple[str, ...]:
+    """Return the primitive names of the settled chain to ``node`` (then ``last``)."""
+    chain: list[str] = [last.name] if last is not None else []
+    if last is not None:
+        node = last.from_posture
+    while (edge := settled[node]) is not None:
+        chain.append(edge.name)
+        node = edge.from_posture
+    chain.reverse()
+    return tuple(chain)
 
 
 def unwind(settled: Mapping[str, Primitive | None], source: str, target: str) -> GraphPath:
@@ -147,7 +179,7 @@ def shortest_path(out_edges: OutEdges, source: str, target: str,
     Raises:
         GraphError: if ``target`` cannot be reached or ``weight`` is unknown.
     """
-    return unwind(search(out_edges, source, weight, target), source, target)
+    return unwind(search(weigh(out_edges, weight), source, target), source, target)
 
 
 def reachable_from(out_edges: OutEdges, source: str) -> set[str]:

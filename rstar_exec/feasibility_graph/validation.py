@@ -31,7 +31,7 @@ from collections.abc import Sequence
 
 from rstar_exec.diagnostics import Diagnostic
 from rstar_exec.feasibility_graph.model import Posture, Primitive
-from rstar_exec.feasibility_graph.planner import WEIGHTS, search, unwind
+from rstar_exec.feasibility_graph.planner import WEIGHTS, search, unwind, weigh
 from rstar_exec.yamlio import Document
 
 ZERO_COST = 1e-3  # J or s: below what a ground test can tell from nothing
@@ -247,7 +247,7 @@ def _check_zero_cost_cycles(doc: Document, primitives: IndexedPrim,
         cheap = [(i, p) for i, p in primitives if cost_of(p) < ZERO_COST]
         edges = _out_edges(cheap, by_name)
         for prim in sorted((p for es in edges.values() for p in es), key=lambda p: p.name):
-            back = search(edges, prim.to_posture, weight, prim.from_posture)
+            back = search(weigh(edges, weight), prim.to_posture, prim.from_posture)
             if prim.from_posture not in back:
                 continue
             path = unwind(back, prim.to_posture, prim.from_posture)
