@@ -65,6 +65,8 @@ class Bound(_Strict):
         completes: every run reaches the goal (no stall, no fault).
         return: every run that left the reference returned to it within ``max_m``.
 
+    ``energy``: the envelope is checked on the energy of the mobility primitives alone
+    (the cost levels of Fig. 8) or on the total, transitions included.
     ``expect: fail`` states the bound must be violated (a baseline shown unbounded);
     it is then reported ``demonstrated``, or ``not-demonstrated`` (a failure) if it held.
     """
@@ -74,6 +76,7 @@ class Bound(_Strict):
     policies: tuple[Label, ...] = Field(min_length=1, max_length=64, strict=False)
     noise_levels: tuple[Label, ...] | None = Field(default=None, max_length=64, strict=False)
     expect: Literal["hold", "fail"] = "hold"
+    energy: Literal["mobility", "total"] = "mobility"
     margin_rel: Annotated[float, Field(ge=0.0, le=10.0, allow_inf_nan=False)] = 0.0
     margin_j: Annotated[float, Field(ge=0.0, le=1e7, allow_inf_nan=False)] = 0.0
     max_j: Annotated[float, Field(gt=0.0, le=1e9, allow_inf_nan=False)] | None = None

@@ -1,0 +1,157 @@
+"""Run a campaign: every (policy, noise level) cell, in chunks, locally or on Dask.
+
+Runs are cut into chunks of ``loop.chunk_runs`` consecutive run indices; a task is one
+chunk of one cell and is a pure function of the campaign and its indices (world seeds
+come from the run index alone, ``vv.worlds``), so results do not depend on the number of
+workers, the executor or the order tasks finish in: they are merged in task order.
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+from collections.abc import Callable, Sequence
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from dataclasses import dataclass
+
+import numpy as np
+
+from rstar_exec.sim.noise import NoiseLevel
+from rstar_exec.sim.scenario import Scenario
+from vv.bounds import BoundResult, evaluate_bounds
+from vv.campaign import Campaign, LoadedCampaign, PolicyEntry
+from vv.loop import traverse_batch
+from vv.summary import ChunkSummary, envelope_levels, merge, summarise
+from vv.worlds import shipped_graph
+
+Progress = Callable[[int, int], None]
+
+
+@dataclass(frozen=True, slots=True)
+class Task:
+    """One chunk of one cell: runs ``[start, stop)`` of ``cells[cell]``."""
+
+    campaign: Campaign
+    scenario: Scenario
+    cell: int
+    start: int
+    stop: int
+
+
+@dataclass(frozen=True, slots=True)
+class CampaignResult:
+    """Everything a report shows: the cells' merged summaries and the bound verdicts."""
+
+    loaded: LoadedCampaign
+    campaign: Campaign
+    cells: tuple[tuple[PolicyEntry, NoiseLevel], ...]
+    summaries: tuple[ChunkSummary, ...]
+    bounds: tuple[BoundResult, ...]
+    c_lo: float
+    c_hi: float
+    grid: np.ndarray
+
+    @property
+    def passed(self) -> bool:
+        """Tell whether every bound holds (or, expected to fail, was demonstrated)."""
+        return all(b.ok for b in self.bounds)
+
+
+def cells_of(campaign: Campaign) -> tuple[tuple[PolicyEntry, NoiseLevel], ...]:
+    """Return the cells, policy-major, in the campaign's order."""
+    return tuple((p, n) for p in campaign.policies for n in campaign.noise_levels)
+
+
+def distance_grid(campaign: Campaign) -> np.ndarray:
+    """Return the distances at which every run's energy is sampled for the envelope plot."""
+    return np.linspace(0.0, campaign.total_distance_m, campaign.loop.grid_points)
+
+
+def plan(campaign: Campaign, scenario: Scenario) -> list[Task]:
+    """Cut the campaign into tasks, in the order their results are merged."""
+    size = campaign.loop.chunk_runs
+    return [Task(campaign, scenario, c, s, min(s + size, campaign.runs))
+            for c in range(len(cells_of(campaign)))
+            for s in range(0, campaign.runs, size)]
+
+
+def run_task(task: Task) -> ChunkSummary:
+    """Run one task (any process: it only reads its arguments and package data)."""
+    graph = shipped_graph()
+    campaign = task.campaign
+    entry, level = cells_of(campaign)[task.cell]
+    result = traverse_batch(campaign, task.scenario, graph, entry, level,
+                            range(task.start, task.stop))
+    c_lo, c_hi = envelope_levels(campaign, graph.lower_bounds())
+    mine = [b for b in campaign.bounds if entry.label in b.policies
+            and (b.noise_levels is None or level.name in b.noise_levels)]
+    return summarise(task.cell, result, mine, c_lo, c_hi, distance_grid(campaign),
+                     campaign.loop.trace_runs)
+
+
+def _run_local(tasks: Sequence[Task], workers: int, progress: Progress) -> list[ChunkSummary]:
+    out: list[ChunkSummary | None] = [None] * len(tasks)
+    if workers <= 1:
+        for i, t in enumerate(tasks):
+            out[i] = run_task(t)
+            progress(i + 1, len(tasks))
+    else:
+        with ProcessPoolExecutor(max_workers=workers) as pool:
+            futures = {pool.submit(run_task, t): i for i, t in enumerate(tasks)}
+            for done, fut in enumerate(as_completed(futures), 1):
+                out[futures[fut]] = fut.result()
+                progress(done, len(tasks))
+    return [o for o in out if o is not None]
+
+
+def _run_dask(tasks: Sequence[Task], address: str, progress: Progress) -> list[ChunkSummary]:
+    from distributed import Client
+    from distributed import as_completed as dask_completed
+
+    with Client(address, set_as_default=False) as client:
+        futures = client.map(run_task, list(tasks), pure=False)
+        for done, _ in enumerate(dask_completed(futures), 1):
+            progress(done, len(tasks))
+        return list(client.gather(futures))
+
+
+def stderr_progress(done: int, total: int) -> None:
+    """Print a plain-text progress bar on stderr (a new line per update off a terminal)."""
+    width = 30
+    filled = width * done // max(total, 1)
+    bar = "#" * filled + "." * (width - filled)
+    end = "\r" if sys.stderr.isatty() and done < total else "\n"
+    if sys.stderr.isatty() or done == total or done % max(total // 10, 1) == 0:
+        sys.stderr.write(f"vv: [{bar}] {done}/{total} chunks{end}")
+        sys.stderr.flush()
+
+
+def run_campaign(loaded: LoadedCampaign, *, runs: int | None = None, workers: int | None = None,
+                 scheduler: str | None = None,
+                 progress: Progress | None = None) -> CampaignResult:
+    """Run every cell of a loaded campaign and check its bounds.
+
+    Args:
+        loaded: the campaign and its scenario.
+        runs: override of the campaign's number of runs.
+        workers: local worker processes (default: the CPU count; 1 runs in-process).
+        scheduler: a Dask scheduler address; when given, tasks run there instead.
+        progress: called with (tasks done, tasks in all) as tasks finish.
+    """
+    campaign = loaded.campaign
+    if runs is not None:
+        campaign = campaign.model_copy(update={"runs": runs})
+    tasks = plan(campaign, loaded.scenario)
+    report = progress or (lambda done, total: None)
+    if scheduler is not None:
+        parts = _run_dask(tasks, scheduler, report)
+    else:
+        parts = _run_local(tasks, workers if workers is not None else (os.cpu_count() or 1),
+                           report)
+    cells = cells_of(campaign)
+    merged = tuple(merge([p for p in parts if p.cell == c]) for c in range(len(cells)))
+    graph = shipped_graph()
+    c_lo, c_hi = envelope_levels(campaign, graph.lower_bounds())
+    verdicts = evaluate_bounds(campaign, cells, merged)
+    return CampaignResult(loaded, campaign, cells, merged, verdicts, c_lo, c_hi,
+                          distance_grid(campaign))
