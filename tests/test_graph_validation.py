@@ -4,9 +4,12 @@ import re
 from pathlib import Path
 
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from rstar_exec.errors import InputError
-from rstar_exec.feasibility_graph import check_graph_file, load_graph
+from rstar_exec.feasibility_graph import check_graph_file, load_graph, parse_document
+from rstar_exec.yamlio import Document
 
 DATA = Path(__file__).parent / "data"
 BAD = sorted((DATA / "bad_graphs").glob("*.yaml"))
@@ -84,3 +87,31 @@ def test_hostile_yaml_is_refused_through_yamlio(tmp_path):
     lst = tmp_path / "list.yaml"
     lst.write_text("- 1\n")
     assert [d.rule for d in check_graph_file(lst)] == ["yaml-not-mapping"]
+
+_leaf = st.one_of(st.none(), st.booleans(), st.integers(-10**30, 10**30),
+                  st.floats(allow_nan=False, allow_infinity=False), st.text(max_size=8),
+                  st.sampled_from(["STOWED", "DRIVE", "mobility", "transition", "A"]))
+_junk = st.recursive(_leaf, lambda inner: st.one_of(
+    st.lists(inner, max_size=4),
+    st.dictionaries(st.sampled_from(["name", "kind", "mode", "joints", "safe",
+                                     "from_posture", "to_posture", "energy_j", "x"]),
+                    inner, max_size=5)), max_leaves=20)
+
+
+@settings(max_examples=150)
+@given(st.dictionaries(st.sampled_from(["graph", "version", "modes", "postures",
+                                        "primitives", "extra"]), _junk, max_size=6))
+def test_any_data_gives_diagnostics_never_an_exception(data):
+    graph, problems = parse_document(Document(path="fuzz.yaml", data=data))
+    errors = [d for d in problems if d.severity == "error"]
+    assert (graph is None) == bool(errors)
+    assert all(d.path == "fuzz.yaml" and d.line >= 1 and d.rule.startswith("graph-")
+               for d in problems)
+
+
+def test_header_errors_do_not_cascade():
+    doc = Document(path="g.yaml", data={"graph": "g", "version": 1, "modes": ["DRIVE"],
+                                        "postures": {"STOWED": {}}, "primitives": []})
+    graph, problems = parse_document(doc)
+    assert graph is None
+    assert {d.rule for d in problems} == {"graph-schema"}

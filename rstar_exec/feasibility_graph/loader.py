@@ -98,7 +98,9 @@ def parse_document(doc: Document) -> tuple[FeasibilityGraph | None, list[Diagnos
     problems.extend(bad)
     modes = header.modes if header is not None else _modes_or_none(data.get("modes"))
     complete = not problems
-    problems.extend(check_parts(doc, modes, postures, primitives, complete=complete))
+    if isinstance(data.get("postures"), list) and isinstance(data.get("primitives"), list):
+        # Without both lists every cross-check would only echo the header's error.
+        problems.extend(check_parts(doc, modes, postures, primitives, complete=complete))
     if any(d.severity == "error" for d in problems) or header is None:
         return None, problems
     locations = {("modes",): doc.locate_key(("modes",))}
