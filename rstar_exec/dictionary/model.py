@@ -11,7 +11,7 @@ from __future__ import annotations
 import string
 from typing import Annotated, Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 from pydantic_core import PydanticCustomError
 
 Name = Annotated[str, Field(min_length=1, max_length=64, pattern=r"^[A-Z][A-Z0-9_]*$")]
@@ -164,19 +164,23 @@ class EventDef(_Strict):
     severity: Severity
     format: Annotated[str, Field(min_length=1, max_length=300)]
 
-    @model_validator(mode="after")
-    def _plain_fields(self) -> EventDef:
+    @field_validator("format")
+    @classmethod
+    def _plain_fields(cls, text: str) -> str:
         # Only bare {name} fields: no attribute or index access in a format from a file.
-        for _, field, spec, conv in string.Formatter().parse(self.format):
+        try:
+            parts = list(string.Formatter().parse(text))
+        except ValueError as exc:
+            raise ValueError(f"not a valid format string: {exc}") from None
+        for _, field, spec, conv in parts:
             if field is None:
                 continue
             if not field.isidentifier():
-                raise ValueError(f"event {self.name}: format field '{{{field}}}' must be a "
-                                 f"plain name")
+                raise ValueError(f"format field '{{{field}}}' must be a plain name")
             if conv is not None or (spec and not _SAFE_SPEC.issuperset(spec)):
-                raise ValueError(f"event {self.name}: format field '{{{field}}}' may only "
-                                 f"use a simple numeric spec")
-        return self
+                raise ValueError(f"format field '{{{field}}}' may only use a simple "
+                                 f"numeric spec")
+        return text
 
     @property
     def fields(self) -> tuple[str, ...]:
