@@ -16,21 +16,13 @@ def _fresh_out_dir(sequence: str) -> Path:
     return Path(tempfile.mkdtemp(prefix=f"uplink-{sequence}-", dir=Path.cwd()))
 
 
-def _plant_factory(name: str, scenario, graph):  # noqa: ANN001, ANN202 - local shell glue
-    """Return seed -> plant for the named plant (closed choice)."""
-    import numpy as np
+def _plant_factory(name: str, scenario, graph):  # noqa: ANN001, ANN202 - shell glue
+    """Return (seed, posture) -> plant for the named plant, through the closed factory."""
+    from rstar_exec.sim.plants import make_plant
 
-    def surrogate(seed: int):  # noqa: ANN202
-        from rstar_exec.sim.surrogate import SurrogatePlant
-
-        return SurrogatePlant(scenario, graph, np.random.default_rng(seed))
-
-    def pybullet(seed: int):  # noqa: ANN202
-        from rstar_exec.sim.plants import make_plant
-
-        return make_plant("pybullet", scenario, graph, seed)
-
-    return {"surrogate": surrogate, "pybullet": pybullet}[name]
+    def build(seed: int, posture: str):  # noqa: ANN202
+        return make_plant(name, scenario, graph, seed, posture=posture)
+    return build
 
 
 @click.command("uplink")

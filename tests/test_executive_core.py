@@ -195,3 +195,11 @@ def test_budgets_golden() -> None:
     assert fl.check_budgets(100.0, 10.0, 100.0, 10.0) is None
     assert fl.check_budgets(100.1, 10.0, 100.0, 10.0).kind == "energy-budget"
     assert fl.check_budgets(1.0, 10.1, 100.0, 10.0).kind == "time-budget"
+
+
+def test_goal_reached_despite_float_sums() -> None:
+    d = 0.0
+    for _ in range(10):
+        d += 0.1
+    assert d < 1.0 and dec.traverse_done(d, 1.0)          # 0.9999999999999999 is 1 m
+    assert not dec.traverse_done(0.999, 1.0)

@@ -121,9 +121,9 @@ class ExecutiveMachine(RuleBasedStateMachine):
                                  scenario="slip-rope", seed=seed, out_dir=out,
                                  state_path=state, plot=False)
 
-        def make(s: int) -> RecordingPlant:
+        def make(s: int, posture: str) -> RecordingPlant:
             return RecordingPlant(SCENARIO, GRAPH, np.random.default_rng(s), inject=inject,
-                                  seen=self.seen)
+                                  seen=self.seen, posture=posture)
         try:
             return session.run_sol(plan=plan, dictionary=DICT, graph=GRAPH, request=req,
                                    loaded=session.open_state(state, DICT.sha256),

@@ -81,9 +81,13 @@ def policy_effects(before: PolicyView, after: PolicyView, *, reference: str, cos
     return tuple(out)
 
 
+GOAL_TOLERANCE_M = 1e-6
+"""Ten unit steps of 0.1 m sum to 0.9999999999999999 in floating point: that is 1 m."""
+
+
 def traverse_done(distance_m: float, goal_m: float) -> bool:
-    """Algorithm 1's loop condition: stop once ``d >= Δ``."""
-    return distance_m >= goal_m
+    """Algorithm 1's loop condition: stop once ``d >= Δ`` (to a micrometre)."""
+    return distance_m >= goal_m - GOAL_TOLERANCE_M
 
 
 def max_unit_steps(goal_m: float, unit_m: float, no_progress_time_s: float,

@@ -96,7 +96,7 @@ def _complete_lines(path: Path) -> int:
 
 
 class EventLog:
-    """Append-only ``events.jsonl`` writer (also keeps the records in memory)."""
+    """Append-only ``events.jsonl`` writer (or, without a path, a list ``records``)."""
 
     def __init__(self, path: Path | None, definitions: Mapping[str, EventDefLike],
                  *, sol: int = 0) -> None:
@@ -124,8 +124,9 @@ class EventLog:
                   "time_s": round(float(time_s), 6), "args": clean,
                   "message": render(definition.format, clean)}
         self.seq += 1
-        self.records.append(record)
-        if self._fh is not None:
+        if self._fh is None:
+            self.records.append(record)   # in-memory mode only
+        else:
             self._fh.write(json.dumps(record, sort_keys=False, allow_nan=False) + "\n")
             self._fh.flush()
         return record

@@ -85,7 +85,7 @@ def resumable_checkpoint(loaded: st.LoadResult, req: SolRequest) -> st.Checkpoin
 
 
 def run_sol(*, plan: Any, dictionary: Any, graph: Any, request: SolRequest,
-            loaded: st.LoadResult, make_plant: Callable[[int], Any],
+            loaded: st.LoadResult, make_plant: Callable[[int, str], Any],
             progress: Callable[[str], None] | None = None) -> SolReport:
     """Run one validated plan on a fresh plant and write every output.
 
@@ -94,11 +94,14 @@ def run_sol(*, plan: Any, dictionary: Any, graph: Any, request: SolRequest,
         dictionary, graph: the loaded dictionary and feasibility graph.
         request: the operator's choices.
         loaded: the result of :func:`open_state`.
-        make_plant: builds the plant for a seed (posture and position are then set).
+        make_plant: builds the plant for (seed, start posture).
         progress: receives the live progress line.
     """
     req = request
     ck = resumable_checkpoint(loaded, req)
+    # The plant first: a plant that cannot be built is refused before anything is written.
+    resume_pose = ck.pose.posture if ck is not None else plan.start_posture
+    plant = make_plant(req.seed, resume_pose)
     out = req.out_dir
     out.mkdir(parents=True, exist_ok=True)
     events = EventLog(out / EVENTS_FILE, dictionary.events, sol=plan.sol)
@@ -115,9 +118,14 @@ def run_sol(*, plan: Any, dictionary: Any, graph: Any, request: SolRequest,
     else:
         bounds = {m: float(v) for m, v in graph.lower_bounds().items()}
         params, sols_completed = dict(defaults), 0
-    plant = make_plant(req.seed)
-    if ck is not None and ck.plant_snapshot is not None and plant_memory.restore(
-            plant, ck.plant_snapshot):
+    restart_note = ""
+    if ck is not None and not (ck.plant_snapshot is not None
+                               and plant_memory.restore(plant, ck.plant_snapshot)):
+        # This plant cannot be put back where it was: run the sol again from the start.
+        restart_note = f"plant {req.plant} cannot resume mid-sol; restarted from command 0"
+        plant = make_plant(req.seed, plan.start_posture)
+        ck = None
+    if ck is not None:
         onboard = Onboard.from_checkpoint(ck, bounds)
         start, attempt = ck.next_index, ck.attempt + 1
         events.emit(Event.RESUMED, {"index": start, "attempt": attempt,
@@ -125,15 +133,15 @@ def run_sol(*, plan: Any, dictionary: Any, graph: Any, request: SolRequest,
                                     "failed": onboard.failed},
                     time_s=onboard.time_s, cmd_index=start)
     else:
-        ck = None
-        plant.posture = plan.start_posture
         onboard = Onboard(lower_bounds=bounds, params=params,
                           mode=graph.posture(plan.start_posture).mode)
         start, attempt = 0, 0
         events.emit(Event.SEQUENCE_STARTED, {
             "sequence": plan.sequence, "sol": plan.sol, "commands": len(plan.commands),
             "seed": req.seed, "plant": req.plant, "scenario": req.scenario,
-            "params": dict(params), "lower_bounds": dict(bounds)}, time_s=0.0, cmd_index=None)
+            "params": dict(params), "lower_bounds": dict(bounds), "note": restart_note},
+            time_s=0.0, cmd_index=None)
+        note = f"{note}; {restart_note}" if restart_note else note
 
     c = dictionary.constants
     budgets = Budgets(energy_j=plan.energy_budget_j, time_s=plan.duration_budget_s,

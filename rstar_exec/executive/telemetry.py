@@ -40,7 +40,7 @@ class TelemetryWriter:
     """Append rows to ``telemetry.csv``; header written once, torn last row cut."""
 
     def __init__(self, path: Path | None, header: Sequence[str]) -> None:
-        """Open (append) ``path``; ``None`` keeps rows in memory only."""
+        """Open (append) ``path``; ``None`` keeps rows in memory (``rows``) instead."""
         self.header = tuple(header)
         self.rows: list[dict[str, Any]] = []
         self._fh = None
@@ -64,8 +64,9 @@ class TelemetryWriter:
         unknown = set(row) - set(self.header)
         if unknown:
             raise KeyError(f"undeclared telemetry channels {sorted(unknown)}")
-        self.rows.append(dict(row))
-        if self._fh is not None:
+        if self._fh is None:
+            self.rows.append(dict(row))   # in-memory mode only: a long sol must not grow RAM
+        else:
             self._csv.writerow([_cell(row.get(c)) for c in self.header])
             self._fh.flush()
 

@@ -1,0 +1,110 @@
+"""The executive's own overhead per unit step on the surrogate, next to the bare R* update.
+
+Three loops over the same long TRAVERSE in DRIVE on the shipped ``flat`` scenario, all
+in this process:
+
+1. ``policy``: ``RStar.update(cost)`` alone (the baseline: the on-board learning).
+2. ``bare loop``: Algorithm 1 by hand: surrogate ``execute`` + cost + ``update``.
+3. ``executive``: the real :class:`Executive` (fault rules, events, telemetry rows,
+   progress check), in memory (``EventLog(None)``) and with real files (flushed rows).
+
+Printed: microseconds per unit step and the ratios; the executive's own overhead is
+``(executive - bare loop) / policy``. Run: ``python benchmarks/bench_executive_overhead.py``.
+"""
+
+from __future__ import annotations
+
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+from rstar_exec.dictionary import load_dictionary
+from rstar_exec.executive.eventlog import EventLog
+from rstar_exec.executive.onboard import Onboard
+from rstar_exec.executive.runner import Budgets, Executive, Step
+from rstar_exec.executive.telemetry import TelemetryWriter, columns
+from rstar_exec.feasibility_graph import load_graph
+from rstar_exec.policy import RStar, RStarConfig
+from rstar_exec.sim.scenario import load_scenario
+from rstar_exec.sim.surrogate import SurrogatePlant
+
+DICT = load_dictionary()
+GRAPH = load_graph()
+SCENARIO = load_scenario("flat")
+CFG = RStarConfig(alpha=0.1, delta=3.0, lam=5.0, rho=0.05)
+DISTANCE_M = 90.0   # 900 unit steps of DRIVE (flat scenario is 100 m long)
+REPEATS = 5
+
+
+def _best(fn) -> float:  # noqa: ANN001
+    times = []
+    for _ in range(REPEATS):
+        t0 = time.perf_counter()
+        n = fn()
+        times.append((time.perf_counter() - t0) / n)
+    return min(times)
+
+
+def policy_only() -> int:
+    agent = RStar(GRAPH.lower_bounds(), "DRIVE", CFG, actions=GRAPH.modes)
+    costs = np.random.default_rng(0).normal(12.0, 0.5, 900).tolist()
+    for c in costs:
+        agent.update(c)
+    return len(costs)
+
+
+def bare_loop() -> int:
+    plant = SurrogatePlant(SCENARIO, GRAPH, np.random.default_rng(0), posture="DRIVE_STANCE")
+    agent = RStar(GRAPH.lower_bounds(), "DRIVE", CFG, actions=GRAPH.modes)
+    d, n = 0.0, 0
+    while d < DISTANCE_M:
+        out = plant.execute(GRAPH.mobility_primitive(agent.action))
+        d += out.distance_m
+        agent.update(out.energy_j / max(out.distance_m, 0.005))
+        n += 1
+    return n
+
+
+def executive(out_dir: Path | None) -> int:
+    plant = SurrogatePlant(SCENARIO, GRAPH, np.random.default_rng(0), posture="DRIVE_STANCE")
+    ob = Onboard(lower_bounds=dict(GRAPH.lower_bounds()),
+                 params={"alpha": 0.1, "delta": 3.0, "lam": 5.0, "rho": 0.05}, mode="DRIVE")
+    if out_dir is not None:
+        for f in out_dir.iterdir():
+            f.unlink()
+    events = EventLog(None if out_dir is None else out_dir / "events.jsonl", DICT.events)
+    tele = TelemetryWriter(None if out_dir is None else out_dir / "telemetry.csv",
+                           columns(GRAPH.modes, DICT.telemetry))
+    c = DICT.constants
+    ex = Executive(steps=[Step(0, "TRAVERSE", {"distance_m": DISTANCE_M, "mode": "DRIVE"})],
+                   dictionary=DICT, graph=GRAPH, plant=plant, onboard=ob, events=events,
+                   telemetry=tele,
+                   budgets=Budgets(1e9, 1e9, c.no_progress_distance_m, c.no_progress_time_s,
+                                   c.xi_min_m))
+    result = ex.run()
+    events.close()
+    tele.close()
+    assert result.status == "completed"
+    return ob.steps
+
+
+def main() -> None:
+    """Time the loops and print the ratios."""
+    p = _best(policy_only)
+    b = _best(bare_loop)
+    mem = _best(lambda: executive(None))
+    with tempfile.TemporaryDirectory() as tmp:
+        files = _best(lambda: executive(Path(tmp)))
+    print(f"per unit step (best of {REPEATS}, 900 steps):")
+    print(f"  R* update alone          {p * 1e6:8.2f} us   1.0x")
+    print(f"  bare loop (plant + R*)   {b * 1e6:8.2f} us  {b / p:5.1f}x")
+    print(f"  executive, in memory     {mem * 1e6:8.2f} us  {mem / p:5.1f}x")
+    print(f"  executive, with files    {files * 1e6:8.2f} us  {files / p:5.1f}x")
+    print(f"executive's own overhead: {(mem - b) / p:.1f}x the R* update in memory, "
+          f"{(files - b) / p:.1f}x with the files written")
+
+
+if __name__ == "__main__":
+    main()
