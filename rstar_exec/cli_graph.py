@@ -19,11 +19,19 @@ _FORMAT_OPTION = click.option("--format", "fmt", type=click.Choice(["text", "jso
                               default="text", show_default=True)
 
 
+def _umask_mode() -> int:
+    # mkstemp makes 0600 files; give the output the mode an ordinary open() would.
+    mask = os.umask(0)
+    os.umask(mask)
+    return 0o666 & ~mask
+
+
 def _write_atomic(path: Path, text: str) -> None:
     # Temp file beside the target, fsync, rename: a reader never sees half a file.
     directory = path.parent if str(path.parent) else Path(".")
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=directory)
     try:
+        os.fchmod(fd, _umask_mode())
         with os.fdopen(fd, "w", encoding="utf-8") as fh:
             fh.write(text)
             fh.flush()
@@ -117,6 +125,7 @@ def dot_command(graph_path: str | None, out_path: str | None, png: bool) -> int:
         return 0
     image = target.with_suffix(".png")
     fd, tmp = tempfile.mkstemp(prefix=f".{image.name}.", dir=image.parent or Path("."))
+    os.fchmod(fd, _umask_mode())
     os.close(fd)
     try:
         done = subprocess.run([dot, "-Tpng", "-o", tmp, str(target)], capture_output=True,

@@ -89,6 +89,10 @@ def test_dot_to_stdout_and_file(capsys, tmp_path, monkeypatch):
 def test_dot_png_when_graphviz_is_installed(capsys, tmp_path):
     code, _, _ = run(["graph", "dot", "--out", str(tmp_path / "g.dot")], capsys)
     assert code == 0 and (tmp_path / "g.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["g.dot", "g.png"]
+    mask = os.umask(0)
+    os.umask(mask)
+    assert (tmp_path / "g.png").stat().st_mode & 0o777 == 0o666 & ~mask
 
 
 def test_check_command(capsys):
