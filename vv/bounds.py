@@ -63,6 +63,9 @@ def _violations(bound: Bound, s: ChunkSummary) -> tuple[np.ndarray, np.ndarray]:
         return m.final_energy_j > bound.max_j, m.final_energy_j
     if bound.kind == "completes":
         return ~m.completed, (~m.completed).astype(float)
+    if bound.kind == "leaves":
+        stayed = np.isnan(m.leave_m)
+        return stayed, stayed.astype(float)
     assert bound.max_m is not None
     left = ~np.isnan(m.leave_m)
     span = np.where(np.isnan(m.return_m), m.final_distance_m, m.return_m) - m.leave_m

@@ -64,6 +64,7 @@ class Bound(_Strict):
         final-energy: every run's total energy <= ``max_j``.
         completes: every run reaches the goal (no stall, no fault).
         return: every run that left the reference returned to it within ``max_m``.
+        leaves: every run left the reference at least once (a slip must trigger a switch).
 
     ``energy``: the envelope is checked on the energy of the mobility primitives alone
     (the cost levels of Fig. 8) or on the total, transitions included.
@@ -72,7 +73,7 @@ class Bound(_Strict):
     """
 
     name: Label
-    kind: Literal["envelope", "final-energy", "completes", "return"]
+    kind: Literal["envelope", "final-energy", "completes", "return", "leaves"]
     policies: tuple[Label, ...] = Field(min_length=1, max_length=64, strict=False)
     noise_levels: tuple[Label, ...] | None = Field(default=None, max_length=64, strict=False)
     expect: Literal["hold", "fail"] = "hold"

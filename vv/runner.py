@@ -108,7 +108,7 @@ def _run_dask(tasks: Sequence[Task], address: str, progress: Progress) -> list[C
     from distributed import Client
     from distributed import as_completed as dask_completed
 
-    with Client(address, set_as_default=False) as client:
+    with Client(address, set_as_default=False, timeout="10s") as client:
         futures = client.map(run_task, list(tasks), pure=False)
         for done, _ in enumerate(dask_completed(futures), 1):
             progress(done, len(tasks))

@@ -1,32 +1,56 @@
-# A campaign small enough for the tests: Fig. 8's claim on a handful of runs.
+# fig8-noise in miniature, for the tests: 200 runs, two noise levels.
 campaign: ci-smoke
-description: Seed 002 Fig. 8 in miniature (tests and CI).
+description: >-
+  Seed 002 Fig. 8 on the surrogate, flat firm ground. The reference (drive 0.7 m, then
+  inch-worm 0.5 m) is commanded five times over, 6 m in all, so that the bandit's one
+  round of exploring every mode is paid back by driving. MAB is greedy after trying each
+  mode once (epsilon 0: without noise it maximises energy efficiency, i.e. it drives).
+  Noise is injected into the cost feedback only. The envelope is checked on the energy of
+  the mobility primitives (the cost levels of Fig. 8: 12 J/m driving, 45 J/m inch-worming);
+  posture-transition energy is in the total-energy figures and the final-energy table.
 scenario: flat
 reference:
+  - {mode: DRIVE, distance_m: 0.7}
+  - {mode: INCHWORM, distance_m: 0.5}
+  - {mode: DRIVE, distance_m: 0.7}
+  - {mode: INCHWORM, distance_m: 0.5}
+  - {mode: DRIVE, distance_m: 0.7}
+  - {mode: INCHWORM, distance_m: 0.5}
+  - {mode: DRIVE, distance_m: 0.7}
+  - {mode: INCHWORM, distance_m: 0.5}
   - {mode: DRIVE, distance_m: 0.7}
   - {mode: INCHWORM, distance_m: 0.5}
 policies:
   - label: rstar
     policy: {name: rstar, alpha: 0.1, delta: 3.0, lam: 5.0, rho: 0.05}
   - label: mab
-    policy: {name: mab, epsilon: 0.1}
+    policy: {name: mab, epsilon: 0.0}
 noise_levels:
   - name: none
-  - name: additive-20
-    components: [{kind: additive, magnitude: 20.0}]
-runs: 64
+  - name: additive-30
+    components: [{kind: additive, magnitude: 30.0}]
+runs: 200
 master_seed: 20190302
-loop: {chunk_runs: 16, trace_runs: 8}
+loop: {chunk_runs: 50, trace_runs: 10}
 bounds:
-  - name: rstar-envelope
+  - name: rstar-inside-envelope
     kind: envelope
     policies: [rstar]
-    margin_rel: 0.0
-    margin_j: 30.0
-  - name: mab-unbounded-under-noise
+    energy: mobility
+    margin_j: 15.0
+  - name: rstar-completes
+    kind: completes
+    policies: [rstar]
+  - name: mab-inside-envelope-without-noise
     kind: envelope
     policies: [mab]
-    noise_levels: [additive-20]
-    margin_rel: 0.0
-    margin_j: 30.0
+    noise_levels: [none]
+    energy: mobility
+    margin_j: 15.0
+  - name: mab-leaves-envelope-under-noise
+    kind: envelope
+    policies: [mab]
+    noise_levels: [additive-30]
+    energy: mobility
+    margin_j: 15.0
     expect: fail

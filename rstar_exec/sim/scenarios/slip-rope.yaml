@@ -37,7 +37,7 @@ slips:
     force_n: 350.0
     duration_s: 3.0
     progress: {DRIVE: -0.6, INCHWORM: 0.7, SCULL: 0.4, WALK: 0.8}
-noise:
-  odometry_rel: 0.02
-  odometry_abs_m: 0.0005
-  energy_rel: 0.02
+noise:  # ideal odometry and power: the return distance is R*'s alone (see slip-rope-noisy)
+  odometry_rel: 0.0
+  odometry_abs_m: 0.0
+  energy_rel: 0.0

@@ -1,0 +1,44 @@
+# As slip-rope, with 2 % odometry and power noise on the surrogate.
+# Seed 002, section 5, "Slip Recovery Experiments": a drive on firm ground while an
+# operator pulls the robot back with a rope, in discrete events, in the middle of the run.
+scenario: slip-rope-noisy
+description: >-
+  A 3 m drive on firm ground with three backward rope pulls in the middle (seed 002, Fig. 5
+  to 7). PyBullet applies each pull as an external backward force of force_n newtons on the
+  torso for duration_s seconds, from when the robot first reaches at_m. The surrogate's
+  equivalent is the per-mode progress factor: the fraction of nominal progress a mode makes
+  while pulled. Wheels slip and the robot is dragged back when driving (negative); inch-
+  worming keeps progressing because one wheel pair always holds (robosimian.md); power
+  stays nominal (seed 002: power changed little, odometry spiked).
+length_m: 3.0
+surfaces:
+  firm:
+    description: the lab's firm floor
+    friction: 0.8
+    modes:
+      DRIVE: {cost_factor: 1.0, speed_factor: 1.0}
+      INCHWORM: {cost_factor: 1.0, speed_factor: 1.0}
+      SCULL: {cost_factor: 1.0, speed_factor: 1.0}
+      WALK: {cost_factor: 1.0, speed_factor: 1.0}
+segments:
+  - {from_m: 0.0, surface: firm}
+slips:
+  - kind: pull
+    at_m: 0.9
+    force_n: 350.0
+    duration_s: 3.0
+    progress: {DRIVE: -0.6, INCHWORM: 0.7, SCULL: 0.4, WALK: 0.8}
+  - kind: pull
+    at_m: 1.1
+    force_n: 350.0
+    duration_s: 3.0
+    progress: {DRIVE: -0.6, INCHWORM: 0.7, SCULL: 0.4, WALK: 0.8}
+  - kind: pull
+    at_m: 1.3
+    force_n: 350.0
+    duration_s: 3.0
+    progress: {DRIVE: -0.6, INCHWORM: 0.7, SCULL: 0.4, WALK: 0.8}
+noise:
+  odometry_rel: 0.02
+  odometry_abs_m: 0.0005
+  energy_rel: 0.02
