@@ -1,0 +1,194 @@
+"""The PyBullet robot: model, postures, gaits, energy, pulls and faults (short real runs)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pybullet as p
+import pytest
+
+from rstar_exec.feasibility_graph import load_graph
+from rstar_exec.sim.plants import make_plant
+from rstar_exec.sim.pybullet.kinematics import limb_fk
+from rstar_exec.sim.pybullet.model import LIMBS, ROBOT_MASS, joint_names
+from rstar_exec.sim.pybullet.motor import WHEEL_HOLD, EnergyMeter
+from rstar_exec.sim.pybullet.plant import JOINT_TOLERANCE_RAD, PybulletPlant
+from rstar_exec.sim.scenario import PlantNoise, load_scenario
+
+GRAPH = load_graph()
+FLAT = load_scenario("flat")
+HOLD_TOLERANCE_RAD = 0.02  # a held posture stays within this of its targets
+UNITS = {m: GRAPH.mobility_primitive(m) for m in GRAPH.modes}
+
+
+def _plant(posture: str, scenario=FLAT, seed: int = 0, dt: float = 0.002) -> PybulletPlant:
+    return PybulletPlant(scenario, GRAPH, seed, posture=posture, dt=dt)
+
+
+def test_model_has_32_joints_in_order_and_the_reference_mass() -> None:
+    pl = _plant("DRIVE_STANCE")
+    w = pl.world
+    n = p.getNumJoints(w.robot, physicsClientId=w.cid)
+    names = tuple(p.getJointInfo(w.robot, j, physicsClientId=w.cid)[1].decode() for j in range(n))
+    assert names == joint_names() and len(names) == 32
+    assert all(p.getJointInfo(w.robot, j, physicsClientId=w.cid)[2] == p.JOINT_REVOLUTE
+               for j in range(n))
+    mass = sum(p.getDynamicsInfo(w.robot, j, physicsClientId=w.cid)[0] for j in range(-1, n))
+    assert mass == pytest.approx(124.0, abs=0.1) and ROBOT_MASS == pytest.approx(mass)
+
+
+def test_numpy_kinematics_match_pybullet_link_states() -> None:
+    pl = _plant("WALK_STANCE")
+    w = pl.world
+    q, _ = w.joint_state()
+    pos, orn = p.getBasePositionAndOrientation(w.robot, physicsClientId=w.cid)
+    local = np.array(p.getDynamicsInfo(w.robot, -1, physicsClientId=w.cid)[3])
+    rot = np.array(p.getMatrixFromQuaternion(orn)).reshape(3, 3)
+    origin = np.array(pos) - rot @ local
+    for i, limb in enumerate(LIMBS):
+        state = p.getLinkState(w.robot, 8 * i + 7, computeForwardKinematics=1,
+                               physicsClientId=w.cid)
+        ours, _ = limb_fk(limb, q[8 * i:8 * i + 7])
+        assert np.allclose(rot.T @ (np.array(state[4]) - origin), ours, atol=2e-3)
+
+
+def test_drive_stance_wheel_axes_are_lateral_and_signs_roll_forward() -> None:
+    q = np.array(GRAPH.postures["DRIVE_STANCE"].joints)
+    for i, limb in enumerate(LIMBS):
+        _, axis = limb_fk(limb, q[8 * i:8 * i + 7])
+        assert abs(abs(axis[1]) - 1.0) < 1e-6
+        # forward rolling is a spin about +y world: right wheels negative, left positive
+        assert np.sign(axis[1]) == (-1.0 if limb in ("FR", "RR") else 1.0)
+
+
+@pytest.mark.parametrize("posture", sorted(GRAPH.postures))
+def test_every_graph_posture_holds(posture: str) -> None:
+    pl = _plant(posture)
+    w = pl.world
+    q0 = np.array(GRAPH.postures[posture].joints)
+    z0 = w.base_pose()[0][2]
+    charged = np.ones(32, bool)
+    ref = lambda t: (q0, np.zeros(32), np.full(4, WHEEL_HOLD), charged)  # noqa: E731
+    q, _ = w.run(ref, 1.5, EnergyMeter(), pl._wheel_hold)
+    err = np.abs(q - q0)
+    err[7::8] = 0.0
+    assert err.max() < HOLD_TOLERANCE_RAD
+    assert w.tilt_rad() < 0.05
+    assert abs(w.base_pose()[0][2] - z0) < 0.02  # not sinking, not fallen
+
+
+def _cost(mode: str, steps: int = 2) -> tuple[float, float]:
+    """Return (J/m, mean distance) of the last ``steps`` of ``steps + 1`` unit steps."""
+    prim = UNITS[mode]
+    pl = _plant(prim.from_posture)
+    pl.execute(prim)  # the first step leaves the start settle behind
+    energy = dist = 0.0
+    for _ in range(steps):
+        out = pl.execute(prim)
+        assert out.fault is None
+        energy += out.energy_j
+        dist += out.telemetry["true_distance_m"]
+    return energy / dist, dist / steps
+
+
+@pytest.fixture(scope="module")
+def costs() -> dict[str, tuple[float, float]]:
+    return {m: _cost(m) for m in GRAPH.modes}
+
+
+def test_each_mode_makes_forward_progress(costs) -> None:
+    for mode, (_, dist) in costs.items():
+        assert dist > 0.5 * UNITS[mode].distance_m, mode
+
+
+def test_cost_ordering_is_the_papers(costs) -> None:
+    j_per_m = [costs[m][0] for m in ("DRIVE", "INCHWORM", "SCULL", "WALK")]
+    assert j_per_m == sorted(j_per_m), j_per_m  # driving cheapest, walking dearest
+
+
+AGREEMENT = 0.35  # measured J/m within 35 % of the graph's C-bar (= surrogate firm ground)
+
+
+@pytest.mark.xfail(strict=True, reason="the graph's C-bar still holds the interfaces.md nominal "
+                   "figures; the lead applies the measured ones (README pybullet), then this "
+                   "marker must go (strict: an unexpected pass fails)")
+def test_surrogate_and_pybullet_agree_on_firm_ground(costs) -> None:
+    for mode, (j_per_m, _) in costs.items():
+        nominal = UNITS[mode].lower_bound_j_per_m
+        assert abs(j_per_m - nominal) <= AGREEMENT * nominal, (mode, j_per_m, nominal)
+
+
+def test_primitive_ends_in_its_posture_within_tolerance() -> None:
+    pl = _plant("DRIVE_STANCE")
+    out = pl.execute(GRAPH.primitives["DRIVE_TO_INCHWORM"])
+    assert out.fault is None and pl.posture == "INCHWORM_STANCE"
+    assert out.telemetry["joint_error_rad"] < JOINT_TOLERANCE_RAD
+    assert out.energy_j == pytest.approx(out.telemetry["positive_work_j"]
+                                         + out.telemetry["copper_loss_j"], rel=0.05)
+
+
+def test_wrong_start_posture_is_a_fault_and_moves_nothing() -> None:
+    pl = _plant("DRIVE_STANCE")
+    out = pl.execute(UNITS["WALK"])
+    assert out.fault == "posture-mismatch" and pl.posture == "DRIVE_STANCE"
+
+
+def test_restored_world_is_bit_identical() -> None:
+    a = _plant("DRIVE_STANCE").execute(UNITS["DRIVE"])
+    b = _plant("DRIVE_STANCE").execute(UNITS["DRIVE"])
+    assert a == b
+
+
+def _pulled_scenario():
+    sc = load_scenario("slip-rope")
+    slips = tuple(s.model_copy(update={"at_m": 0.0}) for s in sc.slips[:1])
+    return sc.model_copy(update={"slips": slips})
+
+
+def test_rope_pull_drags_a_driving_robot_back_and_rstar_switches() -> None:
+    from rstar_exec.policy import RStar, RStarConfig
+
+    pl = _plant("DRIVE_STANCE", scenario=_pulled_scenario())
+    out = pl.execute(UNITS["DRIVE"])
+    assert out.telemetry["pull_n"] == 350.0
+    assert out.telemetry["true_distance_m"] < 0.0  # dragged back, as in seed 002's Fig. 5
+    bounds = {m: UNITS[m].lower_bound_j_per_m for m in GRAPH.modes}
+    agent = RStar(lower_bounds=bounds, reference="DRIVE",
+                  config=RStarConfig(alpha=0.1, delta=3.0, lam=5.0, rho=0.05))
+    cost = out.energy_j / max(out.distance_m, 0.005)
+    assert agent.update(cost) == "INCHWORM"
+
+
+def test_locked_wheel_is_reported() -> None:
+    sc = load_scenario("locked-wheel")
+    faults = tuple(f.model_copy(update={"at_m": 0.0}) for f in sc.faults if f.kind == "locked-wheel")
+    pl = _plant("DRIVE_STANCE", scenario=sc.model_copy(update={"faults": faults}))
+    out = pl.execute(UNITS["DRIVE"])
+    assert out.fault == "locked-wheel"
+
+
+def test_make_plant_builds_the_pybullet_plant() -> None:
+    pl = make_plant("pybullet", FLAT, GRAPH, 3, posture="DRIVE_STANCE")
+    assert isinstance(pl, PybulletPlant) and pl.posture == "DRIVE_STANCE"
+
+
+def test_odometry_noise_is_seeded() -> None:
+    noise = PlantNoise(odometry_rel=0.02, odometry_abs_m=0.0005, energy_rel=0.02)
+    sc = FLAT.model_copy(update={"noise": noise})
+    a = _plant("DRIVE_STANCE", scenario=sc, seed=5).execute(UNITS["DRIVE"])
+    b = _plant("DRIVE_STANCE", scenario=sc, seed=5).execute(UNITS["DRIVE"])
+    c = _plant("DRIVE_STANCE", scenario=sc, seed=6).execute(UNITS["DRIVE"])
+    assert a.distance_m == b.distance_m != c.distance_m
+    assert not math.isclose(a.distance_m, a.telemetry["true_distance_m"], rel_tol=1e-9)
+
+
+ENERGY_CONVERGENCE = 0.05  # halving dt changes a 1 m drive's energy by less than 5 %
+
+
+def test_energy_converges_when_the_time_step_halves() -> None:
+    energies = []
+    for dt in (0.002, 0.001):
+        pl = _plant("DRIVE_STANCE", dt=dt)
+        energies.append(sum(pl.execute(UNITS["DRIVE"]).energy_j for _ in range(10)))
+    assert abs(energies[0] - energies[1]) <= ENERGY_CONVERGENCE * energies[1], energies
