@@ -73,7 +73,8 @@ def test_every_problem_is_reported_not_just_the_first(tmp_path):
 def test_zero_cost_cycle_is_not_reported_for_a_cheap_edge_alone(tmp_path):
     # One nearly free edge is not a cycle: the way back costs 12 J.
     text = (DATA / "mini_graph.yaml").read_text().replace(
-        "    duration_s: 5.0\n    energy_j: 12.0\n", "    duration_s: 5.0\n    energy_j: 0.0001\n", 1)
+        "    duration_s: 5.0\n    energy_j: 12.0\n",
+        "    duration_s: 5.0\n    energy_j: 0.0001\n", 1)
     path = tmp_path / "g.yaml"
     path.write_text(text)
     assert check_graph_file(path) == []

@@ -111,7 +111,7 @@ def test_uniform_stream_skips_nothing_for_sitting_out_replicas() -> None:
         u = stream.draw(valid)
         for k in range(2):
             if row[k]:
-                assert u[k].tolist() == twins[k].random(2).tolist()
+                assert u[:, k].tolist() == twins[k].random(2).tolist()
 
 
 def test_batched_rstar_figures_match_golden() -> None:

@@ -37,6 +37,8 @@ class _BatchedBandit:
         self._a = np.zeros(n, dtype=np.int64)
         self._explored = np.zeros(n, dtype=bool)
         self._cols = np.arange(n, dtype=np.int64)
+        self._index = np.arange(a, dtype=np.int64)[:, None]
+        self._all_explored = False  # counts only grow: once True, stays True
 
     @property
     def n(self) -> int:
@@ -86,13 +88,21 @@ class _BatchedBandit:
         self._learn(flat, -c)
         u = self._stream.draw(v)
         a = len(self._names)
-        unexplored = self._count == 0
-        any_unexplored = unexplored.any(axis=0)
-        first_unexplored = unexplored.argmax(axis=0)
-        explore = (u[:, 0] < self._epsilon) & ~any_unexplored
-        pick = np.minimum((u[:, 1] * a).astype(np.int64), a - 1)
-        greedy = self._value.argmax(axis=0)  # first maximum: ties to the first in A
-        nxt = np.where(any_unexplored, first_unexplored, np.where(explore, pick, greedy))
+        explore = u[0] < self._epsilon
+        pick = np.minimum((u[1] * a).astype(np.int64), a - 1)
+        # eq. 4 greedy, ties to the first in A (argmax over the short axis is slow in the
+        # (A, N) layout: take the smallest index attaining the maximum instead).
+        value = self._value
+        greedy = np.where(value == value.max(axis=0), self._index, a).min(axis=0)
+        nxt = np.where(explore, pick, greedy)
+        if not self._all_explored:
+            # "explore all actions" first, in action order.
+            unexplored = self._count == 0
+            first_unexplored = np.where(unexplored, self._index, a).min(axis=0)
+            pending = first_unexplored < a
+            nxt = np.where(pending, first_unexplored, nxt)
+            explore &= ~pending
+            self._all_explored = not pending.any()
         if v is None:
             self._a = nxt
             self._explored = explore

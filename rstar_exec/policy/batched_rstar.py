@@ -232,8 +232,8 @@ class BatchedEpsilonRStar(BatchedRStar):
         nxt = self._greedy(c, v)
         u = self._stream.draw(v)
         a = len(self._names)
-        explore = u[:, 0] < self._epsilon
-        pick = np.minimum((u[:, 1] * a).astype(np.int64), a - 1)
+        explore = u[0] < self._epsilon
+        pick = np.minimum((u[1] * a).astype(np.int64), a - 1)
         nxt = np.where(explore, pick, nxt)
         if v is None:
             self._a = nxt

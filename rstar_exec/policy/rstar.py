@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
@@ -35,9 +35,8 @@ _RSTAR_KEYS = frozenset({"policy", "version", "actions", "reference", "config", 
 _EPSILON_RSTAR_KEYS = _RSTAR_KEYS | {"epsilon", "rng", "explored"}
 
 
-@dataclass(frozen=True, slots=True)
-class StepInfo:
-    """What one update did, for the executive's events (EVRs).
+class StepInfo(NamedTuple):
+    """What one update did, for the executive's events (EVRs); immutable.
 
     Attributes:
         action: the next action a_{t+1}.

@@ -16,8 +16,8 @@ from rstar_exec.errors import ConfigError
 from rstar_exec.policy.generator_state import check_generator
 
 # Cap on the buffer (bytes, over all replicas): refills cost ~1 µs per replica, so long
-# rows amortise them, but 10⁵ replicas × 512 doubles would be 400 MB.
-_BUFFER_BYTES = 32 * 2**20
+# rows amortise them, but 10⁵ replicas × 512 doubles would be 400 MB: 64 MB is the cap.
+_BUFFER_BYTES = 64 * 2**20
 
 
 class UniformStream:
@@ -26,7 +26,7 @@ class UniformStream:
     Args:
         rngs: one seeded ``numpy.random.Generator`` per replica (owned from now on).
         per_step: uniforms consumed by one step of one replica.
-        buffer_steps: steps buffered per replica; default from a 32 MB cap, in [8, 256].
+        buffer_steps: steps buffered per replica; default from a 64 MB cap, in [8, 256].
     """
 
     def __init__(self, rngs: Sequence[np.random.Generator], per_step: int = 2,
@@ -46,7 +46,8 @@ class UniformStream:
         self._buf = np.zeros((n, self._width))
         # Every row starts "used up": the first draw fills it from its generator.
         self._ptr = np.full(n, self._width, dtype=np.int64)
-        self._offsets = np.arange(per_step)
+        self._offsets = np.arange(per_step)[:, None]
+        self._row_base = np.arange(n, dtype=np.int64) * self._width
 
     @property
     def n(self) -> int:
@@ -54,9 +55,10 @@ class UniformStream:
         return len(self._rngs)
 
     def draw(self, valid: np.ndarray | None = None) -> np.ndarray:
-        """Return the next ``(N, per_step)`` uniforms; rows with ``valid`` False draw none.
+        """Return the next uniforms as ``(per_step, N)``; replicas with ``valid`` False draw none.
 
-        Rows that do not draw get stale numbers in the result, to be ignored.
+        Column ``n`` holds replica n's next ``per_step`` uniforms in stream order; replicas
+        that do not draw get stale numbers there, to be ignored.
         """
         ptr = self._ptr
         need = ptr + self._per_step > self._width
@@ -70,16 +72,13 @@ class UniformStream:
         if valid is None:
             p0 = int(ptr[0])
             if (ptr == p0).all():  # lockstep, the common case: a slice, no gather
-                u = self._buf[:, p0:p0 + self._per_step]
+                u = self._buf[:, p0:p0 + self._per_step].T
             else:
-                u = np.take_along_axis(self._buf, ptr[:, None] + self._offsets, axis=1)
+                u = self._buf.reshape(-1)[self._row_base + ptr + self._offsets]
             ptr += self._per_step
             return u
         # Rows sitting out may be used up: clip their (ignored) read into the buffer.
         start = np.minimum(ptr, self._width - self._per_step)
-        u = np.take_along_axis(self._buf, start[:, None] + self._offsets, axis=1)
-        if valid is None:
-            ptr += self._per_step
-        else:
-            ptr[valid] += self._per_step
+        u = self._buf.reshape(-1)[self._row_base + start + self._offsets]
+        ptr += np.where(valid, self._per_step, 0)
         return u
