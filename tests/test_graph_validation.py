@@ -116,3 +116,24 @@ def test_header_errors_do_not_cascade():
     graph, problems = parse_document(doc)
     assert graph is None
     assert {d.rule for d in problems} == {"graph-schema"}
+
+
+def test_zero_cost_cycle_search_is_bounded(monkeypatch):
+    from rstar_exec.feasibility_graph import N_JOINTS, Posture, Primitive
+    from rstar_exec.feasibility_graph import validation
+
+    names = [f"P{i}" for i in range(30)]
+    postures = list(enumerate(Posture(name=n, joints=(0.0,) * N_JOINTS, safe=(n == "P0"))
+                              for n in names))
+    prims = list(enumerate(
+        Primitive(name=f"T{i:02d}", kind="transition", from_posture=names[i],
+                  to_posture=names[(i + 1) % 30], duration_s=1.0, energy_j=1e-6)
+        for i in range(30)))
+    doc = Document(path="g.yaml", data=None)
+    # 30 edges of 1 uJ: the 30-edge ring costs 30 uJ < 1 mJ, one cycle reported once
+    found = validation.check_parts(doc, (), postures, prims)
+    assert [(d.rule, d.severity) for d in found] == [("graph-zero-cost-cycle", "error")]
+    monkeypatch.setattr(validation, "SEARCH_BUDGET", 10)
+    found = validation.check_parts(doc, (), postures, prims)
+    assert ("graph-zero-cost-cycle", "warning") in [(d.rule, d.severity) for d in found]
+    assert any("too many near-free" in d.message for d in found)

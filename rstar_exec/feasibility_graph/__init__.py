@@ -24,5 +24,6 @@ Path = GraphPath  # the name interfaces.md gives the path value
 
 __all__ = [
     "N_JOINTS", "WEIGHTS", "FeasibilityGraph", "GraphPath", "Path", "Posture", "Primitive",
-    "build_graph", "check_against_dictionary", "check_graph_file", "load_graph", "parse_document", "shipped_path",
+    "build_graph", "check_against_dictionary", "check_graph_file", "load_graph",
+    "parse_document", "shipped_path",
 ]

@@ -97,14 +97,15 @@ def weigh(out_edges: OutEdges, weight: str) -> dict[str, Weighted]:
             for node, edges in out_edges.items()}
 
 
-def search(adjacency: Mapping[str, Weighted], source: str,
-           target: str | None = None) -> dict[str, Primitive | None]:
+def search(adjacency: Mapping[str, Weighted], source: str, target: str | None = None,
+           limit: float | None = None) -> dict[str, Primitive | None]:
     """Run Dijkstra from ``source`` and return the predecessor edge of each posture reached.
 
     Args:
         adjacency: from :func:`weigh` (every weight > 0).
         source: the start posture (maps to ``None`` in the result).
         target: stop as soon as this posture is settled.
+        limit: ignore paths costing ``limit`` or more (a radius-bounded search).
 
     Returns:
         posture -> the last primitive of its cheapest path (``None`` for ``source``),
@@ -131,6 +132,8 @@ def search(adjacency: Mapping[str, Weighted], source: str,
             if nxt in settled:
                 continue
             label = (cost + w, hops)
+            if limit is not None and label[0] >= limit:
+                continue
             old = best.get(nxt)
             if old is None or label < old:
                 best[nxt] = label

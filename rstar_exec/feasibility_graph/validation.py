@@ -36,6 +36,7 @@ from rstar_exec.yamlio import Document
 
 ZERO_COST = 1e-3  # J or s: below what a ground test can tell from nothing
 REL_TOL = 1e-9  # float slack when comparing C̄·distance with energy_j
+SEARCH_BUDGET = 200_000  # postures settled, over all zero-cost-cycle searches
 
 Indexed = Sequence[tuple[int, Posture]]
 IndexedPrim = Sequence[tuple[int, Primitive]]
@@ -240,14 +241,28 @@ def _closure(adjacent: dict[str, set[str]], start: str) -> set[str]:
 
 def _check_zero_cost_cycles(doc: Document, primitives: IndexedPrim,
                             by_name: dict) -> list[Diagnostic]:
+    # Per near-free edge u -> v, a search v -> u over near-free edges only, cut at the
+    # remaining budget ZERO_COST - w: cheap on real graphs. A hostile file full of
+    # near-free edges is capped by SEARCH_BUDGET settled postures, then told so.
     index = {prim.name: i for i, prim in primitives}
     out: list[Diagnostic] = []
     reported: set[frozenset[str]] = set()
+    spent = 0
     for weight, cost_of in WEIGHTS.items():
         cheap = [(i, p) for i, p in primitives if cost_of(p) < ZERO_COST]
         edges = _out_edges(cheap, by_name)
+        adjacency = weigh(edges, weight)
         for prim in sorted((p for es in edges.values() for p in es), key=lambda p: p.name):
-            back = search(weigh(edges, weight), prim.to_posture, prim.from_posture)
+            if spent > SEARCH_BUDGET:
+                out.append(doc.diagnostic(("primitives", index[prim.name], "name"),
+                                          "graph-zero-cost-cycle",
+                                          f"too many near-free transitions to check for "
+                                          f"cycles (from {prim.name} on); give each a "
+                                          f"real figure", severity="warning"))
+                return out
+            back = search(adjacency, prim.to_posture, prim.from_posture,
+                          limit=ZERO_COST - cost_of(prim))
+            spent += len(back)
             if prim.from_posture not in back:
                 continue
             path = unwind(back, prim.to_posture, prim.from_posture)
