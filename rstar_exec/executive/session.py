@@ -200,11 +200,22 @@ def _state_events(events: EventLog, loaded: st.LoadResult, req: SolRequest) -> s
                     time_s=0.0, cmd_index=None)
         return f"state {path} refused ({loaded.message}); cold start; kept as {aside}"
     if isinstance(loaded, st.Loaded):
+        old = loaded.payload.checkpoint
+        abandoned = None
+        if old is not None and old.status == "running" and resumable_checkpoint(
+                loaded, req) is None:
+            # An interrupted sol of another sequence (or seed, scenario, plant): not resumed.
+            abandoned = {"sequence": old.sequence_name, "next_index": old.next_index}
         events.emit(Event.STATE_LOADED, {"path": path,
                                          "sols_completed": loaded.payload.sols_completed,
-                                         "lower_bounds": dict(loaded.payload.lower_bounds)},
+                                         "lower_bounds": dict(loaded.payload.lower_bounds),
+                                         "abandoned": abandoned},
                     time_s=0.0, cmd_index=None)
-        return f"state {path} loaded"
+        more = (f"; interrupted sol '{abandoned['sequence']}' abandoned"
+                if abandoned else "")
+        return f"state {path} loaded{more}"
+    if req.state_path is None:
+        path = "(none: cold start)"
     events.emit(Event.STATE_LOADED, {"path": path, "cold_start": True}, time_s=0.0,
                 cmd_index=None)
     return f"state {path}: cold start" if req.state_path else "no state file: cold start"
