@@ -12,8 +12,8 @@ located diagnostic each:
 - nesting deeper than a cap, more nodes than a cap, a scalar longer than a cap;
 - duplicate keys (PyYAML silently keeps the last), keys that are not strings;
 - NaN or infinite numbers, YAML 1.1 traps: ``yes/no/on/off`` booleans, base-60
-  numbers such as ``1:30``, leading-zero octals and exponents without a sign such as
-  ``1.5e3`` (a string in YAML 1.1; write ``true``/``false``, ``1.5e+3``, or quote it).
+  numbers such as ``1:30``, leading-zero octals, and numbers YAML 1.1 reads as text
+  such as ``1.5e3`` or ``-.5`` (write ``true``/``false``, ``1.5e+3``, ``-0.5``, or quote).
 
 It keeps the line and column of every value, so a checker can point at it:
 :meth:`Document.locate` maps a pydantic error location back to a line.
@@ -95,9 +95,10 @@ class Document:
 _AMBIGUOUS_BOOL = {"yes", "no", "on", "off", "y", "n"}
 _INT_DEC = re.compile(r"^[-+]?(0|[1-9][0-9_]*)$")
 _FLOAT_SPECIAL = re.compile(r"^[-+]?\.(inf|nan)$", re.IGNORECASE)
-# 1e5, 1.5e3: numbers in YAML 1.2 and JSON, strings in YAML 1.1 (its float needs "e+3")
-_UNSIGNED_EXPONENT = re.compile(
-    r"^[-+]?([0-9][0-9_]*(\.[0-9_]*)?|\.[0-9][0-9_]*)[eE][0-9]+$")
+# 1e5, 1.5e3, -.5: numbers in YAML 1.2 and JSON, but strings to PyYAML's YAML 1.1
+# resolver (its float needs a dot and a signed exponent, and no sign before a bare dot).
+# Only reached for plain scalars the resolver left as text.
+_NUMBER_LIKE = re.compile(r"^[-+]?(?=\.?[0-9])([0-9][0-9_]*)?(\.[0-9_]*)?([eE][-+]?[0-9]+)?$")
 _resolver = yaml.resolver.Resolver()
 
 
@@ -157,19 +158,30 @@ def _scalar(path: str, ev: yaml.ScalarEvent, limits: Limits) -> Any:
             raise _fail(path, ev.start_mark, "yaml-non-finite",
                         f"'{value}' overflows to an infinite number")
         return number
-    if _UNSIGNED_EXPONENT.match(value):
+    if _NUMBER_LIKE.match(value):
+        try:
+            number = float(value.replace("_", ""))
+        except ValueError:  # pragma: no cover - the pattern only admits float syntax
+            return value
+        if not math.isfinite(number):
+            raise _fail(path, ev.start_mark, "yaml-non-finite",
+                        f"'{value}' is not a finite number")
         raise _fail(path, ev.start_mark, "yaml-ambiguous",
-                    f"'{value}' is a string in YAML 1.1 (an exponent needs its sign); write "
-                    f"{_signed_exponent(value)} for the number, or quote it for the text")
+                    f"'{value}' looks like a number but YAML 1.1 reads it as text; write "
+                    f"{_yaml11_float(value)} for the number, or quote it for the text")
     # timestamps and anything else implicit stay the text that was written
     return value
 
 
-def _signed_exponent(value: str) -> str:
-    mantissa, _, exponent = value.lower().partition("e")
+def _yaml11_float(value: str) -> str:
+    """Spell a number the way YAML 1.1 reads it as one (a dot, a signed exponent)."""
+    text = repr(float(value.replace("_", "")))
+    mantissa, _, exponent = text.partition("e")
     if "." not in mantissa:
         mantissa += ".0"
-    return f"{mantissa}e+{exponent}"
+    if exponent and exponent[0] not in "+-":
+        exponent = "+" + exponent
+    return f"{mantissa}e{exponent}" if exponent else mantissa
 
 
 def load_text(text: str | bytes, path: str = "<string>",
