@@ -125,7 +125,9 @@ class NoiseStream:
 
     def draw(self, active: np.ndarray) -> np.ndarray:
         """Return the next ``(n, 5)`` transformed draws; inactive rows get stale values."""
-        need = int(self._step[active].max(initial=-1)) + 1
+        if not active.any():
+            return np.zeros((self.n, _PER_STEP))
+        need = int(self._step[active].max()) + 1
         while need > self._draws.shape[1]:
             more = np.stack([transform_block(g.random((self._block, _PER_STEP)))
                              for g in self._rngs])

@@ -196,7 +196,8 @@ def _semantic_checks(sc: Scenario, doc: Document) -> list[Diagnostic]:
         missing = [m for m in MODES if m not in surf.modes]
         if missing:
             diags.append(doc.diagnostic(("surfaces", name, "modes"), "scenario-surface-modes",
-                                        f"surface '{name}' lacks figures for {', '.join(missing)}"))
+                                        f"surface '{name}' lacks figures for {', '.join(missing)}",
+                                        key=True))
     if sc.segments[0].from_m != 0.0:
         diags.append(doc.diagnostic(("segments", 0, "from_m"), "scenario-segments-start",
                                     "the first segment must start at from_m: 0"))

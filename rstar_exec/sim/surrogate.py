@@ -163,7 +163,9 @@ class BatchSurrogate:
         self._rows = np.arange(self.n)
 
     def _normals(self, active: np.ndarray) -> np.ndarray:
-        need = int(self._step[active].max(initial=-1)) + 1
+        if not active.any():
+            return np.zeros((self.n, 2))
+        need = int(self._step[active].max()) + 1
         while need > self._z.shape[1]:
             more = np.stack([g.standard_normal((self._block, 2)) for g in self._rngs])
             self._z = np.concatenate([self._z, more], axis=1)
