@@ -153,6 +153,19 @@ def main() -> None:
     per_base = (t8 - t7) / len(pairs) * 1e3
     print(f"path query ({len(pairs)} random pairs, by energy): {per_ours:.3f} ms each; "
           f"plain-dict Dijkstra {per_base:.3f} ms; ratio {per_ours / per_base:.2f}x")
+    # Worst case for the name tie-break: every transition 1 J, so equal-cost paths abound.
+    flat = [q.model_copy(update={"energy_j": 1.0}) if q.kind == "transition" else q
+            for q in prims]
+    tied = build_graph("bench-ties", 1, modes, postures, flat)
+    flat_adj = {k: [(v, 1.0) for v, _ in edges] for k, edges in adj.items()}
+    t6 = time.perf_counter()
+    ours = [tied.shortest_path(a, b).energy_j for a, b in pairs]
+    t7 = time.perf_counter()
+    base = [plain_dijkstra(flat_adj, a, b) for a, b in pairs]
+    t8 = time.perf_counter()
+    assert ours == base
+    print(f"same, every transition 1 J (ties everywhere): "
+          f"{(t7 - t6) / len(pairs) * 1e3:.3f} ms each; ratio {(t7 - t6) / (t8 - t7):.2f}x")
     t9 = time.perf_counter()
     matrix = graph.transition_matrix()
     t10 = time.perf_counter()
