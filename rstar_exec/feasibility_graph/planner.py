@@ -10,7 +10,8 @@ Ties are broken deterministically: among paths of equal cost (exact float equali
 the summed weight) the one with fewer primitives wins, then the one whose sequence of
 primitive names is lexicographically smallest. The label ``(cost, hops, names)`` only
 grows along a path and keeps its order when the same edge is appended to two paths, so
-Dijkstra with this label returns exactly that path.
+Dijkstra with this label returns exactly that path; :func:`search` keeps only
+``(cost, hops)`` in its heap and compares names lazily, on exact ties.
 """
 
 from __future__ import annotations
