@@ -168,3 +168,17 @@ def test_step_info_and_update_agree(cost: float) -> None:
     a, b = agent(), agent()
     assert a.update(cost) == b.step(cost).action
     assert dict(a.q) == dict(b.q) and dict(a.lower_bounds) == dict(b.lower_bounds)
+
+
+@pytest.mark.parametrize(("alpha", "leaves_at"), [(0.1, None), (0.5, None), (0.9, 325)])
+def test_float_underflow_of_the_latch(alpha: float, leaves_at: int | None) -> None:
+    # In-band WALK (C = C̄_W = 140): q(a') = -5 (1 - α)^k, exact in reals, < 0 forever.
+    # In floats it underflows to the smallest subnormal -5e-324; there eq. 11 adds
+    # round(α · 5e-324), which is 0 for α <= 0.5 (stuck below 0: latched forever) and
+    # 5e-324 for α > 0.5 (q(a') = 0 exactly: DRIVE, active and cheaper, wins the C̄ tie).
+    # Pinned so that any other implementation (batched, on board) shows the same.
+    a = RStar({"DRIVE": 12.0, "INCHWORM": 45.0, "SCULL": 70.0, "WALK": 140.0}, "WALK",
+              RStarConfig(alpha=alpha, delta=3.0, lam=5.0, rho=0.05))
+    left = next((k for k in range(1, 20_001) if a.update(140.0) != "WALK"), None)
+    assert left == leaves_at
+    assert a.q["WALK"] == (-5e-324 if leaves_at is None else 0.0)
