@@ -33,7 +33,7 @@ from rstar_exec.sim.surrogate import SurrogatePlant
 
 DICT = load_dictionary()
 GRAPH = load_graph()
-SCENARIO = load_scenario("slip-rope")
+SCENARIO = load_scenario("slip-rope-noisy")
 MODES = GRAPH.modes
 POSTURES = tuple(GRAPH.postures)
 
@@ -118,7 +118,7 @@ class ExecutiveMachine(RuleBasedStateMachine):
     def _run(self, seq: Path, plan, out: Path, seed: int, state: Path,  # noqa: ANN001
              inject: tuple[str, int] | None) -> session.SolReport | None:
         req = session.SolRequest(sequence_sha256=session.file_sha256(seq), plant="surrogate",
-                                 scenario="slip-rope", seed=seed, out_dir=out,
+                                 scenario="slip-rope-noisy", seed=seed, out_dir=out,
                                  state_path=state, plot=False)
 
         def make(s: int, posture: str) -> RecordingPlant:

@@ -98,7 +98,7 @@ def test_clean_sol_completes_with_every_output(tmp_path: Path) -> None:
 
 def test_slip_sol_leaves_drive_and_returns(tmp_path: Path) -> None:
     out = tmp_path / "out"
-    r = uplink(SEQ / "sol-0001-drive.yaml", "--scenario", "slip-rope", "--out", out)
+    r = uplink(SEQ / "sol-0001-drive.yaml", "--scenario", "slip-rope-noisy", "--out", out)
     assert r.returncode == 0, r.stderr
     summary, events = outputs(out)
     switches = summary["switches"]
@@ -111,6 +111,23 @@ def test_slip_sol_leaves_drive_and_returns(tmp_path: Path) -> None:
     assert set(switch["args"]["q"]) == {"DRIVE", "INCHWORM", "SCULL", "WALK"}
     assert switch["args"]["q"][switch["args"]["to_mode"]] < switch["args"]["q"]["DRIVE"]
     assert summary["by_mode"]["INCHWORM"]["steps"] >= 1
+
+
+def test_ideal_slip_returns_after_the_forgetting_distance(tmp_path: Path) -> None:
+    """Ideal odometry: one release at the first pull, one return ~15 inch-worm steps later."""
+    body = ("  - cmd: GOTO_POSTURE\n    args: {posture: DRIVE_STANCE}\n"
+            "  - cmd: TRAVERSE\n    args: {distance_m: 6.0, mode: DRIVE}\n")
+    out = tmp_path / "out"
+    r = uplink(sequence_file(tmp_path, body), "--scenario", "slip-rope", "--out", out,
+               "--no-plot")
+    assert r.returncode == 0, r.stderr
+    summary, _ = outputs(out)
+    (leave, back) = summary["switches"]
+    assert (leave["from_mode"], leave["to_mode"]) == ("DRIVE", "INCHWORM")
+    assert (back["from_mode"], back["to_mode"]) == ("INCHWORM", "DRIVE")
+    assert 0.9 <= leave["at_m"] <= 1.0
+    inch = summary["by_mode"]["INCHWORM"]
+    assert 10 <= inch["steps"] <= 20 and back["at_m"] - leave["at_m"] > 2.0
 
 
 def test_invalid_sequence_refused_nothing_written(tmp_path: Path) -> None:
@@ -188,7 +205,7 @@ def test_budget_overrun_is_a_fault(tmp_path: Path, budgets: str, cost: float, sp
 
 def test_learned_bounds_persist_and_foreign_state_is_refused(tmp_path: Path) -> None:
     state = tmp_path / "state.json"
-    r1 = uplink(SEQ / "sol-0001-drive.yaml", "--scenario", "slip-rope", "--state", state,
+    r1 = uplink(SEQ / "sol-0001-drive.yaml", "--scenario", "slip-rope-noisy", "--state", state,
                 "--out", tmp_path / "a", "--no-plot")
     assert r1.returncode == 0, r1.stderr
     learned = json.loads(state.read_text())["payload"]["lower_bounds"]
@@ -253,7 +270,7 @@ def _long_sequence(tmp: Path, n: int) -> Path:
 
 def test_kill_and_resume_matches_uninterrupted(tmp_path: Path) -> None:
     seq = _long_sequence(tmp_path, 120)
-    sc = "slip-rope"
+    sc = "slip-rope-noisy"
     ref_out, ref_state = tmp_path / "ref", tmp_path / "ref-state.json"
     r = uplink(seq, "--scenario", sc, "--seed", "7", "--state", ref_state, "--out", ref_out,
                "--no-plot")

@@ -100,24 +100,7 @@ def run_sol(*, plan: Any, dictionary: Any, graph: Any, request: SolRequest,
     req = request
     ck = resumable_checkpoint(loaded, req)
     # The plant first: a plant that cannot be built is refused before anything is written.
-    resume_pose = ck.pose.posture if ck is not None else plan.start_posture
-    plant = make_plant(req.seed, resume_pose)
-    out = req.out_dir
-    out.mkdir(parents=True, exist_ok=True)
-    events = EventLog(out / EVENTS_FILE, dictionary.events, sol=plan.sol)
-    header = columns(graph.modes, dictionary.telemetry)
-    telemetry = TelemetryWriter(out / TELEMETRY_FILE, header)
-    note = _state_events(events, loaded, req)
-
-    defaults = {"alpha": dictionary.constants.alpha, "delta": dictionary.constants.delta,
-                "lam": dictionary.constants.lam, "rho": dictionary.constants.rho}
-    if isinstance(loaded, st.Loaded):
-        bounds = dict(loaded.payload.lower_bounds)
-        params = loaded.payload.params.model_dump()
-        sols_completed = loaded.payload.sols_completed
-    else:
-        bounds = {m: float(v) for m, v in graph.lower_bounds().items()}
-        params, sols_completed = dict(defaults), 0
+    plant = make_plant(req.seed, ck.pose.posture if ck is not None else plan.start_posture)
     restart_note = ""
     if ck is not None and not (ck.plant_snapshot is not None
                                and plant_memory.restore(plant, ck.plant_snapshot)):
@@ -125,28 +108,27 @@ def run_sol(*, plan: Any, dictionary: Any, graph: Any, request: SolRequest,
         restart_note = f"plant {req.plant} cannot resume mid-sol; restarted from command 0"
         plant = make_plant(req.seed, plan.start_posture)
         ck = None
+    c = dictionary.constants
+    if isinstance(loaded, st.Loaded):
+        bounds = dict(loaded.payload.lower_bounds)
+        params = loaded.payload.params.model_dump()
+        sols_completed = loaded.payload.sols_completed
+    else:
+        bounds = {m: float(v) for m, v in graph.lower_bounds().items()}
+        params = {"alpha": c.alpha, "delta": c.delta, "lam": c.lam, "rho": c.rho}
+        sols_completed = 0
     if ck is not None:
         onboard = Onboard.from_checkpoint(ck, bounds)
         start, attempt = ck.next_index, ck.attempt + 1
-        events.emit(Event.RESUMED, {"index": start, "attempt": attempt,
-                                    "sequence": plan.sequence, "executed": onboard.executed,
-                                    "failed": onboard.failed},
-                    time_s=onboard.time_s, cmd_index=start)
     else:
         onboard = Onboard(lower_bounds=bounds, params=params,
                           mode=graph.posture(plan.start_posture).mode)
         start, attempt = 0, 0
-        events.emit(Event.SEQUENCE_STARTED, {
-            "sequence": plan.sequence, "sol": plan.sol, "commands": len(plan.commands),
-            "seed": req.seed, "plant": req.plant, "scenario": req.scenario,
-            "params": dict(params), "lower_bounds": dict(bounds), "note": restart_note},
-            time_s=0.0, cmd_index=None)
-        note = f"{note}; {restart_note}" if restart_note else note
-
-    c = dictionary.constants
     budgets = Budgets(energy_j=plan.energy_budget_j, time_s=plan.duration_budget_s,
                       no_progress_distance_m=c.no_progress_distance_m,
                       no_progress_time_s=c.no_progress_time_s, xi_min_m=c.xi_min_m)
+    out = req.out_dir
+    events: EventLog | None = None
 
     def payload(next_index: int, status: str, reason: str = "") -> st.Payload:
         checkpoint = st.Checkpoint(
@@ -160,8 +142,8 @@ def run_sol(*, plan: Any, dictionary: Any, graph: Any, request: SolRequest,
             mode=onboard.mode, params=onboard.params_model(),
             settings=dict(onboard.settings),
             plant_snapshot=plant_memory.snapshot(plant) if status == "running" else None,
-            stop_reason=reason, event_seq=events.seq, attempt=attempt,
-            status=status)  # type: ignore[arg-type]
+            stop_reason=reason, event_seq=events.seq if events is not None else 0,
+            attempt=attempt, status=status)  # type: ignore[arg-type]
         done = sols_completed + (1 if status == "completed" else 0)
         return st.Payload(dictionary=st.DictionaryPin(name=dictionary.name,
                                                       version=dictionary.version,
@@ -171,12 +153,31 @@ def run_sol(*, plan: Any, dictionary: Any, graph: Any, request: SolRequest,
                           checkpoint=checkpoint)
 
     def checkpoint(next_index: int, status: str) -> None:
-        events.sync()
+        if events is not None:
+            events.sync()
         if req.state_path is not None:
             st.write_state(req.state_path, payload(next_index, status))
 
+    aside = _keep_refused(loaded, req.state_path)
     if ck is None:
+        # Before any output file exists: a kill from here on finds this sol to resume.
         checkpoint(0, "running")
+    out.mkdir(parents=True, exist_ok=True)
+    events = EventLog(out / EVENTS_FILE, dictionary.events, sol=plan.sol)
+    telemetry = TelemetryWriter(out / TELEMETRY_FILE, columns(graph.modes, dictionary.telemetry))
+    note = _state_events(events, loaded, req, aside)
+    if ck is not None:
+        events.emit(Event.RESUMED, {"index": start, "attempt": attempt,
+                                    "sequence": plan.sequence, "executed": onboard.executed,
+                                    "failed": onboard.failed},
+                    time_s=onboard.time_s, cmd_index=start)
+    else:
+        events.emit(Event.SEQUENCE_STARTED, {
+            "sequence": plan.sequence, "sol": plan.sol, "commands": len(plan.commands),
+            "seed": req.seed, "plant": req.plant, "scenario": req.scenario,
+            "params": dict(params), "lower_bounds": dict(bounds), "note": restart_note},
+            time_s=0.0, cmd_index=None)
+        note = f"{note}; {restart_note}" if restart_note else note
     ex = Executive(steps=plan.commands, dictionary=dictionary, graph=graph, plant=plant,
                    onboard=onboard, events=events, telemetry=telemetry, budgets=budgets,
                    sol=plan.sol, attempt=attempt,
@@ -188,13 +189,21 @@ def run_sol(*, plan: Any, dictionary: Any, graph: Any, request: SolRequest,
                    payload=payload, note=note, resumed_at=None if ck is None else start)
 
 
-def _state_events(events: EventLog, loaded: st.LoadResult, req: SolRequest) -> str:
+def _keep_refused(loaded: st.LoadResult, path: Path | None) -> Path | None:
+    """Copy a refused state file aside before it is overwritten; return where."""
+    if not isinstance(loaded, st.Refused) or path is None:
+        return None
+    aside = path.with_name(path.name + ".refused")
+    if path.exists() and not aside.exists():
+        # Keep the refused bytes: another dictionary's learned bounds are not ours to lose.
+        st.atomic_write(aside, path.read_bytes())
+    return aside
+
+
+def _state_events(events: EventLog, loaded: st.LoadResult, req: SolRequest,
+                  aside: Path | None) -> str:
     path = str(req.state_path) if req.state_path is not None else "(none)"
     if isinstance(loaded, st.Refused):
-        aside = req.state_path.with_name(req.state_path.name + ".refused")
-        if req.state_path.exists() and not aside.exists():
-            # Keep the refused bytes: another dictionary's learned bounds are not ours to lose.
-            st.atomic_write(aside, req.state_path.read_bytes())
         events.emit(Event.STATE_REFUSED, {"path": path, "reason": loaded.message,
                                           "code": loaded.reason, "kept_as": str(aside)},
                     time_s=0.0, cmd_index=None)
