@@ -173,12 +173,16 @@ def test_step_info_and_update_agree(cost: float) -> None:
 @pytest.mark.parametrize(("alpha", "leaves_at"), [(0.1, None), (0.5, None), (0.9, 325)])
 def test_float_underflow_of_the_latch(alpha: float, leaves_at: int | None) -> None:
     # In-band WALK (C = C̄_W = 140): q(a') = -5 (1 - α)^k, exact in reals, < 0 forever.
-    # In floats it underflows to the smallest subnormal -5e-324; there eq. 11 adds
-    # round(α · 5e-324), which is 0 for α <= 0.5 (stuck below 0: latched forever) and
-    # 5e-324 for α > 0.5 (q(a') = 0 exactly: DRIVE, active and cheaper, wins the C̄ tie).
+    # In floats it underflows into the subnormals, q = -m · 2^-1074, where eq. 11 adds
+    # round(α m) · 2^-1074: it stops at the first m with α m <= 0.5 (still < 0: latched
+    # forever) when α <= 0.5, but reaches q(a') = 0 exactly when α > 0.5, and then DRIVE,
+    # active and cheaper, wins the C̄ tie.
     # Pinned so that any other implementation (batched, on board) shows the same.
     a = RStar({"DRIVE": 12.0, "INCHWORM": 45.0, "SCULL": 70.0, "WALK": 140.0}, "WALK",
               RStarConfig(alpha=alpha, delta=3.0, lam=5.0, rho=0.05))
     left = next((k for k in range(1, 20_001) if a.update(140.0) != "WALK"), None)
     assert left == leaves_at
-    assert a.q["WALK"] == (-5e-324 if leaves_at is None else 0.0)
+    if leaves_at is None:
+        assert -1e-322 < a.q["WALK"] < 0.0
+    else:
+        assert a.q["WALK"] == 0.0
