@@ -106,13 +106,14 @@ def _run_local(tasks: Sequence[Task], workers: int, progress: Progress) -> list[
 
 def _run_dask(tasks: Sequence[Task], address: str, progress: Progress) -> list[ChunkSummary]:
     from distributed import Client
-    from distributed import as_completed as dask_completed
 
     with Client(address, set_as_default=False, timeout="10s") as client:
         futures = client.map(run_task, list(tasks), pure=False)
-        for done, _ in enumerate(dask_completed(futures), 1):
+        out = []
+        for done, fut in enumerate(futures, 1):  # in task order: merged in that order anyway
+            out.append(fut.result())
             progress(done, len(tasks))
-        return list(client.gather(futures))
+        return out
 
 
 def stderr_progress(done: int, total: int) -> None:

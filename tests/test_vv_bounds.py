@@ -1,0 +1,89 @@
+"""Bound verdicts by hand: holds / violated / demonstrated / not-demonstrated, every kind."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from rstar_exec.policy.factory import PolicySpec
+from rstar_exec.sim.noise import NoiseLevel
+from vv.bounds import evaluate_bounds
+from vv.campaign import Bound, Campaign, Leg, PolicyEntry
+from vv.loop import RunMetrics
+from vv.summary import ChunkSummary, envelope_lines
+
+NAN = np.nan
+
+
+def _metrics(final_e, completed, leave, ret, final_d) -> RunMetrics:
+    n = len(final_e)
+    z = np.zeros(n)
+    return RunMetrics(runs=np.arange(n), final_energy_j=np.array(final_e, dtype=float),
+                      mobility_energy_j=np.array(final_e, dtype=float),
+                      final_distance_m=np.array(final_d, dtype=float), duration_s=z,
+                      steps=np.zeros(n, dtype=np.int64), switches=np.zeros(n, dtype=np.int64),
+                      completed=np.array(completed), stalled=~np.array(completed),
+                      fault=np.zeros(n, dtype=np.int64), leave_m=np.array(leave, dtype=float),
+                      return_m=np.array(ret, dtype=float), mode_distance_m=np.zeros((n, 4)))
+
+
+def _campaign(bounds: list[Bound]) -> Campaign:
+    return Campaign(campaign="t", reference=[Leg(mode="DRIVE", distance_m=1.0)],
+                    policies=[PolicyEntry(label="a", policy=PolicySpec(name="mab", epsilon=0.1)),
+                              PolicyEntry(label="b", policy=PolicySpec(name="mab", epsilon=0.1))],
+                    noise_levels=[NoiseLevel(name="none"), NoiseLevel(name="loud")],
+                    runs=3, master_seed=1, bounds=bounds)
+
+
+def _summary(cell: int, m: RunMetrics, excess=None) -> ChunkSummary:
+    ex = {"env": np.array(excess if excess is not None else [-1.0] * len(m.runs))}
+    de = {"env": np.full(len(m.runs), -1.0)}
+    g = (np.zeros(2), np.zeros(2))
+    return ChunkSummary(cell, m, ex, de, g, g)
+
+
+def test_envelope_lines_by_hand() -> None:
+    b = Bound(name="env", kind="envelope", policies=["a"], margin_rel=0.1, margin_j=2.0)
+    lower, upper = envelope_lines(b, 12.0, 45.0, np.array([0.0, 1.0, -0.5]))
+    assert upper.tolist() == [2.0, 1.1 * 45.0 + 2.0, 2.0]
+    assert lower.tolist() == [-2.0, 0.9 * 12.0 - 2.0, 0.9 * 12.0 * -0.5 - 2.0]
+
+
+def test_verdicts_of_every_kind() -> None:
+    bounds = [
+        Bound(name="env", kind="envelope", policies=["a"]),
+        Bound(name="env-fail", kind="envelope", policies=["b"], noise_levels=["loud"],
+              expect="fail"),
+        Bound(name="energy", kind="final-energy", policies=["a", "b"], max_j=100.0),
+        Bound(name="done", kind="completes", policies=["a"]),
+        Bound(name="back", kind="return", policies=["b"], noise_levels=["none"], max_m=1.0),
+        Bound(name="left", kind="leaves", policies=["b"], noise_levels=["none"]),
+        Bound(name="not-shown", kind="envelope", policies=["a"], expect="fail"),
+    ]
+    c = _campaign(bounds)
+    cells = [(p, n) for p in c.policies for n in c.noise_levels]
+    ok = _metrics([10, 20, 30], [True] * 3, [NAN] * 3, [NAN] * 3, [1, 1, 1])
+    # b/none: run 0 returned after 0.5 m, run 1 after 1.5 m (late), run 2 never left
+    b_none = _metrics([10, 20, 150], [True] * 3, [0.2, 0.3, NAN], [0.7, 1.8, NAN], [1, 2, 1])
+    summaries = [_summary(0, ok), _summary(1, ok), _summary(2, b_none),
+                 _summary(3, ok, excess=[-1.0, 3.5, -2.0])]
+    for i, s in enumerate(summaries):
+        s.excess["env-fail"] = s.excess["env"]
+        s.deficit["env-fail"] = s.deficit["env"]
+        s.excess["not-shown"] = s.excess["env"]
+        s.deficit["not-shown"] = s.deficit["env"]
+        assert s.cell == i
+    verdict = {r.bound.name: r for r in evaluate_bounds(c, cells, summaries)}
+    assert verdict["env"].status == "holds" and len(verdict["env"].cells) == 2
+    env_fail = verdict["env-fail"]
+    assert env_fail.status == "demonstrated" and env_fail.ok
+    assert (env_fail.cells[0].violating_runs, env_fail.cells[0].worst,
+            env_fail.cells[0].worst_run) == (1, 3.5, 1)
+    energy = verdict["energy"]
+    assert energy.status == "violated" and not energy.ok
+    assert [v.violating_runs for v in energy.cells] == [0, 0, 1, 0]
+    assert verdict["done"].status == "holds"
+    back = verdict["back"]
+    assert back.status == "violated" and back.cells[0].violating_runs == 1
+    assert back.cells[0].worst == 1.5 and back.cells[0].worst_run == 1
+    assert verdict["left"].status == "violated" and verdict["left"].cells[0].violating_runs == 1
+    assert verdict["not-shown"].status == "not-demonstrated" and not verdict["not-shown"].ok
