@@ -152,3 +152,24 @@ def test_every_event_message_is_fully_rendered(tmp_path: Path) -> None:
         assert len({e["event"] for e in events}) >= 6
         for e in events:
             assert "{" not in e["message"], e                  # every format field supplied
+
+
+def test_unrestorable_plant_snapshot_restarts_the_sol(tmp_path: Path) -> None:
+    import hashlib
+    import json
+
+    from rstar_exec.executive.state import canonical_json
+
+    state = tmp_path / "state.json"
+    first = run(tmp_path, TRAVERSE, state=state)
+    doc = json.loads(state.read_text())
+    ck = doc["payload"]["checkpoint"]
+    ck["status"], ck["next_index"] = "running", 0
+    ck["plant_snapshot"] = {"kind": "surrogate", "armed": "not a list"}
+    doc["sha256"] = hashlib.sha256(canonical_json(doc["payload"])).hexdigest()
+    state.write_text(json.dumps(doc))
+    (tmp_path / "again").mkdir()
+    again = run(tmp_path / "again", TRAVERSE, state=state)
+    assert again.exit_code == 0 and again.resumed_at is None
+    assert "cannot resume" in again.state_note
+    assert again.summary["distance_m"] == first.summary["distance_m"]

@@ -235,6 +235,20 @@ def test_learned_bounds_persist_and_foreign_state_is_refused(tmp_path: Path) -> 
     assert (tmp_path / "state.json.refused").read_bytes() == foreign
 
 
+def test_unknown_scenario_refused_nothing_written(tmp_path: Path) -> None:
+    out = tmp_path / "out"
+    r = uplink(SEQ / "sol-0001-drive.yaml", "--scenario", "moon-dust", "--out", out,
+               "--seed", str(2**62))
+    assert r.returncode == 1 and "scenario-unknown" in r.stderr
+    assert "Traceback" not in r.stderr and not out.exists()
+
+
+def test_huge_seed_runs(tmp_path: Path) -> None:
+    r = uplink(SEQ / "sol-0001-drive.yaml", "--seed", str(2**63 - 1), "--state",
+               tmp_path / "s.json", "--out", tmp_path / "o", "--no-plot")
+    assert r.returncode == 0, r.stderr
+
+
 def test_corrupt_state_is_refused_not_a_traceback(tmp_path: Path) -> None:
     state = tmp_path / "state.json"
     state.write_text('{"format": "rstar-exec/onboard-state", "version": 1, "sha2')

@@ -70,7 +70,18 @@ def snapshot(plant: Any) -> dict[str, Any]:
 
 
 def restore(plant: Any, snap: dict[str, Any]) -> bool:
-    """Put the plant back in a snapshot's state; False when it cannot be done."""
+    """Put the plant back in a snapshot's state; False when it cannot be done.
+
+    A snapshot of the wrong shape (a hand-edited state file) is a False, not an error:
+    the sol then restarts from its first command.
+    """
+    try:
+        return _restore(plant, snap)
+    except (KeyError, TypeError, ValueError, AttributeError):
+        return False
+
+
+def _restore(plant: Any, snap: dict[str, Any]) -> bool:
     kind = snap.get("kind")
     if kind == "own" and isinstance(plant, ResumablePlant):
         plant.restore(snap["state"])

@@ -102,7 +102,7 @@ class Checkpoint(_Strict):
     sequence_sha256: Hex64
     sequence_name: str = Field(max_length=200)
     sol: Count
-    seed: Count
+    seed: Annotated[int, Field(ge=0, le=2**63 - 1)]
     scenario: str = Field(max_length=500)
     plant: str = Field(max_length=64)
     out_dir: str = Field(max_length=4096)
