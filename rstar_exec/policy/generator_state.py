@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from rstar_exec.errors import StateError
+from rstar_exec.errors import ConfigError, StateError
 
 # Closed set of bit generators a snapshot may name (never a name looked up at run time).
 _BIT_GENERATORS = {
@@ -23,8 +23,6 @@ _BIT_GENERATORS = {
 
 def check_generator(rng: object) -> np.random.Generator:
     """Return ``rng`` if it is a ``numpy.random.Generator`` of a supported bit generator."""
-    from rstar_exec.errors import ConfigError
-
     if not isinstance(rng, np.random.Generator):
         raise ConfigError(f"rng must be a seeded numpy.random.Generator, got {rng!r}")
     name = type(rng.bit_generator).__name__

@@ -14,7 +14,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from rstar_exec.errors import CostError, StateError
+from rstar_exec.errors import ConfigError, CostError, StateError
 from rstar_exec.policy.config import (
     RStarConfig,
     check_epsilon,
@@ -86,7 +86,6 @@ class RStar:
     def __init__(self, lower_bounds: Mapping[str, float], reference: str,
                  config: RStarConfig, actions: Sequence[str] | None = None) -> None:
         if not isinstance(config, RStarConfig):
-            from rstar_exec.errors import ConfigError
             raise ConfigError(f"config must be an RStarConfig, got {config!r}")
         acts, bounds = check_lower_bounds(lower_bounds, actions)
         self._actions = acts
@@ -223,8 +222,6 @@ class RStar:
     @classmethod
     def _restore_common(cls, snap: Mapping, name: str, keys: frozenset[str],
                         **extra: object) -> RStar:
-        from rstar_exec.errors import ConfigError
-
         if not isinstance(snap, Mapping) or snap.get("policy") != name:
             raise StateError(f"not a {name} snapshot: {str(snap)[:80]}")
         unknown = sorted(set(map(str, snap)) - keys)
