@@ -61,11 +61,15 @@ def snapshot(plant: Any) -> dict[str, Any]:
     if isinstance(plant, ResumablePlant):
         return {"kind": "own", "state": plant.snapshot()}
     if _is_surrogate(plant):
-        # Adapter over the surrogate's fields (its own snapshot/restore would be better).
-        return {"kind": "surrogate", "posture": plant.posture,
-                "position_m": float(plant.position_m), "time_s": float(plant.time_s),
-                "armed": _nan_to_none(list(plant._armed)),
-                "fault_left": [int(c) for c in plant._fault_left]}
+        # Adapter over the surrogate's fields (its own snapshot/restore would be better);
+        # should those fields change, resume degrades to a restart, never to a crash.
+        try:
+            return {"kind": "surrogate", "posture": plant.posture,
+                    "position_m": float(plant.position_m), "time_s": float(plant.time_s),
+                    "armed": _nan_to_none(list(plant._armed)),
+                    "fault_left": [int(c) for c in plant._fault_left]}
+        except (AttributeError, TypeError, ValueError):
+            pass
     return {"kind": "posture", "posture": plant.posture}
 
 
