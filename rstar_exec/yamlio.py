@@ -313,40 +313,48 @@ def _build(text: str, path: str, limits: Limits, expect_mapping: bool) -> Docume
         loc = return_loc.get(id(container), ()) if stack else ()
         stack.append([container, loc, _NO_KEY, None, {}])
 
+    # Plain scalars repeat (keys, mnemonics, enum values): resolve each text once.
+    plain: dict[str, Any] = {}
     for ev in yaml.parse(text, Loader=_Loader):
-        if isinstance(ev, yaml.AliasEvent):
-            raise _fail(path, ev.start_mark, "yaml-alias",
-                        f"alias '*{ev.anchor}': anchors and aliases are not allowed")
-        if isinstance(ev, yaml.NodeEvent) and ev.anchor is not None:
-            raise _fail(path, ev.start_mark, "yaml-alias",
-                        f"anchor '&{ev.anchor}': anchors and aliases are not allowed")
-        if isinstance(ev, yaml.DocumentStartEvent):
-            documents += 1
-            if documents > 1:
-                raise _fail(path, ev.start_mark, "yaml-multi-document",
-                            "more than one YAML document in the file")
-            continue
-        if isinstance(ev, yaml.ScalarEvent | yaml.SequenceStartEvent | yaml.MappingStartEvent):
+        kind = type(ev)  # exact event classes: one dict-free branch per kind, no isinstance
+        if kind is _ScalarEvent or kind is _MappingStart or kind is _SequenceStart:
+            if ev.anchor is not None:
+                raise _fail(path, ev.start_mark, "yaml-alias",
+                            f"anchor '&{ev.anchor}': anchors and aliases are not allowed")
             nodes += 1
             if nodes > limits.max_nodes:
                 raise _fail(path, ev.start_mark, "yaml-too-many-nodes",
                             f"more than {limits.max_nodes:,} nodes")
-            explicit = ev.tag is not None
-            if explicit:
+            if ev.tag is not None:
                 raise _fail(path, ev.start_mark, "yaml-tag",
                             f"explicit tag '{ev.tag}': YAML tags are not allowed")
-        if isinstance(ev, yaml.ScalarEvent):
-            if (stack and isinstance(stack[-1][0], dict) and stack[-1][2] is _NO_KEY
-                    and ev.value == "<<" and not ev.style):
-                raise _fail(path, ev.start_mark, "yaml-merge-key",
-                            "merge keys ('<<') are not allowed")
-            attach(_scalar(path, ev, limits), ev.start_mark)
-        elif isinstance(ev, yaml.MappingStartEvent):
-            open_container({}, ev)
-        elif isinstance(ev, yaml.SequenceStartEvent):
-            open_container([], ev)
-        elif isinstance(ev, yaml.MappingEndEvent | yaml.SequenceEndEvent):
+            if kind is _ScalarEvent:
+                is_plain = not ev.style
+                if (is_plain and ev.value == "<<" and stack
+                        and type(stack[-1][0]) is dict and stack[-1][2] is _NO_KEY):
+                    raise _fail(path, ev.start_mark, "yaml-merge-key",
+                                "merge keys ('<<') are not allowed")
+                if is_plain and ev.value in plain:
+                    value = plain[ev.value]
+                else:
+                    value = _scalar(path, ev, limits)
+                    if is_plain:
+                        plain[ev.value] = value
+                attach(value, ev.start_mark)
+            elif kind is _MappingStart:
+                open_container({}, ev)
+            else:
+                open_container([], ev)
+        elif kind is _MappingEnd or kind is _SequenceEnd:
             stack.pop()
+        elif kind is yaml.AliasEvent:
+            raise _fail(path, ev.start_mark, "yaml-alias",
+                        f"alias '*{ev.anchor}': anchors and aliases are not allowed")
+        elif kind is yaml.DocumentStartEvent:
+            documents += 1
+            if documents > 1:
+                raise _fail(path, ev.start_mark, "yaml-multi-document",
+                            "more than one YAML document in the file")
     if not root_set or root is None:
         raise InputError([Diagnostic(path, 1, 1, "yaml-empty",
                                      "the file holds no data")])
@@ -356,6 +364,13 @@ def _build(text: str, path: str, limits: Limits, expect_mapping: bool) -> Docume
                                      f"the top level must be a mapping, not {kind}")])
     doc.data = root
     return doc
+
+
+_ScalarEvent = yaml.ScalarEvent
+_MappingStart = yaml.MappingStartEvent
+_SequenceStart = yaml.SequenceStartEvent
+_MappingEnd = yaml.MappingEndEvent
+_SequenceEnd = yaml.SequenceEndEvent
 
 
 class _NoKey:

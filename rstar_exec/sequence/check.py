@@ -10,7 +10,6 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
-from types import MappingProxyType
 
 from rstar_exec.diagnostics import Diagnostic, sort_key
 from rstar_exec.dictionary.model import Dictionary
@@ -93,11 +92,11 @@ def make_plan(sequence: Sequence, dictionary: Dictionary, graph: FeasibilityGrap
 
 def _plan(sequence: Sequence, dictionary: Dictionary, estimate: Estimate) -> Plan:
     energy, duration = budgets_of(sequence, dictionary)
+    defs = dictionary.commands
+    # c.args is already a read-only view of a dict nobody else holds: share it
     commands = tuple(
-        PlanCommand(index=c.index, line=c.line, name=c.name,
-                    opcode=dictionary.commands[c.name].opcode,
-                    category=dictionary.commands[c.name].category,
-                    args=MappingProxyType(dict(c.args)), ack_hazard=c.ack_hazard)
+        PlanCommand(index=c.index, line=c.line, name=c.name, opcode=defs[c.name].opcode,
+                    category=defs[c.name].category, args=c.args, ack_hazard=c.ack_hazard)
         for c in sequence.commands)
     return Plan(sequence=sequence.name, sol=sequence.sol, source=sequence.path,
                 dictionary_name=dictionary.name, dictionary_version=dictionary.version,

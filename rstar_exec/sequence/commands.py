@@ -49,11 +49,12 @@ def _args_model(cmd_name: str, args: dict[str, ArgDef]) -> type[BaseModel]:
 
 @dataclass(frozen=True, slots=True)
 class CommandModels:
-    """The generated models of one dictionary and the adapter for one command entry."""
+    """The generated models of one dictionary and adapters for one entry and for a list."""
 
     by_name: dict[str, type[BaseModel]]
     args_by_name: dict[str, type[BaseModel]]
     item_adapter: TypeAdapter[Any]
+    list_adapter: TypeAdapter[Any]
 
 
 def build_models(dictionary: Dictionary) -> CommandModels:
@@ -75,7 +76,8 @@ def build_models(dictionary: Dictionary) -> CommandModels:
     models = tuple(by_name.values())
     union = Union[models] if len(models) > 1 else models[0]  # noqa: UP007 - built at run time
     item = Annotated[union, Field(discriminator="cmd")]
-    return CommandModels(by_name, args_by_name, TypeAdapter(item))
+    return CommandModels(by_name, args_by_name, TypeAdapter(item),
+                         TypeAdapter(list[item]))  # type: ignore[valid-type]
 
 
 _CACHE: dict[str, CommandModels] = {}

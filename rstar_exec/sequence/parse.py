@@ -12,7 +12,7 @@ from collections.abc import Iterable
 from types import MappingProxyType
 from typing import Any
 
-from pydantic import TypeAdapter, ValidationError
+from pydantic import ValidationError
 
 from rstar_exec.diagnostics import Diagnostic
 from rstar_exec.dictionary.model import Dictionary
@@ -160,22 +160,29 @@ def parse_sequence(doc: Document, dictionary: Dictionary
 def _parse_commands(doc: Document, dictionary: Dictionary, raw: list[Any],
                     diags: list[Diagnostic]) -> tuple[list[SequenceCommand], bool]:
     models = models_for(dictionary)
-    item: TypeAdapter[Any] = models.item_adapter
+    try:  # fast path: the whole list in one pydantic call
+        instances = models.list_adapter.validate_python(raw)
+    except ValidationError:
+        instances = None
     commands: list[SequenceCommand] = []
     ok = True
     for index, entry in enumerate(raw):
-        try:
-            instance = item.validate_python(entry)
-        except ValidationError as exc:
-            ok = False
-            diags.extend(_command_diagnostic(doc, dictionary, index, entry, err)
-                         for err in exc.errors(include_url=False))
-            continue
+        if instances is not None:
+            instance = instances[index]
+        else:
+            try:
+                instance = models.item_adapter.validate_python(entry)
+            except ValidationError as exc:
+                ok = False
+                diags.extend(_command_diagnostic(doc, dictionary, index, entry, err)
+                             for err in exc.errors(include_url=False))
+                continue
+        # one serializer call: cmd, args by dictionary name with defaults, ack_hazard
+        fields = instance.model_dump(by_alias=True)
         line, column = doc.locate(("commands", index))
         commands.append(SequenceCommand(
-            index=index, line=line, column=column, name=instance.cmd,
-            args=MappingProxyType(instance.args.model_dump(by_alias=True)),
-            ack_hazard=getattr(instance, ACK_FIELD, None)))
+            index=index, line=line, column=column, name=fields["cmd"],
+            args=MappingProxyType(fields["args"]), ack_hazard=fields.get(ACK_FIELD)))
     return commands, ok
 
 
