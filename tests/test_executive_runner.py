@@ -173,3 +173,15 @@ def test_unrestorable_plant_snapshot_restarts_the_sol(tmp_path: Path) -> None:
     assert again.exit_code == 0 and again.resumed_at is None
     assert "cannot resume" in again.state_note
     assert again.summary["distance_m"] == first.summary["distance_m"]
+
+
+def test_a_bug_in_a_handler_still_safes_the_robot(tmp_path: Path, monkeypatch) -> None:  # noqa: ANN001
+    from rstar_exec.executive import handlers
+
+    def broken(ex, step):  # noqa: ANN001, ANN202
+        raise ZeroDivisionError("a bug")
+    monkeypatch.setitem(handlers.HANDLERS["system"], "DOWNLINK", broken)
+    report = run(tmp_path, TRAVERSE + "  - cmd: DOWNLINK\n")
+    assert report.exit_code == 3
+    assert report.summary["fault"]["kind"] == "internal-error"
+    assert report.summary["final_state"]["posture"] == "STOWED"

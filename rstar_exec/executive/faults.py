@@ -12,7 +12,7 @@ from dataclasses import dataclass, field
 from typing import Any, Literal
 
 FaultKind = Literal["bad-measurement", "primitive-fault", "no-progress", "energy-budget",
-                    "time-budget", "plant-error", "no-path"]
+                    "time-budget", "plant-error", "no-path", "internal-error"]
 
 
 @dataclass(frozen=True, slots=True)

@@ -225,9 +225,13 @@ class Executive:
                 self._before(step.index)
             self.emit(Event.CMD_DISPATCHED, index=step.index, cmd=step.name, line=step.line,
                       args=dict(step.args))
-            fault = self._preconditions(step)
-            if fault is None:
-                fault = dispatch(self, step)
+            try:
+                fault = self._preconditions(step)
+                if fault is None:
+                    fault = dispatch(self, step)
+            except Exception as exc:  # noqa: BLE001 - a bug must still leave the robot safe
+                fault = Fault("internal-error", f"{type(exc).__name__}: {exc}",
+                              {"command": step.name})
             if fault is not None:
                 self.emit(Event.FAULT, code=fault.kind, detail=fault.message, kind=fault.kind,
                           details=fault.details, posture=self.plant.posture)
