@@ -66,6 +66,10 @@ def uplink_command(sequence: str, plant: str, scenario: str, seed: int,
     world = load_scenario(scenario)  # InputError -> diagnostics, exit 1, nothing written
 
     state_file = Path(state_path) if state_path else None
+    if state_file is not None and not state_file.parent.resolve().is_dir():
+        click.echo(f"rstar uplink: the folder of --state {state_file} does not exist; "
+                   f"nothing was executed", err=True)
+        return EXIT_INVALID
     loaded = session.open_state(state_file, dictionary.sha256)
     req = session.SolRequest(sequence_sha256=session.file_sha256(Path(sequence)), plant=plant,
                              scenario=scenario, seed=seed, out_dir=Path("."),
