@@ -17,8 +17,7 @@ from pydantic import ValidationError
 from rstar_exec.diagnostics import Diagnostic
 from rstar_exec.dictionary.model import Dictionary
 from rstar_exec.sequence.commands import ACK_FIELD, ACK_MIN_CHARS, models_for
-from rstar_exec.sequence.model import Budgets, DictionaryPin, Sequence, SequenceCommand
-from rstar_exec.sequence.model import SequenceHeader
+from rstar_exec.sequence.model import Sequence, SequenceCommand, SequenceHeader
 from rstar_exec.yamlio import Document
 
 _RANGE = {"greater_than_equal", "less_than_equal", "greater_than", "less_than"}
@@ -186,4 +185,4 @@ def _parse_commands(doc: Document, dictionary: Dictionary, raw: list[Any],
     return commands, ok
 
 
-__all__ = ["Budgets", "DictionaryPin", "did_you_mean", "parse_sequence"]
+__all__ = ["did_you_mean", "parse_sequence"]
