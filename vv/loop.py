@@ -25,7 +25,13 @@ import numpy as np
 from rstar_exec.feasibility_graph import FeasibilityGraph
 from rstar_exec.policy import batched as batched_policies
 from rstar_exec.policy.factory import make_policy
-from rstar_exec.sim.noise import NoiseLevel, NoiseStream, perturb
+from rstar_exec.sim.noise import (
+    NoiseLevel,
+    NoiseStream,
+    ScalarNoiseStream,
+    perturb,
+    perturb_scalar,
+)
 from rstar_exec.sim.scenario import MODES, Scenario
 from rstar_exec.sim.surrogate import BatchSurrogate, SurrogatePlant
 from vv.campaign import Campaign, PolicyEntry
@@ -203,8 +209,7 @@ def _scalar_run(campaign: Campaign, scenario: Scenario, graph: FeasibilityGraph,
     start = campaign.start_mode or campaign.reference[0].mode
     plant = SurrogatePlant(scenario, graph, stream_rng(seed, run, PLANT_STREAM),
                            posture=graph.mode_posture(start))
-    noise = NoiseStream([stream_rng(seed, run, NOISE_STREAM)])
-    one = np.ones(1, dtype=bool)
+    noise = ScalarNoiseStream(stream_rng(seed, run, NOISE_STREAM))
     bounds = _lower_bounds(graph)
     policy = None if family else make_policy(spec, actions=MODES,
                                              rng=stream_rng(seed, run, POLICY_STREAM, 0))
@@ -241,8 +246,8 @@ def _scalar_run(campaign: Campaign, scenario: Scenario, graph: FeasibilityGraph,
                 energy += out.energy_j
                 mob += out.energy_j
             cost = out.energy_j / max(xi, loop.xi_min_m) if math.isfinite(xi) else math.nan
-            noisy, valid = perturb(level, np.array([cost]), noise.draw(one), np.array([d]))
-            nxt = policy.update(float(noisy[0])) if valid[0] else policy.action
+            noisy = perturb_scalar(level, cost, noise.draw(), d)
+            nxt = policy.update(noisy) if noisy is not None else policy.action
             steps += 1
             leg_steps += 1
             if out.fault is not None:

@@ -25,6 +25,7 @@ loop and a batched one (same generators) see the same numbers.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from typing import Annotated, Literal
 
@@ -168,3 +169,46 @@ def perturb(level: NoiseLevel, cost: np.ndarray, draws: np.ndarray,
         c = np.maximum(c, 0.0)
     valid = valid & np.isfinite(c)
     return np.where(valid, c, 0.0), valid
+
+
+class ScalarNoiseStream:
+    """The draws of one run as plain floats, the same numbers :class:`NoiseStream` gives."""
+
+    def __init__(self, rng: np.random.Generator, block: int = 64) -> None:
+        self._rng = rng
+        self._block = block
+        self._rows: list[list[float]] = []
+        self._next = 0
+
+    def draw(self) -> list[float]:
+        """Return the next step's ``[z_add, z_mult, u_outlier, cauchy, u_dropout]``."""
+        if self._next == len(self._rows):
+            self._rows = transform_block(self._rng.random((self._block, _PER_STEP))).tolist()
+            self._next = 0
+        row = self._rows[self._next]
+        self._next += 1
+        return row
+
+
+def perturb_scalar(level: NoiseLevel, cost: float, draws: Sequence[float],
+                   distance_m: float) -> float | None:
+    """Apply a noise level to one measured cost, as :func:`perturb` does; None: no measurement."""
+    if not math.isfinite(cost):
+        return None
+    c = cost
+    valid = True
+    for comp in level.components:
+        m = comp.magnitude
+        if comp.kind == "additive":
+            c = c + m * draws[0]
+        elif comp.kind == "multiplicative":
+            c = c * (1.0 + m * draws[1])
+        elif comp.kind == "outliers":
+            if draws[2] < comp.rate:
+                c = c + m * draws[3]
+        elif comp.kind == "dropout":
+            valid = valid and draws[4] >= m
+        else:  # drift
+            c = c + m * distance_m
+        c = c if c > 0.0 else 0.0
+    return c if valid and math.isfinite(c) else None

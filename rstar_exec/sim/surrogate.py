@@ -22,6 +22,7 @@ generator, in order: :class:`BatchSurrogate` draws the same numbers in blocks, s
 
 from __future__ import annotations
 
+import bisect
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -56,13 +57,27 @@ class SurrogatePlant:
 
     def __init__(self, scenario: Scenario, graph: FeasibilityGraph, rng: np.random.Generator,
                  *, posture: str | None = None, position_m: float = 0.0) -> None:
-        self._tables = resolve(scenario, graph)
+        tb = resolve(scenario, graph)
+        self._tables = tb
         self._rng = rng
         self.posture: str = graph.safe_posture if posture is None else posture
         self.position_m = float(position_m)
         self.time_s = 0.0
-        self._armed = [math.nan] * len(self._tables.pull_at)
-        self._fault_left = [int(c) for c in self._tables.fault_count]
+        # Plain-float copies of the tables: the per-step path stays in Python floats
+        # (same IEEE operations as the numpy batch, so the two agree bit for bit).
+        self._seg_start = tb.seg_start.tolist()
+        self._cost = tb.cost_j_per_m.tolist()
+        self._speed = tb.speed_factor.tolist()
+        self._unit_d = tb.unit_distance_m.tolist()
+        self._unit_t = tb.unit_duration_s.tolist()
+        self._pulls = list(zip(tb.pull_at.tolist(), tb.pull_duration.tolist(),
+                               tb.pull_progress.tolist(), strict=True))
+        self._patches = list(zip(tb.patch_at.tolist(), tb.patch_end.tolist(),
+                                 tb.patch_progress.tolist(), strict=True))
+        self._faults = list(zip(tb.fault_code.tolist(), tb.fault_at.tolist(),
+                                tb.fault_modes.tolist(), strict=True))
+        self._armed = [math.nan] * len(self._pulls)
+        self._fault_left = [int(c) for c in tb.fault_count]
 
     @property
     def tables(self) -> TerrainTables:
@@ -82,35 +97,35 @@ class SurrogatePlant:
 
     def _mobility(self, j: int) -> Outcome:
         tb = self._tables
-        z0, z1 = self._rng.standard_normal(2)
+        z0, z1 = self._rng.standard_normal(2).tolist()
         x, t = self.position_m, self.time_s
-        s = tb.segment_index(x)
-        dur = float(tb.unit_duration_s[j])
-        d_nom = float(tb.unit_distance_m[j]) * float(tb.speed_factor[s, j])
-        energy = float(tb.cost_j_per_m[s, j]) * d_nom * max(1.0 + tb.energy_rel * float(z0), 0.0)
+        s = max(bisect.bisect_right(self._seg_start, x) - 1, 0)
+        dur = self._unit_t[j]
+        d_nom = self._unit_d[j] * self._speed[s][j]
+        energy = self._cost[s][j] * d_nom * max(1.0 + tb.energy_rel * z0, 0.0)
         progress = 1.0
-        for p in range(len(tb.pull_at)):
-            if math.isnan(self._armed[p]) and x >= tb.pull_at[p]:
+        for p, (at, length, prog) in enumerate(self._pulls):
+            if math.isnan(self._armed[p]) and x >= at:
                 self._armed[p] = t
             a = self._armed[p]
             if not math.isnan(a):
-                overlap = max(min(t + dur, a + float(tb.pull_duration[p])) - max(t, a), 0.0)
-                progress += (overlap / dur) * (float(tb.pull_progress[p, j]) - 1.0)
-        for q in range(len(tb.patch_at)):
-            if tb.patch_at[q] <= x < tb.patch_end[q]:
-                progress *= float(tb.patch_progress[q, j])
+                overlap = max(min(t + dur, a + length) - max(t, a), 0.0)
+                progress += (overlap / dur) * (prog[j] - 1.0)
+        for at, end, prog in self._patches:
+            if at <= x < end:
+                progress *= prog[j]
         true = d_nom * progress
         code = 0
-        for f in range(len(tb.fault_at)):
-            if x >= tb.fault_at[f] and tb.fault_modes[f, j] and self._fault_left[f] != 0:
-                code = int(tb.fault_code[f])
+        for f, (fcode, at, modes) in enumerate(self._faults):
+            if x >= at and modes[j] and self._fault_left[f] != 0:
+                code = fcode
                 if self._fault_left[f] > 0:
                     self._fault_left[f] -= 1
                 break
         if code in _NO_PROGRESS:
             true = 0.0
         sigma = math.sqrt((tb.odometry_rel * d_nom) ** 2 + tb.odometry_abs_m ** 2)
-        measured = true + sigma * float(z1)
+        measured = true + sigma * z1
         self.position_m = x + true
         self.time_s = t + dur
         reported_energy = math.nan if code == _NAN_POWER else energy
