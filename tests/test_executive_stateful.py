@@ -131,6 +131,11 @@ class ExecutiveMachine(RuleBasedStateMachine):
         except PowerLoss:
             return None
 
+    def _bounds(self) -> dict[str, float]:
+        if not self.state.exists():
+            return GRAPH.lower_bounds()
+        return dict(S.read_state(self.state, DICT.sha256).payload.lower_bounds)
+
     # -- rules ---------------------------------------------------------------------------
     @rule(commands=st.lists(_command(), min_size=1, max_size=5),
           inject=st.none() | st.tuples(
@@ -146,8 +151,13 @@ class ExecutiveMachine(RuleBasedStateMachine):
             event("refused by the validator")
             return
         before = self.state.read_bytes() if self.state.exists() else None
+        bounds_before = self._bounds()
         out = self.tmp / f"out-{self.sol}"
         report = self._run(seq, plan, out, seed, self.state, inject)
+        if "RSTAR_SET_LOWER_BOUND" not in {c.name for c in plan.commands}:
+            # eq. 19-20: learning only ever lowers a bound; only ground may raise one.
+            after = self._bounds()
+            assert all(after[m] <= bounds_before[m] for m in MODES)
         if report is None:
             event("power loss mid-sol")
             self.pending = {"seq": seq, "plan": plan, "out": out, "seed": seed,
@@ -205,6 +215,8 @@ class ExecutiveMachine(RuleBasedStateMachine):
             old = self.logs.get(path, b"")
             assert now.startswith(old[: old.rfind(b"\n") + 1])
             self.logs[path] = now
+            seqs = [e["seq"] for e in read_events(path)]
+            assert seqs == list(range(len(seqs)))        # numbered without gaps, across restarts
 
     @invariant()
     def robot_in_graph_postures_and_mobility_in_mode_posture(self) -> None:
