@@ -180,3 +180,13 @@ def test_sha256_cannot_be_written() -> None:
     with pytest.raises(InputError) as exc:
         load_dictionary_text(SHIPPED_TEXT + "sha256: deadbeef\n")
     assert "computed" in exc.value.diagnostics[0].message
+
+
+def test_one_precondition_posture_at_most() -> None:
+    text = _edit("      - {posture: STOWED, description: the body must rest still on the sled}",
+                 "      - {posture: STOWED}\n      - {posture: CROUCH}")
+    with pytest.raises(InputError) as exc:
+        load_dictionary_text(text, "d.yaml")
+    (d,) = exc.value.diagnostics
+    assert d.rule == "dictionary-schema" and "preconditions" in d.message
+    assert d.line == _line_of(text, "- {posture: STOWED}")

@@ -135,7 +135,9 @@ class Command(_Strict):
     args: dict[ArgName, ArgDef] = Field(default_factory=dict, max_length=32)
     hazardous: bool = False
     hazard_reason: Text = ""
-    preconditions: tuple[Precondition, ...] = Field(default=(), strict=False, max_length=8)
+    # At most one: the robot is in one posture when the command runs (executive and
+    # checker both move there through the graph first).
+    preconditions: tuple[Precondition, ...] = Field(default=(), strict=False, max_length=1)
 
     @model_validator(mode="before")
     @classmethod

@@ -116,21 +116,14 @@ EFFECTS: dict[str, Callable[[_Walk, SequenceCommand], Diagnostic | None]] = {
 
 def _preconditions(walk: _Walk, cmd: SequenceCommand, dictionary: Dictionary
                    ) -> Diagnostic | None:
-    wanted = [p.posture for p in dictionary.commands[cmd.name].preconditions]
-    if not wanted or walk.posture in wanted:
-        return None
-    # Any listed posture will do: go to the cheapest reachable one.
-    options = []
-    for name in wanted:
-        if name in walk.graph.postures and walk.graph.reachable(walk.posture, name):
-            options.append((walk.graph.shortest_path(walk.posture, name).energy_j, name))
-    if not options:
-        missing = [n for n in wanted if n not in walk.graph.postures]
-        why = (f"which {'is' if len(missing) == 1 else 'are'} not in the graph"
-               if len(missing) == len(wanted) else f"which cannot be reached from {walk.posture}")
-        return _at(walk, cmd, "precondition-unreachable",
-                   f"{cmd.name} needs posture {' or '.join(wanted)}, {why}")
-    walk.move(min(options)[1])
+    # The dictionary allows one precondition posture; the executive goes there first.
+    for pre in dictionary.commands[cmd.name].preconditions:
+        before = walk.posture
+        if not walk.move(pre.posture):
+            why = ("which is not in the graph" if pre.posture not in walk.graph.postures
+                   else f"which cannot be reached from {before}")
+            return _at(walk, cmd, "precondition-unreachable",
+                       f"{cmd.name} needs posture {pre.posture}, {why}")
     return None
 
 
