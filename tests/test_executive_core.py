@@ -203,3 +203,29 @@ def test_goal_reached_despite_float_sums() -> None:
         d += 0.1
     assert d < 1.0 and dec.traverse_done(d, 1.0)          # 0.9999999999999999 is 1 m
     assert not dec.traverse_done(0.999, 1.0)
+
+
+def _emission_sites() -> list[tuple[str, int, str, set[str]]]:
+    """(file, line, event, argument names) of every emission written in the executive."""
+    sites = []
+    for path in PKG.glob("*.py"):
+        for node in ast.walk(ast.parse(path.read_text())):
+            if not (isinstance(node, ast.Call) and node.args
+                    and isinstance(node.args[0], ast.Attribute)
+                    and isinstance(node.args[0].value, ast.Name)
+                    and node.args[0].value.id == "Event"):
+                continue
+            keys = {k.arg for k in node.keywords if k.arg}
+            if len(node.args) > 1 and isinstance(node.args[1], ast.Dict):
+                keys |= {k.value for k in node.args[1].keys if isinstance(k, ast.Constant)}
+            keys -= {"time_s", "cmd_index"} if len(node.args) > 1 else set()
+            sites.append((path.name, node.lineno, node.args[0].attr, keys))
+    return sites
+
+
+def test_every_emission_supplies_its_format_fields() -> None:
+    sites = _emission_sites()
+    assert len(sites) >= 15
+    for name, line, event, keys in sites:
+        missing = set(DICT.events[event].fields) - keys
+        assert not missing, f"{name}:{line}: {event} lacks {sorted(missing)}"
