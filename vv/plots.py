@@ -108,18 +108,18 @@ def bounds_table(report: dict) -> bytes:
     rows = [[b["name"], b["expect"], v["policy"], v["noise"], str(v["violating_runs"]),
              "" if v["worst"] is None else f"{v['worst']:.3g}", b["status"]]
             for b in report["bounds"] for v in b["cells"]] or [["(no bounds)"] + [""] * 6]
-    fig, ax = plt.subplots(figsize=(9.0, 0.45 * len(rows) + 1.0))
+    fig, ax = plt.subplots(figsize=(12.0, 0.28 * (len(rows) + 1) + 0.2))
     ax.axis("off")
     table = ax.table(cellText=rows, colLabels=["bound", "expect", "policy", "noise",
                                                "violating runs", "worst", "status"],
-                     loc="center", cellLoc="left")
+                     cellLoc="left", bbox=[0.0, 0.0, 1.0, 1.0],
+                     colWidths=[0.32, 0.06, 0.12, 0.16, 0.1, 0.09, 0.15])
     table.auto_set_font_size(False)
     table.set_fontsize(8)
-    table.scale(1.0, 1.3)
     ok = {"holds": "#c8f0c8", "demonstrated": "#c8e0f8"}
     for i, r in enumerate(rows, 1):
         table[i, 6].set_facecolor(ok.get(r[6], "#f8c8c8"))
-    fig.tight_layout()
+    fig.subplots_adjust(left=0.01, right=0.99, top=0.99, bottom=0.01)
     return _png(fig)
 
 
