@@ -110,7 +110,10 @@ def run_sol(*, plan: Any, dictionary: Any, graph: Any, request: SolRequest,
         ck = None
     c = dictionary.constants
     if isinstance(loaded, st.Loaded):
-        bounds = dict(loaded.payload.lower_bounds)
+        # The graph's modes, learned values where the state has them (a mode the state
+        # does not know starts from the graph's ground-verified figure).
+        learned = loaded.payload.lower_bounds
+        bounds = {m: float(learned.get(m, v)) for m, v in graph.lower_bounds().items()}
         params = loaded.payload.params.model_dump()
         sols_completed = loaded.payload.sols_completed
     else:
