@@ -75,6 +75,12 @@ def test_shipped_sequences_pass(capsys: pytest.CaptureFixture[str]) -> None:
     assert f"{len(seqs)} sequences checked: valid" in err
 
 
+def test_valid_json_is_an_empty_list(capsys: pytest.CaptureFixture[str]) -> None:
+    seq = Path(__file__).parent.parent / "sequences" / "sol-0003-multimode.yaml"
+    code, out, _ = run_cli(["validate", str(seq), "--format", "json"], capsys)
+    assert (code, json.loads(out)) == (0, [])
+
+
 def test_all_bad_files_at_once_report_every_file(capsys: pytest.CaptureFixture[str]) -> None:
     plain = [f for f in FILES if not _header(f, "graph")]
     code, out, _ = run_cli(["validate", *map(str, plain), "--format", "json"], capsys)

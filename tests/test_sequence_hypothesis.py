@@ -179,3 +179,53 @@ def test_every_command_rejects_an_unknown_argument(name: str) -> None:
     data = {"sequence": "m", "sol": 1, "dictionary": {"name": "robosimian", "version": 1},
             "commands": [entry]}
     assert [d.rule for d in check(data).diagnostics] == ["unknown-argument"]
+
+
+MOVES = st.one_of(
+    st.builds(lambda p: {"cmd": "GOTO_POSTURE", "args": {"posture": p}},
+              st.sampled_from(DICT.postures)),
+    st.builds(lambda m, k: {"cmd": "TRAVERSE", "args": {"distance_m": round(0.1 * k, 1),
+                                                         "mode": m}},
+              st.sampled_from(DICT.modes), st.integers(1, 30)),
+    st.builds(lambda t: {"cmd": "WAIT", "args": {"duration_s": float(t)}},
+              st.integers(0, 600)),
+    # builds, not just: a shared dict would be dumped as a YAML alias (refused, rightly)
+    st.builds(lambda: {"cmd": "IMU_CALIBRATE", "args": {"duration_s": 10.0}}),
+)
+
+
+def _plan(commands: list[dict[str, Any]], start: str | None = None):
+    data = {"sequence": "add", "sol": 1, "dictionary": {"name": "robosimian", "version": 1},
+            "budgets": {"energy_j": 1e9, "duration_s": 1e9}, "commands": commands}
+    if start is not None:
+        data["start_posture"] = start
+    result = check(data)
+    assert result.diagnostics == ()
+    return result.plan
+
+
+@settings(max_examples=100)
+@given(st.lists(MOVES, min_size=1, max_size=8), st.lists(MOVES, min_size=1, max_size=8))
+def test_estimate_is_additive_over_concatenation(a: list, b: list) -> None:
+    # est(A + B) == est(A) + est(B started where A ends): the walk carries the posture
+    whole, first = _plan(a + b), _plan(a)
+    second = _plan(b, start=first.end_posture)
+    assert whole.end_posture == second.end_posture
+    assert whole.estimated_energy_j == pytest.approx(first.estimated_energy_j
+                                                     + second.estimated_energy_j)
+    assert whole.estimated_duration_s == pytest.approx(first.estimated_duration_s
+                                                       + second.estimated_duration_s)
+
+
+@settings(max_examples=50)
+@given(st.lists(MOVES, min_size=1, max_size=8))
+def test_budget_edge(commands: list) -> None:
+    plan = _plan(commands)
+    energy, duration = plan.estimated_energy_j, plan.estimated_duration_s
+    data = {"sequence": "edge", "sol": 1, "dictionary": {"name": "robosimian", "version": 1},
+            "budgets": {"energy_j": max(energy, 1e-3), "duration_s": max(duration, 1e-3)},
+            "commands": commands}
+    assert check(data).ok  # a budget equal to the estimate is met
+    if energy > 1e-3:
+        data["budgets"]["energy_j"] = energy * (1 - 1e-9)
+        assert {d.rule for d in check(data).diagnostics} == {"energy-budget"}

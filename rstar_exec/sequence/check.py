@@ -103,7 +103,8 @@ def _plan(sequence: Sequence, dictionary: Dictionary, estimate: Estimate) -> Pla
                 dictionary_sha256=dictionary.sha256, start_posture=estimate.start_posture,
                 energy_budget_j=energy, duration_budget_s=duration,
                 estimated_energy_j=estimate.energy_j,
-                estimated_duration_s=estimate.duration_s, commands=commands)
+                estimated_duration_s=estimate.duration_s, commands=commands,
+                end_posture=estimate.end_posture)
 
 
 def check_document(doc: Document, dictionary: Dictionary,

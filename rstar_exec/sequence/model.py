@@ -130,6 +130,7 @@ class Plan:
         estimated_energy_j, estimated_duration_s: the checker's nominal estimate
             (mobility at the graph's per-metre figures plus transitions plus waits).
         commands: the commands, in order.
+        end_posture: where the checker expects the robot to be at the end (nominally).
     """
 
     sequence: str
@@ -144,6 +145,7 @@ class Plan:
     estimated_energy_j: float
     estimated_duration_s: float
     commands: tuple[PlanCommand, ...]
+    end_posture: str = ""
 
     def to_dict(self) -> dict[str, Any]:
         """Return a JSON-ready summary (commands as name, line and args)."""
@@ -151,7 +153,7 @@ class Plan:
             "sequence": self.sequence, "sol": self.sol, "source": self.source,
             "dictionary": {"name": self.dictionary_name, "version": self.dictionary_version,
                            "sha256": self.dictionary_sha256},
-            "start_posture": self.start_posture,
+            "start_posture": self.start_posture, "end_posture": self.end_posture,
             "budgets": {"energy_j": self.energy_budget_j,
                         "duration_s": self.duration_budget_s},
             "estimate": {"energy_j": self.estimated_energy_j,
