@@ -324,3 +324,18 @@ def test_kill_and_resume_matches_uninterrupted(tmp_path: Path) -> None:
     assert done == set(range(121)) and resumed["commands_executed"] == 121
     final = json.loads(state.read_text())["payload"]
     assert final["lower_bounds"] == json.loads(ref_state.read_text())["payload"]["lower_bounds"]
+
+
+@pytest.mark.slow
+def test_pybullet_plant_through_uplink(tmp_path: Path) -> None:
+    seq = sequence_file(tmp_path, "  - cmd: TRAVERSE\n    args: {distance_m: 0.3, mode: DRIVE}\n")
+    out = tmp_path / "out"
+    r = uplink(seq, "--plant", "pybullet", "--out", out, "--no-plot")
+    assert r.returncode in (0, 3), r.stderr
+    assert "Traceback" not in r.stderr
+    summary, events = outputs(out)
+    assert summary["plant"] == "pybullet"
+    if r.returncode == 0:
+        assert summary["distance_m"] >= 0.3
+    else:
+        assert events[-1]["event"] == "SAFE_STOP"
