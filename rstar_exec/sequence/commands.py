@@ -42,7 +42,9 @@ def _args_model(cmd_name: str, args: dict[str, ArgDef]) -> type[BaseModel]:
     fields: dict[str, Any] = {}
     for name, arg in args.items():
         default = ... if arg.required else arg.default
-        fields[_py_name(name)] = (_field_type(arg), Field(default, alias=name))
+        units = f" [{arg.units}]" if arg.units else ""
+        fields[_py_name(name)] = (_field_type(arg), Field(
+            default, alias=name, description=(arg.description or arg.describe()) + units))
     config = ConfigDict(extra="forbid", frozen=True, strict=True, populate_by_name=False)
     return create_model(f"{cmd_name}_Args", __config__=config, **fields)
 
@@ -72,7 +74,8 @@ def build_models(dictionary: Dictionary) -> CommandModels:
         if cmd.hazardous:
             fields[ACK_FIELD] = (Annotated[str, Field(min_length=ACK_MIN_CHARS,
                                                       max_length=500)] | None, None)
-        by_name[name] = create_model(name, __config__=_CONFIG, **fields)
+        by_name[name] = create_model(name, __config__=_CONFIG, __doc__=cmd.description or None,
+                                     **fields)
     models = tuple(by_name.values())
     union = Union[models] if len(models) > 1 else models[0]  # noqa: UP007 - built at run time
     item = Annotated[union, Field(discriminator="cmd")]
