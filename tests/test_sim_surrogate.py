@@ -153,3 +153,22 @@ def test_make_plant_is_a_closed_factory() -> None:
         make_plant("__import__", FLAT, GRAPH, 3)
     with pytest.raises(PlantError):
         make_plant("surrogate", FLAT, GRAPH, 3, wheels=5)
+
+
+def test_snapshot_restore_resumes_mid_pull(tmp_path: Path) -> None:
+    sc = load_scenario(_pull_scenario(tmp_path))
+    drive = GRAPH.mobility_primitive("DRIVE")
+    a = _plant(sc, seed=4)
+    a.execute(drive)
+    a.execute(drive)  # the pull is armed now
+    snap = a.snapshot()
+    b = _plant(sc, seed=99)
+    b.restore(snap)
+    a.reseed(np.random.default_rng(1))
+    b.reseed(np.random.default_rng(1))
+    assert [a.execute(drive).distance_m for _ in range(3)] == [
+        b.execute(drive).distance_m for _ in range(3)]
+    with pytest.raises(ValueError):
+        b.restore({**snap, "armed": []})
+    with pytest.raises(ValueError):
+        b.restore({"posture": "DRIVE_STANCE"})

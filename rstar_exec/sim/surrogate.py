@@ -84,6 +84,36 @@ class SurrogatePlant:
         """The resolved terrain tables this plant reads."""
         return self._tables
 
+    def snapshot(self) -> dict:
+        """Return the plant's state (not its generator) as JSON values, for a resume."""
+        return {"posture": self.posture, "position_m": self.position_m, "time_s": self.time_s,
+                "armed": [None if math.isnan(a) else a for a in self._armed],
+                "fault_left": list(self._fault_left)}
+
+    def restore(self, snap: dict) -> None:
+        """Return to a :meth:`snapshot` of a plant on the same scenario.
+
+        Raises:
+            ValueError: a snapshot of another shape (the plant is left unchanged).
+        """
+        try:
+            posture = snap["posture"]
+            position, clock = float(snap["position_m"]), float(snap["time_s"])
+            armed = [math.nan if a is None else float(a) for a in snap["armed"]]
+            left = [int(c) for c in snap["fault_left"]]
+        except (KeyError, TypeError, ValueError) as exc:
+            raise ValueError(f"not a surrogate snapshot: {exc}") from None
+        if (not isinstance(posture, str) or len(armed) != len(self._armed)
+                or len(left) != len(self._fault_left)
+                or not all(math.isfinite(v) for v in (position, clock))):
+            raise ValueError("surrogate snapshot of another scenario or corrupt")
+        self.posture, self.position_m, self.time_s = posture, position, clock
+        self._armed, self._fault_left = armed, left
+
+    def reseed(self, rng: np.random.Generator) -> None:
+        """Draw the plant's noise from ``rng`` from now on."""
+        self._rng = rng
+
     def execute(self, primitive: Primitive) -> Outcome:
         """Run one primitive from the current posture; a wrong start posture is a fault."""
         if primitive.from_posture != self.posture:
