@@ -86,3 +86,21 @@ def test_all_bad_files_at_once_report_every_file(capsys: pytest.CaptureFixture[s
     code, out, _ = run_cli(["validate", *map(str, plain), "--format", "json"], capsys)
     assert code == 1
     assert {d["path"] for d in json.loads(out)} == {str(f) for f in plain}
+
+
+def test_console_script_on_the_shipped_sequences() -> None:
+    import subprocess
+    import sys
+
+    root = Path(__file__).parent.parent
+    exe = Path(sys.executable).with_name("rstar")
+    if not exe.exists():
+        pytest.skip("console script not installed")
+    seqs = sorted(str(p) for p in (root / "sequences").glob("*.yaml"))
+    proc = subprocess.run([str(exe), "validate", *seqs], capture_output=True, text=True,
+                          timeout=60, cwd=root)
+    assert (proc.returncode, proc.stdout) == (0, "")
+    bad = [str(BAD / "unknown-command.yaml"), *seqs]
+    proc = subprocess.run([str(exe), "validate", *bad], capture_output=True, text=True,
+                          timeout=60, cwd=root)
+    assert proc.returncode == 1 and "error[unknown-command]" in proc.stdout
