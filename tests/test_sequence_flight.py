@@ -199,13 +199,14 @@ commands:
     assert dict(c[1].args) == {"alpha": None, "delta": None, "lambda": 2.5, "rho": None}
     assert c[2].ack_hazard == "bounds from sol 4 were on ice"
     assert c[3].args["distance_m"] == 2 and c[3].opcode == 0x0101
+    assert type(c[3].args["distance_m"]) is float  # typed: an int written for a float
     assert c[3].category == "mobility"
     with pytest.raises(dataclasses.FrozenInstanceError):
         plan.sol = 6  # type: ignore[misc]
     with pytest.raises(TypeError):
         c[3].args["distance_m"] = 50.0  # type: ignore[index]
     assert plan.to_dict()["commands"][3] == {"index": 3, "line": 11, "cmd": "TRAVERSE",
-                                             "args": {"distance_m": 2, "mode": "SCULL"}}
+                                             "args": {"distance_m": 2.0, "mode": "SCULL"}}
 
 
 def test_make_plan_refuses_an_invalid_sequence(tmp_path: Path) -> None:
