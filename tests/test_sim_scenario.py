@@ -94,12 +94,14 @@ BAD = {
     "not-from-zero": ("segments:\n  - {from_m: 0.5, surface: firm}\n", "scenario-segments-start",
                       "{from_m: 0.5"),
     "unordered": ("segments:\n  - {from_m: 0.0, surface: firm}\n  - {from_m: 2.0, surface: firm}"
-                  "\n  - {from_m: 1.0, surface: firm}\n", "scenario-segments-order", "{from_m: 1.0"),
+                  "\n  - {from_m: 1.0, surface: firm}\n", "scenario-segments-order",
+                  "{from_m: 1.0"),
     "extra-key": ("segments:\n  - {from_m: 0.0, surface: firm, slope: 3}\n", "scenario-schema",
                   "slope: 3"),
     "negative-force": ("segments:\n  - {from_m: 0.0, surface: firm}\nslips:\n  - {kind: pull, "
                        "at_m: 1.0, force_n: -5.0, duration_s: 2.0, progress: {DRIVE: 0.1, "
-                       "INCHWORM: 1.0, SCULL: 1.0, WALK: 1.0}}\n", "scenario-schema", "- {kind: pull"),
+                       "INCHWORM: 1.0, SCULL: 1.0, WALK: 1.0}}\n", "scenario-schema",
+                       "- {kind: pull"),
     "slip-missing-mode": ("segments:\n  - {from_m: 0.0, surface: firm}\nslips:\n  - {kind: pull, "
                           "at_m: 1.0, force_n: 5.0, duration_s: 2.0, progress: {DRIVE: 0.1}}\n",
                           "scenario-slip-modes", "- {kind: pull"),

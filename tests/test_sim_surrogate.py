@@ -73,7 +73,8 @@ def test_a_pull_drags_driving_back_over_the_overlapping_time(tmp_path: Path) -> 
     third = p.execute(drive)          # [4.166, 6.249] overlaps the pull until 5.083
     f = (5.083 - 4.166) / 2.083
     assert third.distance_m == pytest.approx(0.1 * (1 + f * (-0.6 - 1)))
-    assert all(o.energy_j == pytest.approx(1.2) for o in (first, second, third))  # power stays nominal
+    # power stays nominal: the slip shows in the distance, not in the energy
+    assert all(o.energy_j == pytest.approx(1.2) for o in (first, second, third))
 
 
 def test_inchworming_keeps_progressing_under_the_same_pull(tmp_path: Path) -> None:
