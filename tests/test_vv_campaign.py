@@ -92,3 +92,14 @@ def test_cli_refuses_an_unknown_campaign_name(tmp_path: Path) -> None:
                           capture_output=True, text=True, timeout=120)
     assert proc.returncode == 1 and "campaign-unknown" in proc.stderr
     assert "Traceback" not in proc.stderr and not (tmp_path / "o").exists()
+
+
+def test_cli_refuses_a_campaign_whose_scenario_is_malformed(tmp_path: Path) -> None:
+    scen = tmp_path / "mine.yaml"
+    scen.write_text("scenario: mine\nlength_m: 5.0\nsurfaces: {}\nsegments: []\nwind: 3\n")
+    p = _write(tmp_path, GOOD.replace("scenario: flat", "scenario: mine.yaml"))
+    proc = subprocess.run([RSTAR, "vv", "run", str(p), "--out", str(tmp_path / "out")],
+                          capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 1
+    assert f"{scen}:5:1: error[scenario-schema]" in proc.stderr  # the extra key, located
+    assert "Traceback" not in proc.stderr and not (tmp_path / "out").exists()
