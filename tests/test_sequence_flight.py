@@ -232,3 +232,16 @@ def test_graph_rules_skipped_when_commands_failed(dictionary, parked) -> None:
     text = GOLDEN.replace("commands:", "budgets: {energy_j: 1.0}\ncommands:", 1) + \
         "  - {cmd: WAIT, args: {duration_s: -1.0}}\n"
     assert [x.rule for x in _check(text, dictionary, parked).diagnostics] == ["out-of-range"]
+
+
+def test_custom_dictionary_reusing_a_mnemonic_does_not_crash() -> None:
+    # a dictionary whose WAIT takes 'seconds' instead of 'duration_s': no walk effect, no KeyError
+    from rstar_exec.dictionary import DEFAULT_DICTIONARY_PATH, load_dictionary_text
+
+    text = DEFAULT_DICTIONARY_PATH.read_text().replace(
+        "      duration_s: {type: float, min: 0.0, max: 86400.0, units: s}",
+        "      seconds: {type: float, min: 0.0, max: 86400.0, units: s}", 1)
+    d = load_dictionary_text(text)
+    plan = _check(HEAD + "commands:\n  - {cmd: WAIT, args: {seconds: 5.0}}\n", d,
+                  load_graph()).plan
+    assert plan is not None and plan.estimated_duration_s == 0.0

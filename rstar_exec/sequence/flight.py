@@ -70,7 +70,9 @@ def _at(walk: _Walk, cmd: SequenceCommand, rule: str, message: str) -> Diagnosti
 
 
 def _goto(walk: _Walk, cmd: SequenceCommand) -> Diagnostic | None:
-    target = cmd.args["posture"]
+    target = cmd.args.get("posture")
+    if not isinstance(target, str):  # a dictionary whose GOTO_POSTURE takes other args
+        return None
     before = walk.posture
     if walk.move(target):
         return None
@@ -80,7 +82,9 @@ def _goto(walk: _Walk, cmd: SequenceCommand) -> Diagnostic | None:
 
 
 def _mobility(walk: _Walk, cmd: SequenceCommand) -> Diagnostic | None:
-    mode, distance = cmd.args["mode"], cmd.args["distance_m"]
+    mode, distance = cmd.args.get("mode"), cmd.args.get("distance_m")
+    if not isinstance(mode, str) or not isinstance(distance, int | float):
+        return None  # a dictionary whose mnemonic takes other args: nothing to walk
     try:
         primitive = walk.graph.mobility_primitive(mode)
         stance = walk.graph.mode_posture(mode)
@@ -100,11 +104,14 @@ def _mobility(walk: _Walk, cmd: SequenceCommand) -> Diagnostic | None:
 
 
 def _wait(walk: _Walk, cmd: SequenceCommand) -> Diagnostic | None:
-    walk.duration_s += float(cmd.args["duration_s"])
+    duration = cmd.args.get("duration_s")
+    if isinstance(duration, int | float) and not isinstance(duration, bool):
+        walk.duration_s += float(duration)
     return None
 
 
-# Closed dispatch: the commands that move the robot or take time, by mnemonic.
+# Closed dispatch: the commands that move the robot or take time, by mnemonic. Each
+# effect reads its arguments defensively: a custom dictionary may reuse a mnemonic.
 EFFECTS: dict[str, Callable[[_Walk, SequenceCommand], Diagnostic | None]] = {
     "GOTO_POSTURE": _goto,
     "TRAVERSE": _mobility,
