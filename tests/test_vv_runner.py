@@ -9,6 +9,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from rstar_exec.policy.factory import PolicySpec
 from rstar_exec.sim.noise import NoiseLevel
@@ -149,3 +151,34 @@ def test_a_violated_bound_exits_1(tmp_path: Path) -> None:
     assert proc.returncode == 1, proc.stderr
     assert "violated  mab-leaves-envelope-under-noise" in proc.stdout
     assert json.loads((tmp_path / "out" / "report.json").read_text())["passed"] is False
+
+
+NOISE_COMPONENT = st.one_of(
+    st.builds(lambda m: {"kind": "additive", "magnitude": m}, st.floats(0.0, 60.0)),
+    st.builds(lambda m: {"kind": "multiplicative", "magnitude": m}, st.floats(0.0, 1.0)),
+    st.builds(lambda m, r: {"kind": "outliers", "magnitude": m, "rate": r},
+              st.floats(0.0, 100.0), st.floats(0.0, 0.5)),
+    st.builds(lambda m: {"kind": "dropout", "magnitude": m}, st.floats(0.0, 0.9)),
+    st.builds(lambda m: {"kind": "drift", "magnitude": m}, st.floats(-5.0, 5.0)),
+)
+
+
+@settings(max_examples=12, deadline=None)
+@given(st.sampled_from(POLICIES), st.lists(NOISE_COMPONENT, max_size=3),
+       st.lists(st.tuples(st.sampled_from(["DRIVE", "INCHWORM", "SCULL", "WALK"]),
+                          st.floats(0.1, 1.5)), min_size=1, max_size=3),
+       st.sampled_from(["flat", "slip-rope", "mixed-terrain"]), st.integers(0, 2**31))
+def test_property_batched_equals_scalar_on_random_campaigns(spec, comps, legs, scenario,
+                                                            seed) -> None:
+    campaign = SMOKE.campaign.model_copy(update={
+        "master_seed": seed,
+        "reference": tuple(Leg(mode=m, distance_m=d) for m, d in legs),
+        "loop": SMOKE.campaign.loop.model_copy(update={"max_steps_per_leg": 60})})
+    level = NoiseLevel(name="n", components=comps)
+    entry = PolicyEntry(label="p", policy=spec)
+    sc = load_scenario(scenario)
+    batch = traverse_batch(campaign, sc, GRAPH, entry, level, range(6))
+    _same(batch.metrics, traverse_scalar(campaign, sc, GRAPH, entry, level, range(6)))
+    # energy never decreases along a trace; mobility energy never exceeds the total
+    assert (np.diff(batch.trace_e, axis=0) >= 0).all()
+    assert (batch.trace_m <= batch.trace_e + 1e-9).all()
