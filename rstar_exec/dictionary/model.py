@@ -58,6 +58,15 @@ class ArgDef(_Strict):
     values: tuple[Name, ...] = Field(default=(), strict=False)  # YAML gives lists
     max_length: Annotated[int, Field(ge=1, le=4096)] | None = None
 
+    @model_validator(mode="before")
+    @classmethod
+    def _float_default(cls, data: Any) -> Any:
+        # "default: 5" for a float argument: the plan must carry 5.0, a typed value
+        if (isinstance(data, dict) and data.get("type") == "float"
+                and type(data.get("default")) is int):
+            data = {**data, "default": float(data["default"])}
+        return data
+
     @model_validator(mode="after")
     def _consistent(self) -> ArgDef:
         numeric = self.type in ("int", "float")
