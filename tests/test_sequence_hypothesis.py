@@ -229,3 +229,29 @@ def test_budget_edge(commands: list) -> None:
     if energy > 1e-3:
         data["budgets"]["energy_j"] = energy * (1 - 1e-9)
         assert {d.rule for d in check(data).diagnostics} == {"energy-budget"}
+
+
+@settings(max_examples=100)
+@given(sequence(), st.booleans(), st.booleans(), st.booleans())
+def test_pin_reports_each_mismatched_part(data: dict, name: bool, version: bool,
+                                          sha: bool) -> None:
+    pin = data["dictionary"]
+    if name:
+        pin["name"] = "other"
+    if version:
+        pin["version"] = DICT.version + 1
+    pin["sha256"] = ("f" * 64) if sha else DICT.sha256
+    rules = [d.rule for d in check(data).diagnostics]
+    assert rules == ["dictionary-pin"] * (name + version + sha)
+
+
+@settings(max_examples=100)
+@given(sequence(), st.data())
+def test_every_unacknowledged_hazard_is_reported(data: dict, draw: st.DataObject) -> None:
+    stripped = 0
+    for entry in data["commands"]:
+        if "ack_hazard" in entry and draw.draw(st.booleans()):
+            del entry["ack_hazard"]
+            stripped += 1
+    diags = check(data).diagnostics
+    assert [d.rule for d in diags] == ["hazard-unacknowledged"] * stripped
