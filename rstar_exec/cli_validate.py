@@ -2,7 +2,12 @@
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import click
+
+if TYPE_CHECKING:
+    from rstar_exec.sequence import CheckResult
 
 
 @click.command("validate")
@@ -30,17 +35,34 @@ def validate_command(sequences: tuple[str, ...], dictionary_path: str | None,
     dictionary = load_dictionary(dictionary_path)
     graph = load_graph(graph_path)
     diagnostics = []
+    verdicts = []
     for path in sequences:
-        diagnostics.extend(check_file(path, dictionary, graph).diagnostics)
+        result = check_file(path, dictionary, graph)
+        diagnostics.extend(result.diagnostics)
+        verdicts.append(_verdict(path, result))
     errors = sum(d.severity == "error" for d in diagnostics)
     if fmt == "json":
         emit_diagnostics(diagnostics, "json")
     else:
         emit_diagnostics(diagnostics, "text")
+        for line in verdicts:  # stderr: stdout carries diagnostics only
+            click.echo(line, err=True)
         verdict = "valid" if not errors else f"{errors} error{'s' * (errors != 1)}"
         click.echo(f"{len(sequences)} sequence{'s' * (len(sequences) != 1)} checked: "
                    f"{verdict}", err=True)
     return EXIT_INVALID if errors else EXIT_OK
+
+
+def _verdict(path: str, result: CheckResult) -> str:
+    """One line per file: valid with the nominal estimate against the budgets, or not."""
+    plan = result.plan
+    if plan is None:
+        n = len(result.diagnostics)
+        return f"{path}: invalid ({n} problem{'s' * (n != 1)})"
+    return (f"{path}: valid ({len(plan.commands)} commands; estimate "
+            f"{plan.estimated_energy_j:,.0f} of {plan.energy_budget_j:,.0f} J, "
+            f"{plan.estimated_duration_s:,.0f} of {plan.duration_budget_s:,.0f} s; "
+            f"ends in {plan.end_posture})")
 
 
 COMMANDS: list[click.Command] = [validate_command]

@@ -104,3 +104,12 @@ def test_console_script_on_the_shipped_sequences() -> None:
     proc = subprocess.run([str(exe), "validate", *bad], capture_output=True, text=True,
                           timeout=60, cwd=root)
     assert proc.returncode == 1 and "error[unknown-command]" in proc.stdout
+
+
+def test_text_mode_prints_a_verdict_per_file(capsys: pytest.CaptureFixture[str]) -> None:
+    seq = Path(__file__).parent.parent / "sequences" / "sol-0002-drive-rstar-params.yaml"
+    bad = BAD / "unknown-command.yaml"
+    code, _, err = run_cli(["validate", str(seq), str(bad)], capsys)
+    assert code == 1
+    assert f"{seq}: valid (6 commands; estimate " in err and "of 2,000 J" in err
+    assert f"{bad}: invalid (1 problem)" in err
