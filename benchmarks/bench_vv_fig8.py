@@ -17,7 +17,7 @@ import tempfile
 import time
 
 from vv.campaign import load_campaign
-from vv.loop import traverse_batch, traverse_scalar
+from vv.loop import traverse_scalar
 from vv.report import write_report
 from vv.runner import cells_of, run_campaign
 from vv.worlds import shipped_graph
@@ -44,11 +44,10 @@ def main() -> None:
     total_runs = args.runs * len(cells)
     wall = t_run + t_report
 
-    # Batched loop in this one process, same cells, a slice of the runs: no parallelism.
-    m = min(args.runs, 2000)
+    # The same engine in this one process (chunks, shared worlds, summaries), fewer runs.
+    m = min(args.runs, 2500)
     t2 = time.perf_counter()
-    for entry, level in cells:
-        traverse_batch(campaign, loaded.scenario, graph, entry, level, range(m))
+    run_campaign(loaded, runs=m, workers=1)
     batch_1p = m * len(cells) / (time.perf_counter() - t2)
 
     # Plain scalar loop, same worlds (the first scalar_runs runs of each cell).
@@ -62,7 +61,7 @@ def main() -> None:
     print(f"fig8-noise: {args.runs} runs x {len(cells)} cells = {total_runs:,} traverses")
     print(f"  end to end ({args.workers} workers + report): {wall:.1f} s "
           f"(runs {t_run:.1f} s, report {t_report:.1f} s) -> {total_runs / wall:,.0f} runs/s")
-    print(f"  batched loop, 1 process ({m} runs/cell):      {batch_1p:,.0f} runs/s")
+    print(f"  batched, 1 process, no report ({m} runs/cell): {batch_1p:,.0f} runs/s")
     print(f"  plain scalar loop, 1 process ({k} runs/cell): {scalar:,.0f} runs/s")
     print(f"  ratio end-to-end / scalar: {total_runs / wall / scalar:.1f}x; "
           f"batched / scalar, one process each: {batch_1p / scalar:.1f}x")

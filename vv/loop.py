@@ -35,7 +35,15 @@ from rstar_exec.sim.noise import (
 from rstar_exec.sim.scenario import MODES, Scenario
 from rstar_exec.sim.surrogate import BatchSurrogate, SurrogatePlant
 from vv.campaign import Campaign, PolicyEntry
-from vv.worlds import NOISE_STREAM, PLANT_STREAM, POLICY_STREAM, stream_rng, transition_tables
+from vv.worlds import (
+    NOISE_STREAM,
+    PLANT_STREAM,
+    POLICY_STREAM,
+    ChunkWorlds,
+    chunk_worlds,
+    stream_rng,
+    transition_tables,
+)
 
 RSTAR_FAMILY = frozenset({"rstar", "epsilon-rstar"})
 _MODE_INDEX = {m: i for i, m in enumerate(MODES)}
@@ -77,15 +85,21 @@ def _lower_bounds(graph: FeasibilityGraph) -> dict[str, float]:
 
 
 def traverse_batch(campaign: Campaign, scenario: Scenario, graph: FeasibilityGraph,
-                   entry: PolicyEntry, level: NoiseLevel, runs: Sequence[int]) -> BatchResult:
-    """Run the runs ``runs`` of one cell in lockstep and return their metrics and traces."""
-    runs = np.asarray(runs, dtype=np.int64)
+                   entry: PolicyEntry, level: NoiseLevel, runs: Sequence[int],
+                   worlds: ChunkWorlds | None = None) -> BatchResult:
+    """Run the runs ``runs`` of one cell in lockstep and return their metrics and traces.
+
+    ``worlds``: the runs' shared world streams (built here when not given).
+    """
+    if worlds is None:
+        worlds = chunk_worlds(campaign.master_seed, runs)
+    runs = np.asarray(worlds.runs, dtype=np.int64)
     n = len(runs)
     seed = campaign.master_seed
     loop = campaign.loop
     tt = transition_tables(graph)
-    plant = BatchSurrogate(scenario, graph, [stream_rng(seed, int(i), PLANT_STREAM) for i in runs])
-    noise = NoiseStream([stream_rng(seed, int(i), NOISE_STREAM) for i in runs])
+    plant = BatchSurrogate(scenario, graph, worlds.plant)
+    noise = NoiseStream(worlds.noise)
     spec = entry.policy
     family = spec.name in RSTAR_FAMILY
     bounds: dict[str, object] = dict(_lower_bounds(graph))

@@ -1,8 +1,9 @@
 """Run a campaign: every (policy, noise level) cell, in chunks, locally or on Dask.
 
 Runs are cut into chunks of ``loop.chunk_runs`` consecutive run indices; a task is one
-chunk of one cell and is a pure function of the campaign and its indices (world seeds
-come from the run index alone, ``vv.worlds``), so results do not depend on the number of
+chunk of every cell (its worlds are built once and read by each cell) and is a pure
+function of the campaign and its indices (world seeds come from the run index alone,
+``vv.worlds``), so results do not depend on the number of
 workers, the executor or the order tasks finish in: they are merged in task order.
 """
 
@@ -22,18 +23,17 @@ from vv.bounds import BoundResult, evaluate_bounds
 from vv.campaign import Campaign, LoadedCampaign, PolicyEntry
 from vv.loop import traverse_batch
 from vv.summary import ChunkSummary, envelope_levels, merge, summarise
-from vv.worlds import shipped_graph
+from vv.worlds import chunk_worlds, shipped_graph
 
 Progress = Callable[[int, int], None]
 
 
 @dataclass(frozen=True, slots=True)
 class Task:
-    """One chunk of one cell: runs ``[start, stop)`` of ``cells[cell]``."""
+    """One chunk: runs ``[start, stop)`` of every cell, on worlds built once."""
 
     campaign: Campaign
     scenario: Scenario
-    cell: int
     start: int
     stop: int
 
@@ -70,27 +70,31 @@ def distance_grid(campaign: Campaign) -> np.ndarray:
 def plan(campaign: Campaign, scenario: Scenario) -> list[Task]:
     """Cut the campaign into tasks, in the order their results are merged."""
     size = campaign.loop.chunk_runs
-    return [Task(campaign, scenario, c, s, min(s + size, campaign.runs))
-            for c in range(len(cells_of(campaign)))
+    return [Task(campaign, scenario, s, min(s + size, campaign.runs))
             for s in range(0, campaign.runs, size)]
 
 
-def run_task(task: Task) -> ChunkSummary:
-    """Run one task (any process: it only reads its arguments and package data)."""
+def run_task(task: Task) -> list[ChunkSummary]:
+    """Run one chunk of every cell (any process: it reads only its arguments and package
+    data) and return one summary per cell, in cell order."""
     graph = shipped_graph()
     campaign = task.campaign
-    entry, level = cells_of(campaign)[task.cell]
-    result = traverse_batch(campaign, task.scenario, graph, entry, level,
-                            range(task.start, task.stop))
+    worlds = chunk_worlds(campaign.master_seed, range(task.start, task.stop))
     c_lo, c_hi = envelope_levels(campaign, graph.lower_bounds())
-    mine = [b for b in campaign.bounds if entry.label in b.policies
-            and (b.noise_levels is None or level.name in b.noise_levels)]
-    return summarise(task.cell, result, mine, c_lo, c_hi, distance_grid(campaign),
-                     campaign.loop.trace_runs)
+    grid = distance_grid(campaign)
+    out = []
+    for cell, (entry, level) in enumerate(cells_of(campaign)):
+        result = traverse_batch(campaign, task.scenario, graph, entry, level, worlds.runs,
+                                worlds)
+        mine = [b for b in campaign.bounds if entry.label in b.policies
+                and (b.noise_levels is None or level.name in b.noise_levels)]
+        out.append(summarise(cell, result, mine, c_lo, c_hi, grid, campaign.loop.trace_runs))
+    return out
 
 
-def _run_local(tasks: Sequence[Task], workers: int, progress: Progress) -> list[ChunkSummary]:
-    out: list[ChunkSummary | None] = [None] * len(tasks)
+def _run_local(tasks: Sequence[Task], workers: int,
+               progress: Progress) -> list[list[ChunkSummary]]:
+    out: list[list[ChunkSummary] | None] = [None] * len(tasks)
     if workers <= 1:
         for i, t in enumerate(tasks):
             out[i] = run_task(t)
@@ -104,7 +108,8 @@ def _run_local(tasks: Sequence[Task], workers: int, progress: Progress) -> list[
     return [o for o in out if o is not None]
 
 
-def _run_dask(tasks: Sequence[Task], address: str, progress: Progress) -> list[ChunkSummary]:
+def _run_dask(tasks: Sequence[Task], address: str,
+              progress: Progress) -> list[list[ChunkSummary]]:
     from distributed import Client
 
     with Client(address, set_as_default=False, timeout="10s") as client:
@@ -150,7 +155,8 @@ def run_campaign(loaded: LoadedCampaign, *, runs: int | None = None, workers: in
         parts = _run_local(tasks, workers if workers is not None else (os.cpu_count() or 1),
                            report)
     cells = cells_of(campaign)
-    merged = tuple(merge([p for p in parts if p.cell == c]) for c in range(len(cells)))
+    flat = [summary for chunk in parts for summary in chunk]  # chunks in run order
+    merged = tuple(merge([p for p in flat if p.cell == c]) for c in range(len(cells)))
     graph = shipped_graph()
     c_lo, c_hi = envelope_levels(campaign, graph.lower_bounds())
     verdicts = evaluate_bounds(campaign, cells, merged)

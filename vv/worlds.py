@@ -7,12 +7,15 @@ count and the policy or noise level being run: every policy sees the same worlds
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 from functools import lru_cache
 
 import numpy as np
 
 from rstar_exec.feasibility_graph import FeasibilityGraph, load_graph
+from rstar_exec.sim.draws import BlockDraws, normal_pairs
+from rstar_exec.sim.noise import uniform_rows
 from rstar_exec.sim.scenario import MODES
 
 PLANT_STREAM, NOISE_STREAM, POLICY_STREAM = 0, 1, 2
@@ -22,6 +25,25 @@ def stream_rng(master_seed: int, run: int, stream: int, *more: int) -> np.random
     """Return the generator of one stream of run ``run`` (``more``: e.g. the leg)."""
     return np.random.default_rng(np.random.SeedSequence(master_seed,
                                                         spawn_key=(run, stream, *more)))
+
+
+@dataclass(frozen=True, slots=True)
+class ChunkWorlds:
+    """The world streams of a chunk of runs (plant noise, cost noise), drawn once and read
+    by every (policy, noise level) cell: each cell sees the same worlds."""
+
+    runs: tuple[int, ...]
+    plant: BlockDraws
+    noise: BlockDraws
+
+
+def chunk_worlds(master_seed: int, runs: Sequence[int]) -> ChunkWorlds:
+    """Build the shared world streams of runs ``runs``."""
+    runs = tuple(int(i) for i in runs)
+    return ChunkWorlds(
+        runs,
+        BlockDraws([stream_rng(master_seed, i, PLANT_STREAM) for i in runs], 2, normal_pairs),
+        BlockDraws([stream_rng(master_seed, i, NOISE_STREAM) for i in runs], 5, uniform_rows))
 
 
 @lru_cache(maxsize=1)

@@ -32,6 +32,8 @@ from typing import Annotated, Literal
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
 
+from rstar_exec.sim.draws import BlockDraws, Cursor
+
 NOISE_KINDS: tuple[str, ...] = ("additive", "multiplicative", "outliers", "dropout", "drift")
 _PER_STEP = 5  # u0, u1 -> two normals; u2 outlier trigger; u3 -> Cauchy; u4 dropout trigger
 
@@ -108,34 +110,29 @@ def transform_block(u: np.ndarray) -> np.ndarray:
     return out
 
 
+def uniform_rows(rng: np.random.Generator, block: int) -> np.ndarray:
+    """Return ``block`` transformed noise rows drawn from one generator."""
+    return transform_block(rng.random((block, _PER_STEP)))
+
+
 class NoiseStream:
     """Per-run noise draws, a block at a time; rows of runs that did not step draw none.
 
     Args:
-        rngs: one seeded generator per run.
-        block: steps drawn per run at a time.
+        rngs: one seeded generator per run, or a shared :class:`BlockDraws` of
+            :func:`uniform_rows`.
+        block: steps drawn per run at a time (with generators).
     """
 
-    def __init__(self, rngs: Sequence[np.random.Generator], block: int = 64) -> None:
-        self._rngs = list(rngs)
-        self.n = len(self._rngs)
-        self._block = block
-        self._draws = np.empty((self.n, 0, _PER_STEP))
-        self._step = np.zeros(self.n, dtype=np.int64)
-        self._rows = np.arange(self.n)
+    def __init__(self, rngs: Sequence[np.random.Generator] | BlockDraws, block: int = 64) -> None:
+        source = rngs if isinstance(rngs, BlockDraws) else BlockDraws(rngs, _PER_STEP,
+                                                                      uniform_rows, block)
+        self.n = source.n
+        self._cursor = Cursor(source)
 
     def draw(self, active: np.ndarray) -> np.ndarray:
         """Return the next ``(n, 5)`` transformed draws; inactive rows get stale values."""
-        if not active.any():
-            return np.zeros((self.n, _PER_STEP))
-        need = int(self._step[active].max()) + 1
-        while need > self._draws.shape[1]:
-            more = np.stack([transform_block(g.random((self._block, _PER_STEP)))
-                             for g in self._rngs])
-            self._draws = np.concatenate([self._draws, more], axis=1)
-        rows = self._draws[self._rows, np.minimum(self._step, self._draws.shape[1] - 1)]
-        self._step = self._step + active
-        return rows
+        return self._cursor.next(active)
 
 
 def perturb(level: NoiseLevel, cost: np.ndarray, draws: np.ndarray,

@@ -30,6 +30,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from rstar_exec.sim.draws import BlockDraws, Cursor, normal_pairs
 from rstar_exec.sim.plant import Outcome
 from rstar_exec.sim.scenario import MODES, Scenario
 from rstar_exec.sim.terrain import FAULT_CODES, TerrainTables, resolve
@@ -189,34 +190,22 @@ class BatchSurrogate:
     Args:
         scenario: the terrain, slips and faults (shared by all replicas).
         graph: the feasibility graph.
-        rngs: one seeded generator per replica.
-        block: normals drawn per replica at a time.
+        rngs: one seeded generator per replica, or a :class:`BlockDraws` of normal
+            pairs (shared with other consumers of the same worlds).
+        block: normals drawn per replica at a time (with generators).
     """
 
     def __init__(self, scenario: Scenario, graph: FeasibilityGraph,
-                 rngs: Sequence[np.random.Generator], *, block: int = 64) -> None:
+                 rngs: Sequence[np.random.Generator] | BlockDraws, *, block: int = 64) -> None:
         self.tables = resolve(scenario, graph)
-        self._rngs = list(rngs)
-        self.n = len(self._rngs)
-        self._block = block
+        source = rngs if isinstance(rngs, BlockDraws) else BlockDraws(rngs, 2, normal_pairs,
+                                                                      block)
+        self.n = source.n
+        self._draws = Cursor(source)
         self.position_m = np.zeros(self.n)
         self.time_s = np.zeros(self.n)
         self._armed = np.full((self.n, len(self.tables.pull_at)), np.nan)
         self._fault_left = np.tile(self.tables.fault_count, (self.n, 1))
-        self._step = np.zeros(self.n, dtype=np.int64)
-        self._z = np.empty((self.n, 0, 2))
-        self._rows = np.arange(self.n)
-
-    def _normals(self, active: np.ndarray) -> np.ndarray:
-        if not active.any():
-            return np.zeros((self.n, 2))
-        need = int(self._step[active].max()) + 1
-        while need > self._z.shape[1]:
-            more = np.stack([g.standard_normal((self._block, 2)) for g in self._rngs])
-            self._z = np.concatenate([self._z, more], axis=1)
-        z = self._z[self._rows, np.minimum(self._step, self._z.shape[1] - 1)]
-        self._step = self._step + active
-        return z
 
     def advance_time(self, duration_s: np.ndarray, active: np.ndarray) -> None:
         """Let time pass in the active replicas (a transition primitive: no distance)."""
@@ -225,7 +214,7 @@ class BatchSurrogate:
     def mobility(self, mode: np.ndarray, active: np.ndarray) -> BatchOutcome:
         """Run one unit mobility primitive of ``mode[i]`` in every active replica ``i``."""
         tb = self.tables
-        z = self._normals(active)
+        z = self._draws.next(active)
         x, t = self.position_m, self.time_s
         s = np.maximum(np.searchsorted(tb.seg_start, x, side="right") - 1, 0)
         dur = tb.unit_duration_s[mode]
