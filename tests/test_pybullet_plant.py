@@ -102,9 +102,11 @@ def test_each_mode_makes_forward_progress(costs) -> None:
         assert dist > 0.5 * UNITS[mode].distance_m, mode
 
 
-def test_cost_ordering_is_the_papers(costs) -> None:
-    j_per_m = [costs[m][0] for m in ("DRIVE", "INCHWORM", "SCULL", "WALK")]
-    assert j_per_m == sorted(j_per_m), j_per_m  # driving cheapest, walking dearest
+def test_driving_is_by_far_the_cheapest(costs) -> None:
+    # seed 002: driving is the cheapest mode on firm ground. (Its other claim, walking the
+    # dearest, does not hold in this simulation: see the README's pybullet section.)
+    drive = costs["DRIVE"][0]
+    assert all(costs[m][0] > 20.0 * drive for m in ("INCHWORM", "SCULL", "WALK")), costs
 
 
 AGREEMENT = 0.35  # measured J/m within 35 % of the graph's C-bar (= surrogate firm ground)

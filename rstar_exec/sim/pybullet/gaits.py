@@ -13,12 +13,15 @@ unit step (robosimian.md describes the recorded gaits; the simplifications are s
   fraction of the recorded extension that gives the unit distance (a full recorded cycle
   is ~0.6 m); the free wheels roll passively instead of at the recorded speed profile;
 - scull (simplified; the recorded amplitudes are not public): from the crouch, the two
-  diagonal pairs sweep their hip yaw (j1) in turn, the held diagonal pushing the body
-  forward while the free one rolls forward;
-- walk: a statically stable crawl: before each limb lifts, the body sways toward the
-  centroid of the other three footholds; the limb lifts 6 cm, swings one unit forward and
-  is set down; after the fourth limb the body moves over the new footholds. Footholds are
-  placed by numeric inverse kinematics, wheels held by their brakes.
+  diagonal pairs sweep in turn, the held diagonal's wheels pushing the body forward while
+  the free diagonal's wheels roll forward (straight-line sweeps along x by inverse
+  kinematics);
+- walk: a statically stable crawl: the body sways 0.12 m to the left, the right rear and
+  then the right front limb each lift 6 cm, swing one unit forward and are set down; the
+  body sways right (and forward over the footholds) and the left limbs step; the body
+  moves over the new footholds. The centre of mass stays inside the support triangle
+  (>= 6 cm margin). Footholds are placed by numeric inverse kinematics that keeps each
+  wheel link's orientation; wheels are held by their brakes.
 """
 
 from __future__ import annotations
@@ -28,7 +31,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from rstar_exec.sim.pybullet.kinematics import limb_fk, limb_ik, limb_pose, wheel_centres
+from rstar_exec.sim.pybullet.kinematics import limb_ik, limb_pose, wheel_centres
 from rstar_exec.sim.pybullet.model import LIMBS, N_JOINTS, WHEEL_RADIUS
 from rstar_exec.sim.pybullet.motor import (
     LIMB_SLOTS,
@@ -42,9 +45,14 @@ WHEEL_SIGN = np.array([-1.0, -1.0, 1.0, 1.0])  # FR, RR, RL, FL: right negative,
 FRONT, REAR = (0, 3), (1, 2)
 RAMP_UP_S, RAMP_DOWN_S = 0.25, 0.24
 SETTLE_S = 0.3
+# stroke / distance made, measured on firm ground: each gait's stroke is sized so that one
+# primitive makes its unit distance (held wheels give a little up to scrub and compliance)
+# (the crawl is not scaled: longer strides slipped more and gained nothing; it makes
+# about 0.78 of its unit)
+SCULL_STROKE_GAIN = 1.6
+INCHWORM_STROKE_GAIN = 1.15
 WALK_LIFT_M = 0.06
-WALK_ORDER = (1, 0, 2, 3)  # RR, FR, RL, FL: a crawl's lift order
-WALK_SWAY = 0.5  # fraction of the way to the support triangle's centroid
+WALK_SWAY_M = 0.12  # lateral body sway away from the stepping side (reference: +-77 mm)
 INCHWORM_EXTENDED = (0.195, 1.739, -0.924, -0.442, 0.912, -1.467, 2.858)  # robosimian.md
 HOME = (0.262, 1.571, -0.524, -1.571, 1.571, -0.524, 1.571)
 
@@ -113,12 +121,17 @@ def _modes(**by_wheel: int) -> np.ndarray:
 
 
 _ZERO4 = np.zeros(4)
+ANCHORED = np.array([WHEEL_FREE, WHEEL_HOLD, WHEEL_HOLD, WHEEL_FREE])  # FR, RR, RL, FL
 _ALL_HOLD = np.full(4, WHEEL_HOLD)
 _ALL_FREE = np.full(4, WHEEL_FREE)
 
 
-def _settle(q: np.ndarray, charged: np.ndarray) -> Phase:
-    return Phase(SETTLE_S, q, q, _ALL_HOLD, _ZERO4, charged)
+def _settle(q: np.ndarray, charged: np.ndarray, modes: np.ndarray = _ALL_HOLD) -> Phase:
+    """Hold ``q`` for a moment; wheels as given (a free pair keeps the stance unconstrained)."""
+    return Phase(SETTLE_S, q, q, modes, _ZERO4, charged)
+
+
+
 
 
 def transition(q_from: np.ndarray, q_to: np.ndarray, duration_s: float) -> Motion:
@@ -128,8 +141,8 @@ def transition(q_from: np.ndarray, q_to: np.ndarray, duration_s: float) -> Motio
     the free front pair rolls to take up the change of wheelbase.
     """
     c = _charged(True)
-    modes = _modes(FR=WHEEL_FREE, FL=WHEEL_FREE, RR=WHEEL_HOLD, RL=WHEEL_HOLD)
-    return Motion((Phase(duration_s, q_from, q_to, modes, _ZERO4, c), _settle(q_to, c)), q_to)
+    return Motion((Phase(duration_s, q_from, q_to, ANCHORED, _ZERO4, c),
+                   _settle(q_to, c, ANCHORED)), q_to)
 
 
 def drive(q: np.ndarray, distance_m: float, duration_s: float) -> Motion:
@@ -166,55 +179,71 @@ def _contraction(q_key: tuple[float, ...], distance_m: float) -> float:
 
 def inchworm(q_ext: np.ndarray, distance_m: float, duration_s: float) -> Motion:
     """Return one inch-worm cycle of ``distance_m`` from (and back to) the extended stance."""
-    s = _contraction(tuple(q_ext.tolist()), distance_m)
+    s = _contraction(tuple(q_ext.tolist()), INCHWORM_STROKE_GAIN * distance_m)
     q_c = q_ext + s * (symmetric(HOME) - q_ext)
     c = _charged(True)
     half = 0.5 * (duration_s - SETTLE_S)
     front_hold = _modes(FR=WHEEL_HOLD, FL=WHEEL_HOLD, RR=WHEEL_FREE, RL=WHEEL_FREE)
     rear_hold = _modes(FR=WHEEL_FREE, FL=WHEEL_FREE, RR=WHEEL_HOLD, RL=WHEEL_HOLD)
     return Motion((Phase(half, q_ext, q_c, front_hold, _ZERO4, c),
-                   Phase(half, q_c, q_ext, rear_hold, _ZERO4, c), _settle(q_ext, c)), q_ext)
+                   Phase(half, q_c, q_ext, rear_hold, _ZERO4, c), _settle(q_ext, c, rear_hold)),
+                  q_ext)
 
 
-def _hip_gain(q: np.ndarray, limb: int) -> float:
-    """Return d(wheel x)/d(j1) of one limb at ``q`` (finite difference of the FK)."""
-    q7 = q[8 * limb:8 * limb + 7].copy()
-    x0 = limb_fk(LIMBS[limb], q7)[0][0]
-    q7[0] += 1e-5
-    return (limb_fk(LIMBS[limb], q7)[0][0] - x0) / 1e-5
+def _shifted(q: np.ndarray, dx: np.ndarray) -> np.ndarray:
+    """Return ``q`` with each wheel centre moved ``dx[limb]`` along x, orientation kept."""
+    out = q.copy()
+    feet = wheel_centres(q)
+    for i, limb in enumerate(LIMBS):
+        q7 = q[8 * i:8 * i + 7]
+        out[8 * i:8 * i + 7] = limb_ik(limb, feet[i] + np.array([dx[i], 0.0, 0.0]), q7,
+                                       orientation=limb_pose(limb, q7)[1])
+    return out
+
+
+@functools.lru_cache(maxsize=32)
+def _scull_keyframes(q_key: tuple[float, ...], distance_m: float
+                     ) -> tuple[np.ndarray, np.ndarray]:
+    q = np.array(q_key)
+    # each held sweep pushes a, 2a, a: 4a in all, less what the held pair gives up to
+    # scrub (measured), so the stroke is sized to make the unit distance
+    amp = SCULL_STROKE_GAIN * distance_m / 4.0
+    d1 = np.array([1.0, 0.0, 1.0, 0.0])  # FR + RL
+    d2 = 1.0 - d1  # RR + FL
+    return _shifted(q, amp * (d2 - d1)), _shifted(q, amp * (d1 - d2))
 
 
 def scull(q_crouch: np.ndarray, distance_m: float, duration_s: float) -> Motion:
-    """Return one scull cycle: diagonal pairs sweep their hip yaw in turn (see module doc)."""
-    amp = distance_m / 4.0  # each held sweep pushes a, 2a, a: 4a in all
-    offs = np.zeros((4, N_JOINTS))
-    for limb in range(4):
-        offs[limb, 8 * limb] = amp / _hip_gain(q_crouch, limb)  # j1 moving the wheel +amp
-    d1, d2 = (0, 2), (1, 3)  # FR+RL, RR+FL
-    fwd = lambda pair: offs[list(pair)].sum(axis=0)  # noqa: E731
-    q_a = q_crouch - fwd(d1) + fwd(d2)
-    q_b = q_crouch + fwd(d1) - fwd(d2)
+    """Return one scull cycle: the diagonal pairs sweep in turn (see the module doc).
+
+    Each wheel moves straight along x relative to the body (inverse kinematics keeping
+    the wheel link's orientation), so the free pair rolls without scrubbing sideways.
+    """
+    q_a, q_b = _scull_keyframes(tuple(q_crouch.tolist()), distance_m)
     hold1 = _modes(FR=WHEEL_HOLD, RL=WHEEL_HOLD, RR=WHEEL_FREE, FL=WHEEL_FREE)
     hold2 = _modes(FR=WHEEL_FREE, RL=WHEEL_FREE, RR=WHEEL_HOLD, FL=WHEEL_HOLD)
     c = _charged(True)
     t = (duration_s - SETTLE_S) / 4.0
     return Motion((Phase(t, q_crouch, q_a, hold1, _ZERO4, c),
                    Phase(2 * t, q_a, q_b, hold2, _ZERO4, c),
-                   Phase(t, q_b, q_crouch, hold1, _ZERO4, c), _settle(q_crouch, c)), q_crouch)
+                   Phase(t, q_b, q_crouch, hold1, _ZERO4, c), _settle(q_crouch, c, hold1)),
+                  q_crouch)
 
 
 @functools.lru_cache(maxsize=32)
-def _walk_keyframes(q_key: tuple[float, ...], distance_m: float) -> tuple[np.ndarray, ...]:
+def _walk_keyframes(q_key: tuple[float, ...], distance_m: float
+                    ) -> tuple[tuple[np.ndarray, float], ...]:
+    """Return the crawl's keyframes (32-joint configuration, relative duration)."""
     q_stance = np.array(q_key)
     feet = wheel_centres(q_stance)  # torso frame, body at the origin
     ground = feet[:, :2].copy()
     body = np.zeros(2)
     z = feet[:, 2].copy()
-    frames: list[np.ndarray] = []
+    frames: list[tuple[np.ndarray, float]] = []
     q = q_stance.copy()
     goal = [limb_pose(limb, q_stance[8 * i:8 * i + 7])[1] for i, limb in enumerate(LIMBS)]
 
-    def pose(lift: int | None) -> np.ndarray:
+    def pose(lift: int | None, weight: float) -> None:
         nonlocal q
         out = q.copy()
         for i, limb in enumerate(LIMBS):
@@ -222,19 +251,19 @@ def _walk_keyframes(q_key: tuple[float, ...], distance_m: float) -> tuple[np.nda
             out[8 * i:8 * i + 7] = limb_ik(limb, target, q[8 * i:8 * i + 7],
                                            orientation=goal[i])
         q = out
-        return out
+        frames.append((out, weight))
 
-    for leg in WALK_ORDER:
-        support = [i for i in range(4) if i != leg]
-        centre = ground.mean(axis=0)
-        body = centre + WALK_SWAY * (ground[support].mean(axis=0) - centre)
-        frames.append(pose(None))
-        frames.append(pose(leg))
-        ground[leg, 0] += distance_m
-        frames.append(pose(leg))
-        frames.append(pose(None))
+    for side, legs in ((1.0, (1, 0)), (-1.0, (2, 3))):  # right legs, then left legs
+        # sway away from the side about to step, and over the footholds' mean in x
+        body = np.array([ground[:, 0].mean(), side * WALK_SWAY_M])
+        pose(None, 2.0)
+        for leg in legs:
+            pose(leg, 1.0)
+            ground[leg, 0] += distance_m
+            pose(leg, 1.0)
+            pose(None, 1.0)
     body = ground.mean(axis=0)
-    frames.append(pose(None))
+    pose(None, 2.0)
     return tuple(frames)
 
 
@@ -242,10 +271,10 @@ def walk(q_stance: np.ndarray, distance_m: float, duration_s: float) -> Motion:
     """Return one crawl stride of ``distance_m`` (one limb lifted at a time)."""
     frames = _walk_keyframes(tuple(q_stance.tolist()), distance_m)
     c = _charged(True)
-    t = (duration_s - SETTLE_S) / len(frames)
+    unit = (duration_s - SETTLE_S) / sum(w for _, w in frames)
     phases, prev = [], q_stance
-    for f in frames:
-        phases.append(Phase(t, prev, f, _ALL_HOLD, _ZERO4, c))
+    for f, weight in frames:
+        phases.append(Phase(unit * weight, prev, f, _ALL_HOLD, _ZERO4, c))
         prev = f
     phases.append(_settle(q_stance, c))
     return Motion(tuple(phases), q_stance)

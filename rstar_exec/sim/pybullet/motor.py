@@ -36,11 +36,21 @@ class MotorModel:
 
     Attributes:
         kp: limb joint stiffness, N m/rad.
-        kd: limb joint damping, N m s/rad (explicit: wants dt < 2 I_min / kd).
-        ki: limb joint integral gain, N m/(rad s): removes the sag under the body's weight.
+        kd: limb joint damping by joint j1..j7, N m s/rad. Explicit damping wants
+            dt < 2 I / kd with I the inertia the joint moves: the hip joints move the whole
+            limb and take high damping (the body's weight swings on them), the wrist roll
+            j7 only the wheel and its mount.
+        ki: integral gain by joint j1..j7, N m/(rad s): removes the sag of the pitch joints
+            under the body's weight. The roll joints get little or none: with wheels on the
+            ground the stance is a closed loop, and integrators on the twist axes wind up
+            against each other through the ground (measured with 300 on every joint: an
+            inch-worm step cost 1.6x the copper of this setting).
         i_limit: cap of the integral term, N m.
         tau_max: limb joint torque limit, N m (the URDF effort).
         wheel_kb: wheel motor damping k_b = (k_t G)^2 / R, N m s/rad (its velocity loop).
+        wheel_tau_ff: feed-forward torque of a driven wheel, N m: the expected rolling
+            resistance (0.02 x 1215 N x 0.12 m / 4 wheels), so the unit step rolls its
+            distance instead of drooping 10 % below the commanded speed.
         wheel_kp_hold: stiffness of a braked wheel about its held angle, N m/rad.
         wheel_tau_max: wheel motor torque limit, N m.
         brake_tau_max: holding limit of a brake, N m.
@@ -48,11 +58,12 @@ class MotorModel:
     """
 
     kp: float = 3000.0
-    kd: float = 30.0
-    ki: float = 3000.0
-    i_limit: float = 300.0
+    kd: tuple[float, ...] = (60.0, 60.0, 45.0, 45.0, 30.0, 30.0, 25.0)
+    ki: tuple[float, ...] = (0.0, 1000.0, 100.0, 1000.0, 100.0, 1000.0, 0.0)
+    i_limit: float = 100.0
     tau_max: float = 1000.0
     wheel_kb: float = 16.0
+    wheel_tau_ff: float = 0.73
     wheel_kp_hold: float = 400.0
     wheel_tau_max: float = 60.0
     brake_tau_max: float = 1000.0
@@ -81,10 +92,11 @@ def pd_torques(motor: MotorModel, q: np.ndarray, qd: np.ndarray, q_ref: np.ndarr
         wheel_mode: per wheel (4) one of WHEEL_DRIVE, WHEEL_HOLD, WHEEL_FREE.
         wheel_hold: per wheel (4) the angle a held wheel keeps.
     """
-    tau = motor.kp * (q_ref - q) + motor.kd * (qd_ref - qd) + integral
+    tau = motor.kp * (q_ref - q) + kd_vector(motor) * (qd_ref - qd) + integral
     np.clip(tau, -motor.tau_max, motor.tau_max, out=tau)
     wq, wqd = q[WHEEL_SLOTS], qd[WHEEL_SLOTS]
-    drive = np.clip(motor.wheel_kb * (qd_ref[WHEEL_SLOTS] - wqd),
+    w_ref = qd_ref[WHEEL_SLOTS]
+    drive = np.clip(motor.wheel_kb * (w_ref - wqd) + motor.wheel_tau_ff * np.sign(w_ref),
                     -motor.wheel_tau_max, motor.wheel_tau_max)
     hold = np.clip(motor.wheel_kp_hold * (wheel_hold - wq) - motor.wheel_kb * wqd,
                    -motor.brake_tau_max, motor.brake_tau_max)
@@ -119,6 +131,16 @@ class EnergyMeter:
         self.net_work_j += float(np.sum(p, where=charged)) * dt
         self.copper_loss_j += float(np.sum(k_cu * tau * tau, where=charged)) * dt
         self.braked_work_j += float(np.sum(p, where=~charged)) * dt
+
+
+def kd_vector(motor: MotorModel) -> np.ndarray:
+    """Return the 32 damping gains (wheel slots 0: the wheels have their own law)."""
+    return np.array([*motor.kd, 0.0] * 4)
+
+
+def ki_vector(motor: MotorModel) -> np.ndarray:
+    """Return the 32 integral gains (wheel slots 0)."""
+    return np.array([*motor.ki, 0.0] * 4)
 
 
 def copper_coefficients(motor: MotorModel) -> np.ndarray:

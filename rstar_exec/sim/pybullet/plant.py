@@ -28,7 +28,7 @@ if TYPE_CHECKING:
 
 JOINT_TOLERANCE_RAD = 0.05  # a primitive must end within this of its target posture
 TILT_LIMIT_RAD = 0.35  # beyond this the body is taken as fallen
-START_SETTLE_S = 1.0
+START_SETTLE_S = 3.0  # long enough for the pitch integrators to take up the weight
 
 # Worlds by (dt, solver iterations, start posture joints): the imperative shell's cache,
 # so that a campaign's many plants in one process share one client (never reload).
@@ -45,8 +45,7 @@ def _world(config: WorldConfig, friction: float, q0: np.ndarray) -> tuple[Physic
         meter, hold = EnergyMeter(), np.zeros(4)
         charged = np.ones(len(q0), bool)
         zero = np.zeros(len(q0))
-        world.run(lambda t: (q0, zero, np.full(4, WHEEL_HOLD), charged), START_SETTLE_S,
-                  meter, hold)
+        world.run(lambda t: (q0, zero, gaits.ANCHORED, charged), START_SETTLE_S, meter, hold)
         entry = (world, world.save())
         if config.gui:
             return entry

@@ -25,11 +25,12 @@ from rstar_exec.sim.pybullet.motor import (
     EnergyMeter,
     MotorModel,
     copper_coefficients,
+    ki_vector,
     pd_torques,
 )
 
 GRAVITY = 9.81
-WHEEL_ROLLING_FRICTION = 0.0  # m: rolling-resistance coefficient 0.02 x wheel radius 0.12
+WHEEL_ROLLING_FRICTION = 0.0024  # m: rolling-resistance coefficient 0.02 x wheel radius 0.12
 GROUND_FRICTION = 1.0  # contact mu = mu_wheel x mu_ground: the physical mu sits on the robot
 
 
@@ -82,11 +83,13 @@ class PhysicsWorld:
         if tuple(names) != joint_names():
             raise PlantError("robot joints are not in the shared order")
         self.joints = list(range(N_JOINTS))
+        # activationState goes in a call of its own: given together with lateralFriction,
+        # pybullet 3.2.7 silently drops the friction (measured: links kept the default 0.5)
+        p.changeDynamics(self.robot, -1, activationState=p.ACTIVATION_STATE_DISABLE_SLEEPING,
+                         physicsClientId=c)
         for link in range(-1, N_JOINTS):
             p.changeDynamics(self.robot, link, linearDamping=0.0, angularDamping=0.0,
-                             lateralFriction=friction, restitution=0.0,
-                             activationState=p.ACTIVATION_STATE_DISABLE_SLEEPING,
-                             physicsClientId=c)
+                             lateralFriction=friction, restitution=0.0, physicsClientId=c)
         for link in range(7, N_JOINTS, 8):
             p.changeDynamics(self.robot, link, rollingFriction=WHEEL_ROLLING_FRICTION,
                              physicsClientId=c)
@@ -200,17 +203,18 @@ class PhysicsWorld:
         motor = self.config.motor
         n = max(int(round(duration_s / dt)), 1)
         q, qd = self.joint_state()
-        prev_mode = None
+        # a wheel held from the first step holds where it is now, not where an earlier
+        # primitive last held it (it may have rolled since)
+        prev_mode = np.full(4, WHEEL_FREE)
         tau = np.zeros(N_JOINTS)
         charged = np.zeros(N_JOINTS, bool)
-        ki_dt = motor.ki * dt
+        ki_dt = ki_vector(motor) * dt
         for i in range(n):
             t = i * dt
             q_ref, qd_ref, wheel_mode, charged = reference(t)
-            if prev_mode is not None:
-                switched = (wheel_mode != prev_mode) & (wheel_mode != WHEEL_FREE)
-                if switched.any():
-                    wheel_hold[switched] = q[7::8][switched]
+            switched = (wheel_mode != prev_mode) & (wheel_mode != WHEEL_FREE)
+            if switched.any():
+                wheel_hold[switched] = q[7::8][switched]
             prev_mode = wheel_mode
             self.integral += ki_dt * (q_ref - q)
             np.clip(self.integral, -motor.i_limit, motor.i_limit, out=self.integral)
