@@ -32,13 +32,18 @@ def envelope_lines(bound: Bound, c_lo: float, c_hi: float,
 
 
 def _grid_energy(cum_d: np.ndarray, e: np.ndarray, grid: np.ndarray) -> np.ndarray:
-    """Energy ``(G, n)`` when each run first reached each grid distance (NaN: never)."""
-    out = np.full((len(grid), e.shape[1]), np.nan)
-    cols = np.arange(e.shape[1])
-    for g, x in enumerate(grid):
-        reached = cum_d >= x - 1e-12
-        idx = reached.argmax(axis=0)
-        out[g] = np.where(reached.any(axis=0), e[idx, cols], np.nan)
+    """Energy ``(G, n)`` when each run first reached each grid distance (NaN: never).
+
+    ``cum_d`` (the running maximum of distance) is non-decreasing down each column, so the
+    first step at or past a grid point is a binary search.
+    """
+    steps, n = e.shape
+    out = np.full((len(grid), n), np.nan)
+    targets = grid - 1e-12
+    for k in range(n):
+        idx = np.searchsorted(cum_d[:, k], targets, side="left")
+        hit = idx < steps
+        out[hit, k] = e[idx[hit], k]
     return out
 
 
