@@ -6,6 +6,7 @@ a bound is violated or the campaign is refused (located diagnostics, nothing wri
 
 from __future__ import annotations
 
+import os
 import time
 
 import click
@@ -41,6 +42,8 @@ def run(campaign: str, runs: int | None, workers: int | None, scheduler: str | N
     if scheduler is not None and workers is not None:
         raise click.UsageError("--workers applies to local processes; not with --scheduler")
     out = out_dir or f"vv-out/{loaded.campaign.campaign}"
+    if os.path.exists(out) and not os.path.isdir(out):
+        raise click.UsageError(f"--out {out} exists and is not a directory")
     started = time.perf_counter()
     try:
         result = run_campaign(loaded, runs=runs, workers=workers, scheduler=scheduler,
