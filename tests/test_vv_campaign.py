@@ -49,6 +49,8 @@ CASES = {
                             "policy: {name: rstar"),
     "unknown-scenario": (GOOD.replace("scenario: flat", "scenario: mars"), "campaign-scenario",
                          "scenario: mars"),
+    "too-large": (GOOD.replace("loop: {chunk_runs: 50,", "loop: {chunk_runs: 20000, "
+                               "max_steps_per_leg: 2000,"), "campaign-too-large", "loop:"),
     "alias": (GOOD.replace("scenario: flat", "scenario: &s flat"), "yaml-alias", "&s"),
 }
 

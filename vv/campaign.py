@@ -137,6 +137,9 @@ def _unique(doc: Document, names: list[str], attr: str, section: str,
     return out
 
 
+MAX_CHUNK_STEPS = 20_000_000  # runs x steps held in memory by one task (traces, draws)
+
+
 def _semantic_checks(c: Campaign, doc: Document) -> list[Diagnostic]:
     diags = _unique(doc, [p.label for p in c.policies], "label", "policies",
                     "campaign-duplicate")
@@ -161,6 +164,12 @@ def _semantic_checks(c: Campaign, doc: Document) -> list[Diagnostic]:
         if b.kind in needs and needs[b.kind][1] is None:
             diags.append(doc.diagnostic(("bounds", i, "kind"), "campaign-bound-field",
                                         f"a {b.kind} bound needs {needs[b.kind][0]}"))
+    worst_steps = c.loop.chunk_runs * c.loop.max_steps_per_leg * len(c.reference)
+    if worst_steps > MAX_CHUNK_STEPS:
+        diags.append(doc.diagnostic(("loop",), "campaign-too-large",
+                                    f"chunk_runs x max_steps_per_leg x legs = {worst_steps:,} "
+                                    f"run-steps per task exceeds {MAX_CHUNK_STEPS:,}; lower "
+                                    f"chunk_runs or max_steps_per_leg"))
     for i, p in enumerate(c.policies):
         if p.policy.name in ("rstar", "epsilon-rstar"):
             given = p.policy.params()

@@ -39,7 +39,7 @@ noise_levels:
     components: [{kind: outliers, magnitude: 30.0, rate: 0.1}]
 runs: 10000
 master_seed: 20190302
-loop: {chunk_runs: 1250, trace_runs: 30}
+loop: {chunk_runs: 1250, trace_runs: 30, max_steps_per_leg: 200}
 bounds:
   - name: rstar-inside-envelope
     kind: envelope
