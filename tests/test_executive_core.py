@@ -7,7 +7,7 @@ import math
 from pathlib import Path
 
 import pytest
-from hypothesis import given
+from hypothesis import example, given
 from hypothesis import strategies as st
 
 from rstar_exec.dictionary import load_dictionary
@@ -126,16 +126,19 @@ def test_policy_effects_nothing_when_nothing_changed() -> None:
     assert dec.policy_effects(v, v, reference="DRIVE", cost=12.5, distance_m=0.1) == ()
 
 
-def test_effects_agree_with_policy_step_info() -> None:
+@given(st.lists(st.floats(0.0, 400.0), min_size=1, max_size=120),
+       st.sampled_from(MODES))
+@example([12.0] * 3 + [240.0] * 30 + [45.0] * 60, "DRIVE")   # a release, then a return
+def test_effects_agree_with_policy_step_info(costs: list[float], reference: str) -> None:
     """The executive's events and the policy's own StepInfo tell the same story."""
     from rstar_exec.policy import RStar, RStarConfig
 
-    agent = RStar(LB, "DRIVE", RStarConfig(alpha=0.1, delta=3.0, lam=5.0, rho=0.05))
-    for cost in [12.0] * 3 + [240.0] * 30 + [45.0] * 60:
+    agent = RStar(LB, reference, RStarConfig(alpha=0.1, delta=3.0, lam=5.0, rho=0.05))
+    for cost in costs:
         before = _view(agent.action, dict(agent.q), dict(agent.lower_bounds))
         info = agent.step(cost)
         after = _view(agent.action, dict(agent.q), dict(agent.lower_bounds))
-        kinds = {e.event for e in dec.policy_effects(before, after, reference="DRIVE",
+        kinds = {e.event for e in dec.policy_effects(before, after, reference=reference,
                                                      cost=cost, distance_m=0.0)}
         assert (Event.MODE_SWITCH in kinds) == info.switched
         assert (Event.LATCH_RELEASE in kinds) == info.latch_released
