@@ -51,6 +51,8 @@ CASES = {
                          "scenario: mars"),
     "too-large": (GOOD.replace("loop: {chunk_runs: 50,", "loop: {chunk_runs: 20000, "
                                "max_steps_per_leg: 2000,"), "campaign-too-large", "loop:"),
+    "too-many-runs": (GOOD.replace("runs: 200", "runs: 9000000"), "campaign-too-large",
+                      "runs: 9000000"),
     "alias": (GOOD.replace("scenario: flat", "scenario: &s flat"), "yaml-alias", "&s"),
 }
 

@@ -138,6 +138,8 @@ def _unique(doc: Document, names: list[str], attr: str, section: str,
 
 
 MAX_CHUNK_STEPS = 20_000_000  # runs x steps held in memory by one task (traces, draws)
+MAX_TRAVERSES = 100_000_000   # runs x cells of one campaign
+MAX_SAMPLE_TRACES = 5_000     # sample traces kept in the report, over all cells
 
 
 def _semantic_checks(c: Campaign, doc: Document) -> list[Diagnostic]:
@@ -170,6 +172,15 @@ def _semantic_checks(c: Campaign, doc: Document) -> list[Diagnostic]:
                                     f"chunk_runs x max_steps_per_leg x legs = {worst_steps:,} "
                                     f"run-steps per task exceeds {MAX_CHUNK_STEPS:,}; lower "
                                     f"chunk_runs or max_steps_per_leg"))
+    cells = len(c.policies) * len(c.noise_levels)
+    if c.runs * cells > MAX_TRAVERSES:
+        diags.append(doc.diagnostic(("runs",), "campaign-too-large",
+                                    f"runs x cells = {c.runs * cells:,} traverses exceeds "
+                                    f"{MAX_TRAVERSES:,}"))
+    if min(c.loop.trace_runs, c.runs) * cells > MAX_SAMPLE_TRACES:
+        diags.append(doc.diagnostic(("loop",), "campaign-too-large",
+                                    f"trace_runs x cells = {c.loop.trace_runs * cells:,} sample "
+                                    f"traces exceeds {MAX_SAMPLE_TRACES:,}"))
     for i, p in enumerate(c.policies):
         if p.policy.name in ("rstar", "epsilon-rstar"):
             given = p.policy.params()
