@@ -237,12 +237,13 @@ class Executive:
                           details=fault.details, posture=self.plant.posture)
                 self.onboard.failed += 1
                 self.emit(Event.CMD_FAILED, index=step.index, cmd=step.name,
-                          reason=fault.message, fault=fault.kind)
+                          reason=fault.message, fault=fault.kind,
+                          response="EXECUTION_ERROR")
                 self.safe_stop(fault)
                 self.cmd_index = None
                 return SolResult("faulted", step.index, fault)
             self.onboard.executed += 1
-            self.emit(Event.CMD_COMPLETED, index=step.index, cmd=step.name,
+            self.emit(Event.CMD_COMPLETED, index=step.index, cmd=step.name, response="OK",
                       distance_m=self.onboard.distance_m, energy_j=self.onboard.energy_j)
             if self._after is not None:
                 self._after(step.index + 1, "running")
