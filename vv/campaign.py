@@ -138,7 +138,7 @@ def _unique(doc: Document, names: list[str], attr: str, section: str,
 
 
 MAX_CHUNK_STEPS = 20_000_000  # runs x steps held in memory by one task (traces, draws)
-MAX_TRAVERSES = 100_000_000   # runs x cells of one campaign
+MAX_TRAVERSES = 20_000_000    # runs x cells of one campaign (~1000 s here)
 MAX_SAMPLE_TRACES = 5_000     # sample traces kept in the report, over all cells
 
 
