@@ -38,7 +38,13 @@ def run(campaign: str, runs: int | None, workers: int | None, scheduler: str | N
     from vv.report import write_report
     from vv.runner import run_campaign, stderr_progress
 
+    from vv.campaign import MAX_TRAVERSES
+
     loaded = load_campaign(campaign)  # InputError -> located diagnostics, exit 1
+    cells = len(loaded.campaign.policies) * len(loaded.campaign.noise_levels)
+    if runs is not None and runs * cells > MAX_TRAVERSES:
+        raise click.UsageError(f"--runs {runs} x {cells} cells exceeds {MAX_TRAVERSES:,} "
+                               f"traverses")
     if scheduler is not None and workers is not None:
         raise click.UsageError("--workers applies to local processes; not with --scheduler")
     out = out_dir or f"vv-out/{loaded.campaign.campaign}"
@@ -54,7 +60,6 @@ def run(campaign: str, runs: int | None, workers: int | None, scheduler: str | N
         raise
     elapsed = time.perf_counter() - started
     written = write_report(result, out)
-    cells = len(result.cells)
     click.echo(f"{loaded.campaign.campaign}: {result.campaign.runs} runs x {cells} cells in "
                f"{elapsed:.1f} s ({result.campaign.runs * cells / max(elapsed, 1e-9):,.0f} "
                f"runs/s)", err=True)
