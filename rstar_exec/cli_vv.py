@@ -25,11 +25,14 @@ def vv() -> None:
               help="Local worker processes (default: the CPU count; 1 runs in-process).")
 @click.option("--scheduler", metavar="ADDRESS", default=None,
               help="Run on the Dask cluster whose scheduler is at ADDRESS (tcp://host:port).")
+@click.option("--plant", type=click.Choice(["surrogate", "pybullet"]), default=None,
+              help="Plant to run on, instead of the campaign's (pybullet: the plain loop, "
+                   "one run at a time; keep --runs small).")
 @click.option("--out", "out_dir", type=click.Path(file_okay=False), default=None,
               help="Report directory (default: vv-out/<campaign name>).")
 @click.option("--quiet", is_flag=True, help="No progress bar.")
 def run(campaign: str, runs: int | None, workers: int | None, scheduler: str | None,
-        out_dir: str | None, quiet: bool) -> int:
+        plant: str | None, out_dir: str | None, quiet: bool) -> int:
     """Run CAMPAIGN (a shipped name such as fig8-noise, or a path) and write its report.
 
     Writes report.json, report.html and the PNGs, and prints the bound verdicts.
@@ -53,7 +56,7 @@ def run(campaign: str, runs: int | None, workers: int | None, scheduler: str | N
     started = time.perf_counter()
     try:
         result = run_campaign(loaded, runs=runs, workers=workers, scheduler=scheduler,
-                              progress=None if quiet else stderr_progress)
+                              plant=plant, progress=None if quiet else stderr_progress)
     except OSError as exc:
         if scheduler is not None:
             raise click.ClickException(f"cannot reach the Dask scheduler {scheduler}: {exc}")

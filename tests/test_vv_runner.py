@@ -182,3 +182,18 @@ def test_property_batched_equals_scalar_on_random_campaigns(spec, comps, legs, s
     # energy never decreases along a trace; mobility energy never exceeds the total
     assert (np.diff(batch.trace_e, axis=0) >= 0).all()
     assert (batch.trace_m <= batch.trace_e + 1e-9).all()
+
+
+def test_scalar_engine_gives_the_batched_report_exactly() -> None:
+    batched = build_report(run_campaign(SMOKE, runs=30, workers=1))
+    scalar = build_report(run_campaign(SMOKE, runs=30, workers=1, scalar=True))
+    assert json.dumps(batched) == json.dumps(scalar)
+
+
+def test_campaign_plant_names_are_the_plant_factory() -> None:
+    from typing import get_args
+
+    from rstar_exec.sim.plants import plant_names
+    from vv.campaign import PlantName
+
+    assert set(get_args(PlantName)) == set(plant_names())

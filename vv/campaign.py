@@ -23,6 +23,7 @@ from rstar_exec.sim.scenario import MODES, ModeName, Scenario, load_scenario, sh
 from rstar_exec.yamlio import Document, load_file
 
 CAMPAIGN_DIR = Path(__file__).with_name("campaigns")
+PlantName = Literal["surrogate", "pybullet"]  # = rstar_exec.sim.plants.PLANTS (a test pins it)
 Label = Annotated[str, Field(min_length=1, max_length=64, pattern=r"^[A-Za-z0-9][\w.+-]*$")]
 
 
@@ -90,6 +91,7 @@ class Campaign(_Strict):
     campaign: Label
     description: str = Field(default="", max_length=4000)
     scenario: Annotated[str, Field(min_length=1, max_length=1000)] = "flat"
+    plant: PlantName = "surrogate"
     reference: tuple[Leg, ...] = Field(min_length=1, max_length=100, strict=False)
     start_mode: ModeName | None = None
     policies: tuple[PolicyEntry, ...] = Field(min_length=1, max_length=64, strict=False)

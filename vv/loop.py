@@ -33,7 +33,9 @@ from rstar_exec.sim.noise import (
     perturb_scalar,
 )
 from rstar_exec.sim.scenario import MODES, Scenario
-from rstar_exec.sim.surrogate import BatchSurrogate, SurrogatePlant
+from rstar_exec.sim.plants import make_plant
+from rstar_exec.sim.surrogate import BatchSurrogate
+from rstar_exec.sim.terrain import FAULT_CODES
 from vv.campaign import Campaign, PolicyEntry
 from vv.worlds import (
     NOISE_STREAM,
@@ -46,6 +48,8 @@ from vv.worlds import (
 )
 
 RSTAR_FAMILY = frozenset({"rstar", "epsilon-rstar"})
+OTHER_FAULT = len(FAULT_CODES)  # a plant fault the surrogate does not know (e.g. PyBullet's)
+_FAULT_INDEX = {name: i for i, name in enumerate(FAULT_CODES) if name is not None}
 _MODE_INDEX = {m: i for i, m in enumerate(MODES)}
 
 
@@ -191,54 +195,78 @@ def traverse_batch(campaign: Campaign, scenario: Scenario, graph: FeasibilityGra
 
 
 def traverse_scalar(campaign: Campaign, scenario: Scenario, graph: FeasibilityGraph,
-                    entry: PolicyEntry, level: NoiseLevel, runs: Sequence[int]) -> RunMetrics:
+                    entry: PolicyEntry, level: NoiseLevel, runs: Sequence[int],
+                    plant: str = "surrogate") -> RunMetrics:
     """Run the same runs one by one: scalar policy, scalar plant, plain Python loop."""
+    return traverse_scalar_traced(campaign, scenario, graph, entry, level, runs,
+                                  plant).metrics
+
+
+def traverse_scalar_traced(campaign: Campaign, scenario: Scenario, graph: FeasibilityGraph,
+                           entry: PolicyEntry, level: NoiseLevel, runs: Sequence[int],
+                           plant: str = "surrogate") -> BatchResult:
+    """As :func:`traverse_scalar`, with the traces, on any plant of ``make_plant``.
+
+    Traces are padded to a common length with each run's last point (repeated points
+    change no maximum, minimum or first crossing), like the batched loop's idle rows.
+    """
     matrix = graph.transition_matrix(MODES)
-    cols: list[tuple] = [_scalar_run(campaign, scenario, graph, matrix, entry, level, int(i))
-                         for i in runs]
-    arr = list(zip(*cols, strict=True)) if cols else [()] * 12
-    return RunMetrics(runs=np.asarray(runs, dtype=np.int64),
-                      final_energy_j=np.array(arr[0], dtype=float),
-                      mobility_energy_j=np.array(arr[1], dtype=float),
-                      final_distance_m=np.array(arr[2], dtype=float),
-                      duration_s=np.array(arr[3], dtype=float),
-                      steps=np.array(arr[4], dtype=np.int64),
-                      switches=np.array(arr[5], dtype=np.int64),
-                      completed=np.array(arr[6], dtype=bool),
-                      stalled=np.array(arr[7], dtype=bool),
-                      fault=np.array(arr[8], dtype=np.int64),
-                      leave_m=np.array(arr[9], dtype=float),
-                      return_m=np.array(arr[10], dtype=float),
-                      mode_distance_m=np.array(arr[11], dtype=float).reshape(-1, len(MODES)))
+    cols: list[tuple] = [_scalar_run(campaign, scenario, graph, matrix, entry, level, int(i),
+                                     plant) for i in runs]
+    arr = list(zip(*cols, strict=True)) if cols else [()] * 13
+    metrics = RunMetrics(runs=np.asarray(runs, dtype=np.int64),
+                         final_energy_j=np.array(arr[0], dtype=float),
+                         mobility_energy_j=np.array(arr[1], dtype=float),
+                         final_distance_m=np.array(arr[2], dtype=float),
+                         duration_s=np.array(arr[3], dtype=float),
+                         steps=np.array(arr[4], dtype=np.int64),
+                         switches=np.array(arr[5], dtype=np.int64),
+                         completed=np.array(arr[6], dtype=bool),
+                         stalled=np.array(arr[7], dtype=bool),
+                         fault=np.array(arr[8], dtype=np.int64),
+                         leave_m=np.array(arr[9], dtype=float),
+                         return_m=np.array(arr[10], dtype=float),
+                         mode_distance_m=np.array(arr[11], dtype=float).reshape(-1, len(MODES)))
+    traces = list(arr[12])
+    length = max((len(t) for t in traces), default=1)
+    padded = np.array([t + [t[-1]] * (length - len(t)) for t in traces]).reshape(
+        len(traces), length, 3)
+    return BatchResult(metrics, padded[:, :, 0].T.copy(), padded[:, :, 1].T.copy(),
+                       padded[:, :, 2].T.copy())
 
 
 def _scalar_run(campaign: Campaign, scenario: Scenario, graph: FeasibilityGraph,
-                matrix: Mapping, entry: PolicyEntry, level: NoiseLevel, run: int) -> tuple:
-    from rstar_exec.sim.terrain import FAULT_CODES
-
+                matrix: Mapping, entry: PolicyEntry, level: NoiseLevel, run: int,
+                plant_name: str) -> tuple:
     seed = campaign.master_seed
     loop = campaign.loop
     spec = entry.policy
     family = spec.name in RSTAR_FAMILY
     start = campaign.start_mode or campaign.reference[0].mode
-    plant = SurrogatePlant(scenario, graph, stream_rng(seed, run, PLANT_STREAM),
-                           posture=graph.mode_posture(start))
+    plant = make_plant(plant_name, scenario, graph,
+                       np.random.SeedSequence(seed, spawn_key=(run, PLANT_STREAM)),
+                       posture=graph.mode_posture(start))
     noise = ScalarNoiseStream(stream_rng(seed, run, NOISE_STREAM))
     bounds = _lower_bounds(graph)
     policy = None if family else make_policy(spec, actions=MODES,
                                              rng=stream_rng(seed, run, POLICY_STREAM, 0))
     cur = start
-    d = energy = mob = 0.0
+    d = energy = mob = clock = 0.0
     steps = switches = 0
     alive, stalled, fault = True, False, 0
     leave = back = math.nan
     mode_dist = dict.fromkeys(MODES, 0.0)
+    trace = [(0.0, 0.0, 0.0)]
 
     def go(to: str) -> None:
-        nonlocal energy, cur
+        nonlocal energy, cur, clock
         for prim in matrix[(cur, to)].primitives:
-            energy += plant.execute(prim).energy_j
+            out = plant.execute(prim)
+            if math.isfinite(out.energy_j):
+                energy += out.energy_j
+            clock += out.duration_s
         cur = to
+        trace.append((d, energy, mob))
 
     for leg_no, leg in enumerate(campaign.reference):
         if family:
@@ -252,6 +280,7 @@ def _scalar_run(campaign: Campaign, scenario: Scenario, graph: FeasibilityGraph,
         leg_steps = 0
         while alive and d < goal:
             out = plant.execute(graph.mobility_primitive(cur))
+            clock += out.duration_s
             xi = out.distance_m
             if math.isfinite(xi):
                 d += xi
@@ -264,8 +293,9 @@ def _scalar_run(campaign: Campaign, scenario: Scenario, graph: FeasibilityGraph,
             nxt = policy.update(noisy) if noisy is not None else policy.action
             steps += 1
             leg_steps += 1
+            trace.append((d, energy, mob))
             if out.fault is not None:
-                fault, alive = FAULT_CODES.index(out.fault), False
+                fault, alive = _FAULT_INDEX.get(out.fault, OTHER_FAULT), False
             elif leg_steps >= loop.max_steps_per_leg and d < goal:
                 stalled, alive = True, False
             if alive and nxt != cur and d < goal:
@@ -277,5 +307,5 @@ def _scalar_run(campaign: Campaign, scenario: Scenario, graph: FeasibilityGraph,
                 go(nxt)
         if family:
             bounds = dict(policy.lower_bounds)
-    return (energy, mob, d, plant.time_s, steps, switches, alive, stalled, fault, leave, back,
-            [mode_dist[m] for m in MODES])
+    return (energy, mob, d, clock, steps, switches, alive, stalled, fault, leave, back,
+            [mode_dist[m] for m in MODES], trace)

@@ -84,6 +84,7 @@ def build_report(result: CampaignResult) -> dict:
         "campaign_file": os.path.basename(result.loaded.path),
         "campaign_sha256": result.loaded.sha256,
         "scenario": result.loaded.scenario.scenario,
+        "plant": c.plant,
         "runs": c.runs,
         "master_seed": c.master_seed,
         "reference": [{"mode": leg.mode, "distance_m": leg.distance_m} for leg in c.reference],

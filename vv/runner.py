@@ -21,7 +21,7 @@ from rstar_exec.sim.noise import NoiseLevel
 from rstar_exec.sim.scenario import Scenario
 from vv.bounds import BoundResult, evaluate_bounds
 from vv.campaign import Campaign, LoadedCampaign, PolicyEntry
-from vv.loop import traverse_batch
+from vv.loop import traverse_batch, traverse_scalar_traced
 from vv.summary import ChunkSummary, envelope_levels, merge, summarise
 from vv.worlds import chunk_worlds, shipped_graph
 
@@ -36,6 +36,7 @@ class Task:
     scenario: Scenario
     start: int
     stop: int
+    scalar: bool = False  # the plain loop, one run at a time (any plant of make_plant)
 
 
 @dataclass(frozen=True, slots=True)
@@ -67,10 +68,11 @@ def distance_grid(campaign: Campaign) -> np.ndarray:
     return np.linspace(0.0, campaign.total_distance_m, campaign.loop.grid_points)
 
 
-def plan(campaign: Campaign, scenario: Scenario) -> list[Task]:
+def plan(campaign: Campaign, scenario: Scenario, scalar: bool = False) -> list[Task]:
     """Cut the campaign into tasks, in the order their results are merged."""
     size = campaign.loop.chunk_runs
-    return [Task(campaign, scenario, s, min(s + size, campaign.runs))
+    scalar = scalar or campaign.plant != "surrogate"  # only the surrogate is vectorised
+    return [Task(campaign, scenario, s, min(s + size, campaign.runs), scalar)
             for s in range(0, campaign.runs, size)]
 
 
@@ -79,13 +81,18 @@ def run_task(task: Task) -> list[ChunkSummary]:
     data) and return one summary per cell, in cell order."""
     graph = shipped_graph()
     campaign = task.campaign
-    worlds = chunk_worlds(campaign.master_seed, range(task.start, task.stop))
+    runs = range(task.start, task.stop)
+    worlds = None if task.scalar else chunk_worlds(campaign.master_seed, runs)
     c_lo, c_hi = envelope_levels(campaign, graph.lower_bounds())
     grid = distance_grid(campaign)
     out = []
     for cell, (entry, level) in enumerate(cells_of(campaign)):
-        result = traverse_batch(campaign, task.scenario, graph, entry, level, worlds.runs,
-                                worlds)
+        if worlds is None:
+            result = traverse_scalar_traced(campaign, task.scenario, graph, entry, level, runs,
+                                            campaign.plant)
+        else:
+            result = traverse_batch(campaign, task.scenario, graph, entry, level, worlds.runs,
+                                    worlds)
         mine = [b for b in campaign.bounds if entry.label in b.policies
                 and (b.noise_levels is None or level.name in b.noise_levels)]
         out.append(summarise(cell, result, mine, c_lo, c_hi, grid, campaign.loop.trace_runs))
@@ -133,7 +140,7 @@ def stderr_progress(done: int, total: int) -> None:
 
 
 def run_campaign(loaded: LoadedCampaign, *, runs: int | None = None, workers: int | None = None,
-                 scheduler: str | None = None,
+                 scheduler: str | None = None, plant: str | None = None, scalar: bool = False,
                  progress: Progress | None = None) -> CampaignResult:
     """Run every cell of a loaded campaign and check its bounds.
 
@@ -142,12 +149,16 @@ def run_campaign(loaded: LoadedCampaign, *, runs: int | None = None, workers: in
         runs: override of the campaign's number of runs.
         workers: local worker processes (default: the CPU count; 1 runs in-process).
         scheduler: a Dask scheduler address; when given, tasks run there instead.
+        plant: override of the campaign's plant (a name of ``make_plant``).
+        scalar: run the plain scalar loop even on the surrogate (same results, slower).
         progress: called with (tasks done, tasks in all) as tasks finish.
     """
     campaign = loaded.campaign
     if runs is not None:
         campaign = campaign.model_copy(update={"runs": runs})
-    tasks = plan(campaign, loaded.scenario)
+    if plant is not None:
+        campaign = campaign.model_copy(update={"plant": plant})
+    tasks = plan(campaign, loaded.scenario, scalar)
     report = progress or (lambda done, total: None)
     if scheduler is not None:
         parts = _run_dask(tasks, scheduler, report)
