@@ -64,7 +64,7 @@ def run(campaign: str, runs: int | None, workers: int | None, scheduler: str | N
     elapsed = time.perf_counter() - started
     written = write_report(result, out)
     click.echo(f"{loaded.campaign.campaign}: {result.campaign.runs} runs x {cells} cells in "
-               f"{elapsed:.1f} s ({result.campaign.runs * cells / max(elapsed, 1e-9):,.0f} "
+               f"{elapsed:.1f} s ({result.campaign.runs * cells / max(elapsed, 1e-9):,.1f} "
                f"runs/s)", err=True)
     for b in result.bounds:
         worst = [v.worst for v in b.cells if v.worst is not None]
