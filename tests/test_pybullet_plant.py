@@ -109,6 +109,11 @@ def test_driving_is_by_far_the_cheapest(costs) -> None:
     assert all(costs[m][0] > 20.0 * drive for m in ("INCHWORM", "SCULL", "WALK")), costs
 
 
+def test_inchworming_is_the_cheapest_legged_mode(costs) -> None:
+    # the slip-recovery pair of seed 002: after driving, inch-worming is the next cheapest
+    assert costs["INCHWORM"][0] < min(costs["SCULL"][0], costs["WALK"][0]), costs
+
+
 AGREEMENT = 0.35  # measured J/m within 35 % of the graph's C-bar (= surrogate firm ground)
 
 

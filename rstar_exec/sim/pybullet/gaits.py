@@ -81,6 +81,7 @@ class Motion:
 
     phases: tuple[Phase, ...]
     target: np.ndarray
+    ki: np.ndarray | None = None  # integral gains for this motion (None: the defaults)
 
     @property
     def duration_s(self) -> float:
@@ -122,6 +123,9 @@ def _modes(**by_wheel: int) -> np.ndarray:
 
 _ZERO4 = np.zeros(4)
 ANCHORED = np.array([WHEEL_FREE, WHEEL_HOLD, WHEEL_HOLD, WHEEL_FREE])  # FR, RR, RL, FL
+# a change of stance changes the track, which the wheels can only take up by scrubbing
+# sideways: the roll joints get integral action too, enough to push the feet over
+TRANSITION_KI = np.array(([1000.0] * 7 + [0.0]) * 4)
 _ALL_HOLD = np.full(4, WHEEL_HOLD)
 _ALL_FREE = np.full(4, WHEEL_FREE)
 
@@ -142,7 +146,7 @@ def transition(q_from: np.ndarray, q_to: np.ndarray, duration_s: float) -> Motio
     """
     c = _charged(True)
     return Motion((Phase(duration_s, q_from, q_to, ANCHORED, _ZERO4, c),
-                   _settle(q_to, c, ANCHORED)), q_to)
+                   _settle(q_to, c, ANCHORED)), q_to, TRANSITION_KI)
 
 
 def drive(q: np.ndarray, distance_m: float, duration_s: float) -> Motion:

@@ -67,7 +67,7 @@ class MotorModel:
     wheel_kp_hold: float = 400.0
     wheel_tau_max: float = 60.0
     brake_tau_max: float = 1000.0
-    k_cu_limb: float = 0.002
+    k_cu_limb: float = 0.001
 
     @property
     def k_cu_wheel(self) -> float:

@@ -26,7 +26,10 @@ if TYPE_CHECKING:
     from rstar_exec.feasibility_graph.model import Primitive
     from rstar_exec.sim.scenario import Scenario
 
-JOINT_TOLERANCE_RAD = 0.05  # a primitive must end within this of its target posture
+JOINT_TOLERANCE_RAD = 0.08  # a primitive must end within this of its target posture:
+# the roll joints twist by up to ~0.05 rad when the wheels, which can only roll along
+# their heading, cannot scrub back to a stance's exact track (measured over 10 inch-worm
+# steps and after rope pulls); a fall or a lost limb is far beyond it
 TILT_LIMIT_RAD = 0.35  # beyond this the body is taken as fallen
 START_SETTLE_S = 3.0  # long enough for the pitch integrators to take up the weight
 
@@ -157,7 +160,7 @@ class PybulletPlant:
         meter = EnergyMeter()
         self.world.t = self.time_s  # pulls are timed on the plant's clock
         q, _ = self.world.run(reference, motion.duration_s, meter, self._wheel_hold,
-                              force if pulls else None)
+                              force if pulls else None, motion.ki)
         n = int(round(motion.duration_s / self.config.dt))
         self.steps += n
         duration = n * self.config.dt

@@ -187,7 +187,8 @@ class PhysicsWorld:
     # -- stepping ----------------------------------------------------------------------
     def run(self, reference: Reference, duration_s: float, meter: EnergyMeter,
             wheel_hold: np.ndarray,
-            force_n: Callable[[float], float] | None = None) -> tuple[np.ndarray, np.ndarray]:
+            force_n: Callable[[float], float] | None = None,
+            ki: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
         """Step for ``duration_s`` tracking ``reference``; meter the energy; return (q, qd).
 
         Args:
@@ -198,6 +199,7 @@ class PhysicsWorld:
                 wheel switches to held, so it holds where it stopped).
             force_n: t -> backward pull on the torso in newtons (re-applied every step:
                 PyBullet clears external forces after each step).
+            ki: the 32 integral gains for this run (None: the motor model's).
         """
         p, c, dt = self._p, self.cid, self.config.dt
         motor = self.config.motor
@@ -208,7 +210,7 @@ class PhysicsWorld:
         prev_mode = np.full(4, WHEEL_FREE)
         tau = np.zeros(N_JOINTS)
         charged = np.zeros(N_JOINTS, bool)
-        ki_dt = ki_vector(motor) * dt
+        ki_dt = (ki_vector(motor) if ki is None else ki) * dt
         for i in range(n):
             t = i * dt
             q_ref, qd_ref, wheel_mode, charged = reference(t)
