@@ -87,3 +87,29 @@ def test_verdicts_of_every_kind() -> None:
     assert back.cells[0].worst == 1.5 and back.cells[0].worst_run == 1
     assert verdict["left"].status == "violated" and verdict["left"].cells[0].violating_runs == 1
     assert verdict["not-shown"].status == "not-demonstrated" and not verdict["not-shown"].ok
+
+
+def test_summarise_checks_the_stated_energy_and_samples_the_grid_by_hand() -> None:
+    from vv.loop import BatchResult
+    from vv.summary import summarise
+
+    m = _metrics([50.0, 20.0], [True, True], [NAN, NAN], [NAN, NAN], [1.0, 0.5])
+    d = np.array([[0.0, 0.0], [0.5, 0.25], [1.0, 0.5], [1.0, 0.5]])   # (T, n); last row idle
+    e = np.array([[0.0, 0.0], [30.0, 5.0], [50.0, 20.0], [50.0, 20.0]])
+    mob = np.array([[0.0, 0.0], [6.0, 5.0], [40.0, 20.0], [40.0, 20.0]])
+    total = Bound(name="tot", kind="envelope", policies=["a"], energy="total")
+    mobility = Bound(name="mob", kind="envelope", policies=["a"], energy="mobility",
+                     margin_j=1.0)
+    s = summarise(0, BatchResult(m, d, e, mob), [total, mobility], 12.0, 45.0,
+                  np.array([0.0, 0.5, 1.0]), trace_runs=1)
+    # total: at d = 0.5, 30 J against 45 x 0.5 = 22.5 J: 7.5 J out; mobility, margin 1 J:
+    # run 0 at d = 1 has 40 J against 46 J; run 1 at d = 0.5 has 20 J against 23.5 J
+    assert s.excess["tot"].tolist() == [7.5, 0.0]
+    assert s.excess["mob"].tolist() == [-1.0, -1.0]
+    assert s.deficit["mob"].tolist() == [-1.0, -1.0]  # 12 J/m x d - 1 J stays below both
+    # grid: energy when each run first reached 0, 0.5, 1.0 m (run 1 never reaches 1.0)
+    assert s.grid_total[0].tolist() == [0.0, 30.0, 50.0]
+    assert s.grid_total[1].tolist() == [0.0, 20.0, 50.0]
+    assert [t["run"] for t in s.samples] == [0]
+    assert s.samples[0]["d"] == [0.0, 0.5, 1.0]  # the idle repeat is dropped
+    assert s.worst["total"]["run"] == 0 and s.worst["total"]["value"] == 50.0
