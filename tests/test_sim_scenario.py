@@ -5,7 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
-from hypothesis import given
+from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from rstar_exec.errors import InputError
@@ -21,6 +21,7 @@ from rstar_exec.sim.scenario import (
 from rstar_exec.sim.terrain import resolve
 
 GRAPH = load_graph()
+SCEN_DIR = Path(load_scenario.__code__.co_filename).with_name("scenarios")
 
 
 def test_shipped_scenarios_load_and_default_is_flat() -> None:
@@ -151,3 +152,26 @@ def test_unknown_shipped_name_is_refused() -> None:
         load_scenario("moon")
     assert info.value.diagnostics[0].rule == "scenario-unknown"
     assert "flat" in info.value.diagnostics[0].message
+
+
+TOKENS = ["-1", "0", "1e400", ".nan", "[]", "{}", "null", "yes", "'x'", "3.5", "2", "DRIVE",
+          "&a x", "*a", "!!python/object x", "1:30", "999999999999999999999", "-0.0", "firm"]
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.sampled_from(["slip-rope", "mixed-terrain", "locked-wheel"]), st.data())
+def test_mutated_scenarios_are_refused_cleanly_or_load(tmp_path_factory, name: str,
+                                                       data) -> None:
+    lines = (SCEN_DIR / f"{name}.yaml").read_text().splitlines()
+    for _ in range(data.draw(st.integers(1, 3))):
+        i = data.draw(st.integers(0, len(lines) - 1))
+        if ":" in lines[i]:
+            lines[i] = f"{lines[i].split(':', 1)[0]}: {data.draw(st.sampled_from(TOKENS))}"
+    p = tmp_path_factory.mktemp("s") / "s.yaml"
+    p.write_text("\n".join(lines) + "\n")
+    try:
+        sc = load_scenario(p)
+    except InputError as exc:
+        assert exc.diagnostics and all(d.line >= 1 for d in exc.diagnostics)
+    else:  # whatever loads must be usable by the plants
+        resolve(sc, GRAPH)

@@ -7,6 +7,8 @@ import subprocess
 from pathlib import Path
 
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from rstar_exec.errors import InputError
 from vv.campaign import CAMPAIGN_DIR, load_campaign, shipped_campaigns
@@ -107,3 +109,25 @@ def test_cli_refuses_a_campaign_whose_scenario_is_malformed(tmp_path: Path) -> N
     assert proc.returncode == 1
     assert f"{scen}:5:1: error[scenario-schema]" in proc.stderr  # the extra key, located
     assert "Traceback" not in proc.stderr and not (tmp_path / "out").exists()
+
+
+TOKENS = ["-1", "0", "1e400", ".nan", "[]", "{}", "null", "yes", "'x'", "3.5", "2", "DRIVE",
+          "FLY", "&a x", "*a", "!!python/object x", "1:30", "999999999999999999999", "-0.0"]
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.data())
+def test_mutated_campaigns_are_refused_cleanly_or_load(tmp_path_factory, data) -> None:
+    lines = GOOD.splitlines()
+    for _ in range(data.draw(st.integers(1, 3))):
+        i = data.draw(st.integers(0, len(lines) - 1))
+        line = lines[i]
+        if ":" in line:
+            head = line.split(":", 1)[0]
+            lines[i] = f"{head}: {data.draw(st.sampled_from(TOKENS))}"
+    p = tmp_path_factory.mktemp("m") / "c.yaml"
+    p.write_text("\n".join(lines) + "\n")
+    try:
+        load_campaign(p)
+    except InputError as exc:
+        assert exc.diagnostics and all(d.line >= 1 for d in exc.diagnostics)
