@@ -81,7 +81,7 @@ WHEEL_DRIVE, WHEEL_HOLD, WHEEL_FREE = 0, 1, 2
 
 def pd_torques(motor: MotorModel, q: np.ndarray, qd: np.ndarray, q_ref: np.ndarray,
                qd_ref: np.ndarray, integral: np.ndarray, wheel_mode: np.ndarray,
-               wheel_hold: np.ndarray) -> np.ndarray:
+               wheel_hold: np.ndarray, kd: np.ndarray | None = None) -> np.ndarray:
     """Return the 32 commanded torques.
 
     Args:
@@ -91,8 +91,11 @@ def pd_torques(motor: MotorModel, q: np.ndarray, qd: np.ndarray, q_ref: np.ndarr
         integral: the limb joints' integral-term state (32), already updated.
         wheel_mode: per wheel (4) one of WHEEL_DRIVE, WHEEL_HOLD, WHEEL_FREE.
         wheel_hold: per wheel (4) the angle a held wheel keeps.
+        kd: the 32 damping gains (None: from ``motor``; the stepping loop passes them
+            precomputed).
     """
-    tau = motor.kp * (q_ref - q) + kd_vector(motor) * (qd_ref - qd) + integral
+    kd = kd_vector(motor) if kd is None else kd
+    tau = motor.kp * (q_ref - q) + kd * (qd_ref - qd) + integral
     np.clip(tau, -motor.tau_max, motor.tau_max, out=tau)
     wq, wqd = q[WHEEL_SLOTS], qd[WHEEL_SLOTS]
     w_ref = qd_ref[WHEEL_SLOTS]
@@ -127,10 +130,12 @@ class EnergyMeter:
         advanced by ``omega * dt``, so ``tau * omega * dt`` is the work the torque did.
         """
         p = tau * omega
-        self.positive_work_j += float(np.sum(np.maximum(p, 0.0), where=charged)) * dt
-        self.net_work_j += float(np.sum(p, where=charged)) * dt
-        self.copper_loss_j += float(np.sum(k_cu * tau * tau, where=charged)) * dt
-        self.braked_work_j += float(np.sum(p, where=~charged)) * dt
+        on = charged.astype(float)  # dot products: the stepping loop's hot path
+        net = float(p @ on)
+        self.positive_work_j += float(np.maximum(p, 0.0) @ on) * dt
+        self.net_work_j += net * dt
+        self.copper_loss_j += float((k_cu * tau * tau) @ on) * dt
+        self.braked_work_j += (float(p.sum()) - net) * dt
 
 
 def kd_vector(motor: MotorModel) -> np.ndarray:

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
+from time import perf_counter
 from dataclasses import dataclass
 
 import numpy as np
@@ -25,6 +26,7 @@ from rstar_exec.sim.pybullet.motor import (
     EnergyMeter,
     MotorModel,
     copper_coefficients,
+    kd_vector,
     ki_vector,
     pd_torques,
 )
@@ -98,6 +100,7 @@ class PhysicsWorld:
                                     forces=[0.0] * N_JOINTS, physicsClientId=c)
         self.k_cu = copper_coefficients(config.motor)
         self.t = 0.0
+        self.physics_wall_s = 0.0  # wall time spent inside stepSimulation (benchmarks)
         self.integral = np.zeros(N_JOINTS)
         self.friction = friction
         self.slope_deg = 0.0
@@ -156,9 +159,8 @@ class PhysicsWorld:
     def joint_state(self) -> tuple[np.ndarray, np.ndarray]:
         """Return joint angles and speeds (32 each)."""
         states = self._p.getJointStates(self.robot, self.joints, physicsClientId=self.cid)
-        q = np.fromiter((s[0] for s in states), float, N_JOINTS)
-        qd = np.fromiter((s[1] for s in states), float, N_JOINTS)
-        return q, qd
+        both = np.array([s[:2] for s in states])
+        return both[:, 0].copy(), both[:, 1].copy()
 
     def base_pose(self) -> tuple[np.ndarray, np.ndarray]:
         """Return the base centre of mass position and its orientation quaternion."""
@@ -211,6 +213,7 @@ class PhysicsWorld:
         tau = np.zeros(N_JOINTS)
         charged = np.zeros(N_JOINTS, bool)
         ki_dt = (ki_vector(motor) if ki is None else ki) * dt
+        kd = kd_vector(motor)
         for i in range(n):
             t = i * dt
             q_ref, qd_ref, wheel_mode, charged = reference(t)
@@ -221,7 +224,8 @@ class PhysicsWorld:
             self.integral += ki_dt * (q_ref - q)
             np.clip(self.integral, -motor.i_limit, motor.i_limit, out=self.integral)
             self.integral[7::8] = 0.0
-            tau = pd_torques(motor, q, qd, q_ref, qd_ref, self.integral, wheel_mode, wheel_hold)
+            tau = pd_torques(motor, q, qd, q_ref, qd_ref, self.integral, wheel_mode, wheel_hold,
+                             kd)
             p.setJointMotorControlArray(self.robot, self.joints, p.TORQUE_CONTROL,
                                         forces=tau.tolist(), physicsClientId=c)
             if force_n is not None:
@@ -230,7 +234,9 @@ class PhysicsWorld:
                     p.applyExternalForce(self.robot, -1, (-f, 0.0, 0.0), (0.0, 0.0, 0.0),
                                          p.LINK_FRAME, physicsClientId=c)
                 self.external_force_n = f
+            s0 = perf_counter()
             p.stepSimulation(physicsClientId=c)
+            self.physics_wall_s += perf_counter() - s0
             self.t += dt
             q, qd = self.joint_state()
             meter.add(tau, qd, charged, self.k_cu, dt)
