@@ -131,3 +131,12 @@ def test_mutated_campaigns_are_refused_cleanly_or_load(tmp_path_factory, data) -
         load_campaign(p)
     except InputError as exc:
         assert exc.diagnostics and all(d.line >= 1 for d in exc.diagnostics)
+
+
+def test_partial_lower_bounds_are_refused(tmp_path: Path) -> None:
+    p = _write(tmp_path, GOOD.replace("scenario: flat", "scenario: flat\nlower_bounds: "
+                                      "{DRIVE: 30.0}"))
+    with pytest.raises(InputError) as info:
+        load_campaign(p)
+    (d,) = info.value.diagnostics
+    assert d.rule == "campaign-lower-bounds" and "INCHWORM" in d.message and d.line == 12

@@ -204,3 +204,17 @@ def test_campaign_plant_names_are_the_plant_factory() -> None:
     from vv.campaign import PlantName
 
     assert set(get_args(PlantName)) == set(plant_names())
+
+
+def test_campaign_lower_bounds_replace_the_graph_ones() -> None:
+    # C-bar(INCHWORM) stated at 10 J/m: inch-worming measures 45, far off its bound, so R*
+    # leaves it and spends differently; the envelope is spanned by the stated levels
+    lb = {"DRIVE": 12.0, "INCHWORM": 10.0, "SCULL": 70.0, "WALK": 140.0}
+    c = SMOKE.campaign.model_copy(update={"lower_bounds": lb})
+    loaded = SMOKE.model_copy(update={"campaign": c})
+    result = run_campaign(loaded, runs=8, workers=1)
+    assert (result.c_lo, result.c_hi) == (10.0, 12.0)
+    rstar = result.summaries[0].metrics  # rstar, no noise
+    default = run_campaign(SMOKE, runs=8, workers=1).summaries[0].metrics
+    assert not np.array_equal(rstar.final_energy_j, default.final_energy_j)
+    assert build_report(result)["lower_bounds"] == lb

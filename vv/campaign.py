@@ -27,6 +27,9 @@ PlantName = Literal["surrogate", "pybullet"]  # = rstar_exec.sim.plants.PLANTS (
 Label = Annotated[str, Field(min_length=1, max_length=64, pattern=r"^[A-Za-z0-9][\w.+-]*$")]
 
 
+CostLevel = Annotated[float, Field(gt=0.0, le=1e6, allow_inf_nan=False)]
+
+
 class _Strict(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True, strict=True)
 
@@ -94,6 +97,7 @@ class Campaign(_Strict):
     plant: PlantName = "surrogate"
     reference: tuple[Leg, ...] = Field(min_length=1, max_length=100, strict=False)
     start_mode: ModeName | None = None
+    lower_bounds: dict[ModeName, CostLevel] | None = None  # C-bar_0; None: the graph's
     policies: tuple[PolicyEntry, ...] = Field(min_length=1, max_length=64, strict=False)
     noise_levels: tuple[NoiseLevel, ...] = Field(min_length=1, max_length=64, strict=False)
     runs: Annotated[int, Field(ge=1, le=10_000_000)]
@@ -168,6 +172,11 @@ def _semantic_checks(c: Campaign, doc: Document) -> list[Diagnostic]:
         if b.kind in needs and needs[b.kind][1] is None:
             diags.append(doc.diagnostic(("bounds", i, "kind"), "campaign-bound-field",
                                         f"a {b.kind} bound needs {needs[b.kind][0]}"))
+    if c.lower_bounds is not None and set(c.lower_bounds) != set(MODES):
+        missing = ", ".join(m for m in MODES if m not in c.lower_bounds)
+        diags.append(doc.diagnostic(("lower_bounds",), "campaign-lower-bounds",
+                                    f"lower_bounds must give every mode; missing {missing}",
+                                    key=True))
     worst_steps = c.loop.chunk_runs * c.loop.max_steps_per_leg * len(c.reference)
     if worst_steps > MAX_CHUNK_STEPS:
         diags.append(doc.diagnostic(("loop",), "campaign-too-large",

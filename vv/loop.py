@@ -83,8 +83,9 @@ class BatchResult:
     trace_m: np.ndarray
 
 
-def _lower_bounds(graph: FeasibilityGraph) -> dict[str, float]:
-    lb = graph.lower_bounds()
+def initial_lower_bounds(campaign: Campaign, graph: FeasibilityGraph) -> dict[str, float]:
+    """Return the C-bar the policies start from: the campaign's, else the graph's."""
+    lb = campaign.lower_bounds if campaign.lower_bounds is not None else graph.lower_bounds()
     return {m: float(lb[m]) for m in MODES}
 
 
@@ -106,7 +107,7 @@ def traverse_batch(campaign: Campaign, scenario: Scenario, graph: FeasibilityGra
     noise = NoiseStream(worlds.noise)
     spec = entry.policy
     family = spec.name in RSTAR_FAMILY
-    bounds: dict[str, object] = dict(_lower_bounds(graph))
+    bounds: dict[str, object] = dict(initial_lower_bounds(campaign, graph))
     policy = None
     if not family:
         policy = batched_policies.make_batched_policy(
@@ -247,7 +248,7 @@ def _scalar_run(campaign: Campaign, scenario: Scenario, graph: FeasibilityGraph,
                        np.random.SeedSequence(seed, spawn_key=(run, PLANT_STREAM)),
                        posture=graph.mode_posture(start))
     noise = ScalarNoiseStream(stream_rng(seed, run, NOISE_STREAM))
-    bounds = _lower_bounds(graph)
+    bounds = initial_lower_bounds(campaign, graph)
     policy = None if family else make_policy(spec, actions=MODES,
                                              rng=stream_rng(seed, run, POLICY_STREAM, 0))
     cur = start

@@ -91,6 +91,7 @@ def build_report(result: CampaignResult) -> dict:
         "policies": [{"label": p.label, **p.policy.model_dump()} for p in c.policies],
         "noise_levels": [n.model_dump(mode="json") for n in c.noise_levels],
         "loop": c.loop.model_dump(),
+        "lower_bounds": c.lower_bounds,
         "envelope": {"c_lo_j_per_m": result.c_lo, "c_hi_j_per_m": result.c_hi},
         "grid_m": [float(x) for x in result.grid],
         "cells": [_cell(e.label, n.name, s)

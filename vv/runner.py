@@ -21,7 +21,7 @@ from rstar_exec.sim.noise import NoiseLevel
 from rstar_exec.sim.scenario import Scenario
 from vv.bounds import BoundResult, evaluate_bounds
 from vv.campaign import Campaign, LoadedCampaign, PolicyEntry
-from vv.loop import traverse_batch, traverse_scalar_traced
+from vv.loop import initial_lower_bounds, traverse_batch, traverse_scalar_traced
 from vv.summary import ChunkSummary, envelope_levels, merge, summarise
 from vv.worlds import chunk_worlds, shipped_graph
 
@@ -83,7 +83,7 @@ def run_task(task: Task) -> list[ChunkSummary]:
     campaign = task.campaign
     runs = range(task.start, task.stop)
     worlds = None if task.scalar else chunk_worlds(campaign.master_seed, runs)
-    c_lo, c_hi = envelope_levels(campaign, graph.lower_bounds())
+    c_lo, c_hi = envelope_levels(campaign, initial_lower_bounds(campaign, graph))
     grid = distance_grid(campaign)
     out = []
     for cell, (entry, level) in enumerate(cells_of(campaign)):
@@ -169,7 +169,7 @@ def run_campaign(loaded: LoadedCampaign, *, runs: int | None = None, workers: in
     flat = [summary for chunk in parts for summary in chunk]  # chunks in run order
     merged = tuple(merge([p for p in flat if p.cell == c]) for c in range(len(cells)))
     graph = shipped_graph()
-    c_lo, c_hi = envelope_levels(campaign, graph.lower_bounds())
+    c_lo, c_hi = envelope_levels(campaign, initial_lower_bounds(campaign, graph))
     verdicts = evaluate_bounds(campaign, cells, merged)
     return CampaignResult(loaded, campaign, cells, merged, verdicts, c_lo, c_hi,
                           distance_grid(campaign))
