@@ -165,7 +165,7 @@ def test_unrestorable_plant_snapshot_restarts_the_sol(tmp_path: Path) -> None:
     doc = json.loads(state.read_text())
     ck = doc["payload"]["checkpoint"]
     ck["status"], ck["next_index"] = "running", 0
-    ck["plant_snapshot"] = {"kind": "surrogate", "armed": "not a list"}
+    ck["plant_snapshot"] = {"kind": "own", "state": {"armed": "not a list"}}
     doc["sha256"] = hashlib.sha256(canonical_json(doc["payload"])).hexdigest()
     state.write_text(json.dumps(doc))
     (tmp_path / "again").mkdir()
