@@ -169,7 +169,8 @@ def test_rope_pull_drags_a_driving_robot_back_and_rstar_switches() -> None:
 
 def test_locked_wheel_is_reported() -> None:
     sc = load_scenario("locked-wheel")
-    faults = tuple(f.model_copy(update={"at_m": 0.0}) for f in sc.faults if f.kind == "locked-wheel")
+    faults = tuple(f.model_copy(update={"at_m": 0.0}) for f in sc.faults
+                   if f.kind == "locked-wheel")
     pl = _plant("DRIVE_STANCE", scenario=sc.model_copy(update={"faults": faults}))
     out = pl.execute(UNITS["DRIVE"])
     assert out.fault == "locked-wheel"
@@ -199,3 +200,14 @@ def test_energy_converges_when_the_time_step_halves() -> None:
         pl = _plant("DRIVE_STANCE", dt=dt)
         energies.append(sum(pl.execute(UNITS["DRIVE"]).energy_j for _ in range(10)))
     assert abs(energies[0] - energies[1]) <= ENERGY_CONVERGENCE * energies[1], energies
+
+
+def test_inchworming_keeps_progressing_under_a_pull_that_drags_driving_back() -> None:
+    # robosimian.md / seed 002: one wheel pair always holds; driving wheels are back-driven
+    sc = load_scenario("slip-rope")
+    slips = (sc.slips[0].model_copy(update={"at_m": 0.0, "duration_s": 6.0}),)
+    pulled = sc.model_copy(update={"slips": slips})
+    inch = _plant("INCHWORM_STANCE", scenario=pulled).execute(UNITS["INCHWORM"])
+    drive = _plant("DRIVE_STANCE", scenario=pulled).execute(UNITS["DRIVE"])
+    assert inch.telemetry["true_distance_m"] > 0.02
+    assert drive.telemetry["true_distance_m"] < -0.02

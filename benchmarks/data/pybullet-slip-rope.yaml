@@ -12,7 +12,7 @@ commands:
   - cmd: RSTAR_SET_LOWER_BOUND
     args: {mode: DRIVE, value_j_per_m: 29.2}
   - cmd: RSTAR_SET_LOWER_BOUND
-    args: {mode: INCHWORM, value_j_per_m: 6750.0}
+    args: {mode: INCHWORM, value_j_per_m: 7060.0}
   - cmd: RSTAR_SET_LOWER_BOUND
     args: {mode: SCULL, value_j_per_m: 10000.0}
   - cmd: RSTAR_SET_LOWER_BOUND

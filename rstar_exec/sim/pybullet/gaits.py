@@ -50,7 +50,7 @@ SETTLE_S = 0.3
 # (the crawl is not scaled: longer strides slipped more and gained nothing; it makes
 # about 0.78 of its unit)
 SCULL_STROKE_GAIN = 1.6
-INCHWORM_STROKE_GAIN = 1.15
+INCHWORM_STROKE_GAIN = 1.5
 WALK_LIFT_M = 0.06
 WALK_SWAY_M = 0.12  # lateral body sway away from the stepping side (reference: +-77 mm)
 INCHWORM_EXTENDED = (0.195, 1.739, -0.924, -0.442, 0.912, -1.467, 2.858)  # robosimian.md
@@ -108,6 +108,39 @@ class Motion:
         return q, qd, ph.wheel_mode, ph.charged
 
 
+def _link_pitch(q0: np.ndarray, q1: np.ndarray, limb: int) -> float:
+    """Return how far the wheel link of ``limb`` turns about its wheel axis, q0 -> q1."""
+    name = LIMBS[limb]
+    r0 = limb_pose(name, q0[8 * limb:8 * limb + 7])[1]
+    r1 = limb_pose(name, q1[8 * limb:8 * limb + 7])[1]
+    rel = r0.T @ r1
+    return float(np.arctan2(rel[0, 2], rel[0, 0]))
+
+
+def counter_rotated(phases: tuple[Phase, ...],
+                    rolls: tuple[np.ndarray | None, ...] | None = None) -> tuple[Phase, ...]:
+    """Return the phases with the held wheels' counter-rotation in their wheel slots.
+
+    A braked wheel turns with its link: when the limb's motion pitches the wheel link,
+    the wheel would roll its contact along the ground (measured: 2.5 cm per inch-worm
+    half-cycle, the body going backwards). Held wheels are instead turned by minus the
+    link's pitch, so they stay put; the offsets accumulate over the motion.
+    """
+    offset = np.zeros(4)
+    out = []
+    for k, ph in enumerate(phases):
+        q0, q1 = ph.q0.copy(), ph.q1.copy()
+        q0[WHEEL_SLOTS] = offset
+        for i in range(4):
+            if ph.wheel_mode[i] == WHEEL_HOLD:
+                offset[i] -= _link_pitch(ph.q0, ph.q1, i)
+            elif ph.wheel_mode[i] == WHEEL_DRIVE and rolls is not None and rolls[k] is not None:
+                offset[i] += rolls[k][i]  # a driven wheel's speed follows the limbs
+        q1[WHEEL_SLOTS] = offset
+        out.append(Phase(ph.duration_s, q0, q1, ph.wheel_mode, ph.wheel_speed, ph.charged))
+    return tuple(out)
+
+
 def _charged(limbs: bool, wheels: tuple[int, ...] = ()) -> np.ndarray:
     c = np.zeros(N_JOINTS, bool)
     if limbs:
@@ -145,8 +178,8 @@ def transition(q_from: np.ndarray, q_to: np.ndarray, duration_s: float) -> Motio
     the free front pair rolls to take up the change of wheelbase.
     """
     c = _charged(True)
-    return Motion((Phase(duration_s, q_from, q_to, ANCHORED, _ZERO4, c),
-                   _settle(q_to, c, ANCHORED)), q_to, TRANSITION_KI)
+    return Motion(counter_rotated((Phase(duration_s, q_from, q_to, ANCHORED, _ZERO4, c),
+                                   _settle(q_to, c, ANCHORED))), q_to, TRANSITION_KI)
 
 
 def drive(q: np.ndarray, distance_m: float, duration_s: float) -> Motion:
@@ -187,11 +220,30 @@ def inchworm(q_ext: np.ndarray, distance_m: float, duration_s: float) -> Motion:
     q_c = q_ext + s * (symmetric(HOME) - q_ext)
     c = _charged(True)
     half = 0.5 * (duration_s - SETTLE_S)
-    front_hold = _modes(FR=WHEEL_HOLD, FL=WHEEL_HOLD, RR=WHEEL_FREE, RL=WHEEL_FREE)
-    rear_hold = _modes(FR=WHEEL_FREE, FL=WHEEL_FREE, RR=WHEEL_HOLD, RL=WHEEL_HOLD)
-    return Motion((Phase(half, q_ext, q_c, front_hold, _ZERO4, c),
-                   Phase(half, q_c, q_ext, rear_hold, _ZERO4, c), _settle(q_ext, c, rear_hold)),
-                  q_ext)
+    front_hold = _modes(FR=WHEEL_HOLD, FL=WHEEL_HOLD, RR=WHEEL_DRIVE, RL=WHEEL_DRIVE)
+    rear_hold = _modes(FR=WHEEL_DRIVE, FL=WHEEL_DRIVE, RR=WHEEL_HOLD, RL=WHEEL_HOLD)
+    settle = _modes(FR=WHEEL_FREE, FL=WHEEL_FREE, RR=WHEEL_HOLD, RL=WHEEL_HOLD)
+    c = _charged(True, (0, 1, 2, 3))
+    rolls = (_roll_angles(q_ext, q_c, FRONT), _roll_angles(q_c, q_ext, REAR), None)
+    return Motion(counter_rotated((Phase(half, q_ext, q_c, front_hold, _ZERO4, c),
+                                   Phase(half, q_c, q_ext, rear_hold, _ZERO4, c),
+                                   _settle(q_ext, c, settle)), rolls), q_ext)
+
+
+def _roll_angles(q0: np.ndarray, q1: np.ndarray, held: tuple[int, int]) -> np.ndarray:
+    """Return how far each wheel turns, q0 -> q1, rolling while the ``held`` pair stays.
+
+    The rolling pair's ground displacement is the change of the wheelbase (the held pair
+    is fixed on the ground); its wheel joints turn that over the radius, less what the
+    wheel link itself pitches about the wheel axis.
+    """
+    w0, w1 = wheel_centres(q0), wheel_centres(q1)
+    base0 = np.mean(w0[list(FRONT), 0]) - np.mean(w0[list(REAR), 0])
+    base1 = np.mean(w1[list(FRONT), 0]) - np.mean(w1[list(REAR), 0])
+    ground = (base1 - base0) if held == REAR else (base0 - base1)
+    return np.array([0.0 if i in held else
+                     WHEEL_SIGN[i] * ground / WHEEL_RADIUS - _link_pitch(q0, q1, i)
+                     for i in range(4)])
 
 
 def _shifted(q: np.ndarray, dx: np.ndarray) -> np.ndarray:

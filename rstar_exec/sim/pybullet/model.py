@@ -12,8 +12,10 @@ stances approximately: the home stance puts the wheel centres at (+-0.558, +-0.5
 -0.740) against the reference (+-0.463, +-0.743, -0.711), with the wheel axes exactly
 lateral (the reference's defining property of the drive stance; no sign choice matched
 track and wheelbase better while keeping it); the inch-worm extension lowers the body by
-0.29 m (reference 0.30) and lengthens the wheelbase by 0.55 m (reference 0.70). Every joint also carries a reflected rotor inertia (armature)
-about its axis, as a geared actuator has; it keeps explicit PD damping stable at 2 ms.
+0.29 m (reference 0.30) and lengthens the wheelbase by 0.55 m (reference 0.70).
+
+Every link also carries a reflected rotor inertia (armature), as behind a geared actuator;
+it keeps explicit PD damping stable at 2 ms.
 """
 
 from __future__ import annotations

@@ -90,7 +90,7 @@ def pd_torques(motor: MotorModel, q: np.ndarray, qd: np.ndarray, q_ref: np.ndarr
         q_ref, qd_ref: reference angles and speeds (32; wheel slots of ``q_ref`` unused).
         integral: the limb joints' integral-term state (32), already updated.
         wheel_mode: per wheel (4) one of WHEEL_DRIVE, WHEEL_HOLD, WHEEL_FREE.
-        wheel_hold: per wheel (4) the angle a held wheel keeps.
+        wheel_hold: per wheel (4) the anchor angle of a held wheel.
         kd: the 32 damping gains (None: from ``motor``; the stepping loop passes them
             precomputed).
     """
@@ -101,7 +101,10 @@ def pd_torques(motor: MotorModel, q: np.ndarray, qd: np.ndarray, q_ref: np.ndarr
     w_ref = qd_ref[WHEEL_SLOTS]
     drive = np.clip(motor.wheel_kb * (w_ref - wqd) + motor.wheel_tau_ff * np.sign(w_ref),
                     -motor.wheel_tau_max, motor.wheel_tau_max)
-    hold = np.clip(motor.wheel_kp_hold * (wheel_hold - wq) - motor.wheel_kb * wqd,
+    # a held wheel keeps its anchor plus the gait's counter-rotation of the wheel link's
+    # pitch (q_ref's wheel slots), so it stays put on the ground while its limb moves
+    hold = np.clip(motor.wheel_kp_hold * (wheel_hold + q_ref[WHEEL_SLOTS] - wq)
+                   + motor.wheel_kb * (qd_ref[WHEEL_SLOTS] - wqd),
                    -motor.brake_tau_max, motor.brake_tau_max)
     tau[WHEEL_SLOTS] = np.where(wheel_mode == WHEEL_DRIVE, drive,
                                 np.where(wheel_mode == WHEEL_HOLD, hold, 0.0))

@@ -14,13 +14,13 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from time import perf_counter
 from dataclasses import dataclass
+from time import perf_counter
 
 import numpy as np
 
 from rstar_exec.errors import PlantError
-from rstar_exec.sim.pybullet.model import N_JOINTS, WHEEL_RADIUS, joint_names, write_urdf
+from rstar_exec.sim.pybullet.model import N_JOINTS, joint_names, write_urdf
 from rstar_exec.sim.pybullet.motor import (
     WHEEL_FREE,
     EnergyMeter,
@@ -219,7 +219,9 @@ class PhysicsWorld:
             q_ref, qd_ref, wheel_mode, charged = reference(t)
             switched = (wheel_mode != prev_mode) & (wheel_mode != WHEEL_FREE)
             if switched.any():
-                wheel_hold[switched] = q[7::8][switched]
+                # a held wheel's target is its anchor plus the gait's counter-rotation
+                # (q_ref's wheel slots): anchor it so the target is where it is now
+                wheel_hold[switched] = q[7::8][switched] - q_ref[7::8][switched]
             prev_mode = wheel_mode
             self.integral += ki_dt * (q_ref - q)
             np.clip(self.integral, -motor.i_limit, motor.i_limit, out=self.integral)
@@ -242,7 +244,3 @@ class PhysicsWorld:
             meter.add(tau, qd, charged, self.k_cu, dt)
         return q, qd
 
-
-def wheel_ground_speed(omega: float) -> float:
-    """Return the ground speed of a wheel rolling without slip at ``omega`` rad/s."""
-    return omega * WHEEL_RADIUS
