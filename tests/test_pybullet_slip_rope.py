@@ -25,7 +25,8 @@ def test_rope_pull_makes_rstar_inchworm_and_come_back_to_driving(tmp_path: Path)
     switches = [e["args"] for e in events if e["event"] == "MODE_SWITCH"]
     first = switches[0]
     assert (first["from_mode"], first["to_mode"]) == ("DRIVE", "INCHWORM")
-    assert 0.8 <= first["distance_m"] <= 1.2  # the first pull acts from 0.9 m
+    # the first pull acts from 0.9 m and drags the driving robot back before R* switches
+    assert 0.5 <= first["distance_m"] <= 1.0
     assert any(e["event"] == "RETURN_TO_REFERENCE" for e in events)
     assert switches[-1]["to_mode"] == "DRIVE"
     summary = json.loads((out / "summary.json").read_text())
