@@ -211,3 +211,24 @@ def test_inchworming_keeps_progressing_under_a_pull_that_drags_driving_back() ->
     drive = _plant("DRIVE_STANCE", scenario=pulled).execute(UNITS["DRIVE"])
     assert inch.telemetry["true_distance_m"] > 0.02
     assert drive.telemetry["true_distance_m"] < -0.02
+
+
+def test_snapshot_restore_resumes_where_it_was() -> None:
+    import json
+
+    from rstar_exec.executive.plant_memory import supports_resume
+
+    a = _plant("DRIVE_STANCE")
+    assert supports_resume(a)
+    a.execute(UNITS["DRIVE"])
+    snap = json.loads(json.dumps(a.snapshot()))  # JSON values only
+    rest_a = [a.execute(UNITS["DRIVE"]) for _ in range(2)]
+    b = _plant("DRIVE_STANCE")  # a fresh plant in a restored world, as after a kill
+    b.restore(snap)
+    rest_b = [b.execute(UNITS["DRIVE"]) for _ in range(2)]
+    assert b.position_m == pytest.approx(a.position_m, abs=2e-3)
+    for x, y in zip(rest_a, rest_b, strict=True):
+        assert y.energy_j == pytest.approx(x.energy_j, rel=0.05)
+    with pytest.raises(ValueError):
+        b.restore({**snap, "robot": {**snap["robot"], "q": [0.0] * 31}})
+    assert b.position_m == pytest.approx(a.position_m, abs=2e-3)  # unchanged by the refusal

@@ -100,6 +100,53 @@ class PybulletPlant:
         """Return the body's true displacement along +x since the start."""
         return float(self.world.base_pose()[0][0]) - self._x_origin
 
+    def snapshot(self) -> dict:
+        """Return the plant's state (not its generator) as JSON values, for a resume.
+
+        Restoring it resets joint and base states: a resumed run continues from the same
+        pose and speeds, close to but not bit-identical with an uninterrupted one (the
+        contact solver's warm start is not in the snapshot; pybullet-notes).
+        """
+        return {"kind": "pybullet", "scenario": self.scenario.scenario,
+                "posture": self.posture, "time_s": self.time_s, "steps": self.steps,
+                "x_origin": self._x_origin, "wheel_hold": self._wheel_hold.tolist(),
+                "armed": [None if math.isnan(a) else a for a in self._armed],
+                "fault_left": list(self._fault_left), "robot": self.world.full_state()}
+
+    def restore(self, snap: dict) -> None:
+        """Return to a :meth:`snapshot` of a plant on the same scenario and graph.
+
+        Raises:
+            ValueError: a snapshot of another shape or scenario (the plant is unchanged).
+        """
+        try:
+            if snap["kind"] != "pybullet" or snap["scenario"] != self.scenario.scenario:
+                raise ValueError("a snapshot of another plant or scenario")
+            posture = str(snap["posture"])
+            clock, x0 = float(snap["time_s"]), float(snap["x_origin"])
+            steps = int(snap["steps"])
+            hold = np.array(snap["wheel_hold"], float)
+            armed = [math.nan if a is None else float(a) for a in snap["armed"]]
+            left = [int(c) for c in snap["fault_left"]]
+            robot = snap["robot"]
+        except (KeyError, TypeError, ValueError) as exc:
+            raise ValueError(f"not a pybullet snapshot: {exc}") from None
+        if (posture not in self.graph.postures or hold.shape != (4,)
+                or len(armed) != len(self._armed) or len(left) != len(self._fault_left)
+                or not all(math.isfinite(v) for v in (clock, x0, *hold))):
+            raise ValueError("pybullet snapshot of another scenario or corrupt")
+        self.world.set_full_state(robot)  # validates before it changes anything
+        self.posture, self.time_s, self.steps, self._x_origin = posture, clock, steps, x0
+        self._wheel_hold[:] = hold
+        self._armed, self._fault_left = armed, left
+        seg = self.scenario.segment_at(self.position_m)
+        self.world.set_friction(self.scenario.surfaces[seg.surface].friction)
+        self.world.set_slope(seg.slope_deg)
+
+    def reseed(self, rng: np.random.Generator) -> None:
+        """Draw the plant's noise from ``rng`` from now on."""
+        self._rng = rng
+
     def close(self) -> None:
         """Release a viewer world (cached headless worlds stay for re-use)."""
         if self.config.gui:

@@ -130,6 +130,35 @@ class PhysicsWorld:
         self.t = t
         self.integral[:] = 0.0
 
+    def full_state(self) -> dict[str, list[float]]:
+        """Return the robot's dynamic state as JSON lists (base pose and twist, joints)."""
+        p, c = self._p, self.cid
+        pos, orn = p.getBasePositionAndOrientation(self.robot, physicsClientId=c)
+        lin, ang = p.getBaseVelocity(self.robot, physicsClientId=c)
+        q, qd = self.joint_state()
+        return {"base": [*pos, *orn, *lin, *ang], "q": q.tolist(), "qd": qd.tolist(),
+                "integral": self.integral.tolist()}
+
+    def set_full_state(self, state: dict[str, list[float]]) -> None:
+        """Put the robot in a :meth:`full_state` (resets: contacts re-form on the next step).
+
+        Raises:
+            ValueError: a state of the wrong shape or with non-finite values.
+        """
+        base = [float(v) for v in state["base"]]
+        q, qd, integral = (np.array(state[k], float) for k in ("q", "qd", "integral"))
+        if len(base) != 13 or not all(a.shape == (N_JOINTS,) for a in (q, qd, integral)):
+            raise ValueError("robot state of the wrong shape")
+        if not (np.isfinite(base).all() and np.isfinite(q).all() and np.isfinite(qd).all()
+                and np.isfinite(integral).all()):
+            raise ValueError("robot state with non-finite values")
+        p, c = self._p, self.cid
+        p.resetBasePositionAndOrientation(self.robot, base[0:3], base[3:7], physicsClientId=c)
+        p.resetBaseVelocity(self.robot, base[7:10], base[10:13], physicsClientId=c)
+        for j in self.joints:
+            p.resetJointState(self.robot, j, float(q[j]), float(qd[j]), physicsClientId=c)
+        self.integral[:] = integral
+
     def close(self) -> None:
         """Disconnect the client (idempotent)."""
         if self.cid >= 0:
