@@ -232,3 +232,18 @@ def test_snapshot_restore_resumes_where_it_was() -> None:
     with pytest.raises(ValueError):
         b.restore({**snap, "robot": {**snap["robot"], "q": [0.0] * 31}})
     assert b.position_m == pytest.approx(a.position_m, abs=2e-3)  # unchanged by the refusal
+
+
+def test_world_takes_friction_and_slope_from_the_scenario() -> None:
+    mixed = load_scenario("mixed-terrain")
+    ice = mixed.model_copy(update={"segments": (mixed.segments[0].model_copy(
+        update={"surface": "ice"}),)})
+    pl = _plant("DRIVE_STANCE", scenario=ice)
+    w = pl.world
+    assert p.getDynamicsInfo(w.robot, 7, physicsClientId=w.cid)[1] == pytest.approx(0.1)
+    flat_energy = _plant("DRIVE_STANCE").execute(UNITS["DRIVE"]).energy_j
+    uphill = FLAT.model_copy(update={"segments": (FLAT.segments[0].model_copy(
+        update={"slope_deg": 5.0}),)})
+    climb = _plant("DRIVE_STANCE", scenario=uphill).execute(UNITS["DRIVE"])
+    # lifting 124 kg by 0.1 m x sin 5 deg is ~10.6 J of positive work on top of the flat step
+    assert climb.energy_j > flat_energy + 8.0
