@@ -247,3 +247,12 @@ def test_world_takes_friction_and_slope_from_the_scenario() -> None:
     climb = _plant("DRIVE_STANCE", scenario=uphill).execute(UNITS["DRIVE"])
     # lifting 124 kg by 0.1 m x sin 5 deg is ~10.6 J of positive work on top of the flat step
     assert climb.energy_j > flat_energy + 8.0
+
+
+def test_viewer_without_a_display_is_a_plant_error(monkeypatch) -> None:
+    from rstar_exec.errors import PlantError
+
+    monkeypatch.delenv("DISPLAY", raising=False)
+    monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
+    with pytest.raises(PlantError, match="display"):
+        PybulletPlant(FLAT, GRAPH, 0, gui=True)

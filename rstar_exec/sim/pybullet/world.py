@@ -13,6 +13,8 @@ slope change at a segment boundary is a change of gravity, not a kink in the gro
 from __future__ import annotations
 
 import math
+import os
+import sys
 from collections.abc import Callable
 from dataclasses import dataclass
 from time import perf_counter
@@ -63,6 +65,11 @@ class PhysicsWorld:
 
         self._p = p
         self.config = config
+        self.cid = -1
+        if config.gui and sys.platform.startswith("linux") and not (
+                os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
+            # pybullet's GUI calls exit() when there is no X server: refuse first
+            raise PlantError("no display for the PyBullet viewer (DISPLAY is not set)")
         self.cid = p.connect(p.GUI if config.gui else p.DIRECT)
         if self.cid < 0:
             raise PlantError("could not connect to PyBullet")
