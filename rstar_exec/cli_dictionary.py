@@ -3,11 +3,11 @@
 from __future__ import annotations
 
 import json
-import os
-import tempfile
 from pathlib import Path
 
 import click
+
+from rstar_exec.atomicfile import write_atomic
 
 _DICT_OPTION = click.option("--dictionary", "dictionary_path", type=click.Path(),
                             default=None,
@@ -58,32 +58,13 @@ def schema_command(dictionary_path: str | None, out_dir: str | None) -> int:
     try:
         target.mkdir(parents=True, exist_ok=True)
         for name, schema in schemas.items():
-            _write_atomic(target / name, json.dumps(schema, indent=2) + "\n")
+            write_atomic(target / name, json.dumps(schema, indent=2) + "\n")
     except OSError as exc:
         raise click.ClickException(f"cannot write schemas to {target}: "
                                    f"{exc.strerror or exc}") from None
     for name in schemas:
         click.echo(str(target / name))
     return 0
-
-
-def _write_atomic(path: Path, text: str) -> None:
-    # Same-directory temp file, fsync, rename, fsync the directory: never a partial file.
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as fh:
-            fh.write(text)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-    dir_fd = os.open(path.parent, os.O_RDONLY)
-    try:
-        os.fsync(dir_fd)
-    finally:
-        os.close(dir_fd)
 
 
 COMMANDS: list[click.Command] = [dictionary_group]

@@ -11,41 +11,13 @@ from pathlib import Path
 
 import click
 
+from rstar_exec.atomicfile import default_file_mode, write_atomic
 from rstar_exec.errors import InputError
 
 _GRAPH_OPTION = click.option("--graph", "graph_path", type=click.Path(), default=None,
                              help="Graph YAML (default: the shipped robosimian one).")
 _FORMAT_OPTION = click.option("--format", "fmt", type=click.Choice(["text", "json"]),
                               default="text", show_default=True)
-
-
-def _umask_mode() -> int:
-    # mkstemp makes 0600 files; give the output the mode an ordinary open() would.
-    mask = os.umask(0)
-    os.umask(mask)
-    return 0o666 & ~mask
-
-
-def _write_atomic(path: Path, text: str) -> None:
-    # Temp file beside the target, fsync, rename: a reader never sees half a file.
-    directory = path.parent if str(path.parent) else Path(".")
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=directory)
-    try:
-        os.fchmod(fd, _umask_mode())
-        with os.fdopen(fd, "w", encoding="utf-8") as fh:
-            fh.write(text)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
-    dir_fd = os.open(directory, os.O_RDONLY)
-    try:
-        os.fsync(dir_fd)
-    finally:
-        os.close(dir_fd)
 
 
 @click.group("graph")
@@ -115,7 +87,7 @@ def dot_command(graph_path: str | None, out_path: str | None, png: bool) -> int:
         click.echo(text, nl=False)
         return 0
     target = Path(out_path)
-    _write_atomic(target, text)
+    write_atomic(target, text)
     click.echo(f"wrote {target}")
     if not png:
         return 0
@@ -125,7 +97,7 @@ def dot_command(graph_path: str | None, out_path: str | None, png: bool) -> int:
         return 0
     image = target.with_suffix(".png")
     fd, tmp = tempfile.mkstemp(prefix=f".{image.name}.", dir=image.parent or Path("."))
-    os.fchmod(fd, _umask_mode())
+    os.fchmod(fd, default_file_mode())
     os.close(fd)
     try:
         done = subprocess.run([dot, "-Tpng", "-o", tmp, str(target)], capture_output=True,

@@ -73,7 +73,7 @@ def test_refusal_reasons() -> None:
     assert foreign.reason == "foreign-dictionary" and "dictionary" in foreign.message
 
 
-def test_read_missing_and_atomic_write(tmp_path: Path) -> None:
+def test_read_missing_and_write_state(tmp_path: Path) -> None:
     path = tmp_path / "state.json"
     assert isinstance(S.read_state(path, SHA), S.Missing)
     S.write_state(path, payload())

@@ -13,11 +13,11 @@ import html
 import json
 import math
 import os
-import tempfile
 from pathlib import Path
 
 import numpy as np
 
+from rstar_exec.atomicfile import fsync_dir, write_atomic
 from rstar_exec.sim.scenario import MODES
 from vv.runner import CampaignResult
 from vv.summary import ChunkSummary
@@ -153,21 +153,6 @@ cell, master seed {report['master_seed']}; envelope {report['envelope']['c_lo_j_
 """
 
 
-def _atomic_write(path: Path, data: bytes) -> None:
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        os.fchmod(fd, 0o644)  # mkstemp makes 0600; a report is for reading
-        with os.fdopen(fd, "wb") as fh:
-            fh.write(data)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
-
-
 def write_report(result: CampaignResult, out_dir: str | Path) -> list[Path]:
     """Render everything in memory first, then write report.json, the PNGs and report.html."""
     from vv.plots import FIGURES
@@ -181,11 +166,7 @@ def write_report(result: CampaignResult, out_dir: str | Path) -> list[Path]:
     written = []
     for name, data in [("report.json", text.encode()), *pngs.items(),
                        ("report.html", page.encode())]:
-        _atomic_write(out / name, data)
+        write_atomic(out / name, data, mode=0o644, sync_dir=False)
         written.append(out / name)
-    dir_fd = os.open(out, os.O_RDONLY)
-    try:
-        os.fsync(dir_fd)
-    finally:
-        os.close(dir_fd)
+    fsync_dir(out)
     return written

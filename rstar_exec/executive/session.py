@@ -23,6 +23,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from rstar_exec.atomicfile import write_atomic
 from rstar_exec.executive import plant_memory
 from rstar_exec.executive import state as st
 from rstar_exec.executive.eventlog import Event, EventLog
@@ -199,7 +200,7 @@ def _keep_refused(loaded: st.LoadResult, path: Path | None) -> Path | None:
     aside = path.with_name(path.name + ".refused")
     if path.exists() and not aside.exists():
         # Keep the refused bytes: another dictionary's learned bounds are not ours to lose.
-        st.atomic_write(aside, path.read_bytes())
+        write_atomic(aside, path.read_bytes())
     return aside
 
 
@@ -251,7 +252,7 @@ def _finish(ex: Executive, result: SolResult, *, plan: Any, dictionary: Any, gra
         position_m=plant_memory.position(ex.plant), dictionary_sha256=dictionary.sha256)
     ex.events.close()
     ex.telemetry.close()
-    st.atomic_write(req.out_dir / SUMMARY_FILE,
+    write_atomic(req.out_dir / SUMMARY_FILE,
                     json.dumps(summary, indent=2, allow_nan=False).encode() + b"\n")
     if req.plot:
         nominal = {m: float(v) for m, v in graph.lower_bounds().items()}

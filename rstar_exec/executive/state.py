@@ -13,12 +13,13 @@ from __future__ import annotations
 
 import hashlib
 import json
-import os
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Annotated, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
+
+from rstar_exec.atomicfile import write_atomic
 
 FORMAT = "rstar-exec/onboard-state"
 VERSION = 1
@@ -226,30 +227,6 @@ def read_state(path: Path, dictionary_sha256: str) -> LoadResult:
     return decode_state(raw, dictionary_sha256)
 
 
-def atomic_write(path: Path, data: bytes) -> None:
-    """Write ``data`` to ``path`` atomically and durably.
-
-    Temporary file in the same directory, flush, fsync, ``os.replace``, then fsync the
-    directory so the rename itself survives a power cut.
-    """
-    directory = path.parent if str(path.parent) else Path(".")
-    tmp = directory / f".{path.name}.tmp-{os.getpid()}"
-    try:
-        with tmp.open("wb") as fh:
-            fh.write(data)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.replace(tmp, path)
-    finally:
-        if tmp.exists():
-            tmp.unlink()
-    fd = os.open(directory, os.O_RDONLY)
-    try:
-        os.fsync(fd)
-    finally:
-        os.close(fd)
-
-
 def write_state(path: Path, payload: Payload) -> None:
     """Persist ``payload`` at ``path`` atomically."""
-    atomic_write(path, encode_state(payload))
+    write_atomic(path, encode_state(payload))

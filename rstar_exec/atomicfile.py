@@ -1,0 +1,57 @@
+"""Files that must survive a crash: written whole or not at all.
+
+One implementation for every writer (state, reports, schemas, DOT files): a temporary file
+in the same directory, flush, ``os.fsync``, ``os.replace``, then fsync the directory so
+the rename itself survives a power cut (STYLE.md, "Files that must survive a crash").
+"""
+
+from __future__ import annotations
+
+import os
+import tempfile
+from pathlib import Path
+
+
+def default_file_mode() -> int:
+    # mkstemp makes 0600 files; give the output the mode an ordinary open() would.
+    mask = os.umask(0)
+    os.umask(mask)
+    return 0o666 & ~mask
+
+
+def fsync_dir(directory: str | Path) -> None:
+    """Flush a directory's entries (a rename is durable only once this returns)."""
+    fd = os.open(directory, os.O_RDONLY)
+    try:
+        os.fsync(fd)
+    finally:
+        os.close(fd)
+
+
+def write_atomic(path: str | Path, data: bytes | str, *, mode: int | None = None,
+                 sync_dir: bool = True) -> None:
+    """Write ``data`` to ``path`` atomically and durably; a reader never sees half a file.
+
+    Args:
+        path: the target file; its directory must exist.
+        data: bytes, or text written as UTF-8.
+        mode: permission bits of the new file (default: what ``open()`` would give).
+        sync_dir: fsync the directory after the rename (skip when the caller writes several
+            files and syncs the directory once at the end).
+    """
+    target = Path(path)
+    directory = target.parent if str(target.parent) else Path(".")
+    payload = data.encode("utf-8") if isinstance(data, str) else data
+    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=directory)
+    try:
+        os.fchmod(fd, default_file_mode() if mode is None else mode)
+        with os.fdopen(fd, "wb") as fh:
+            fh.write(payload)
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, target)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+    if sync_dir:
+        fsync_dir(directory)
