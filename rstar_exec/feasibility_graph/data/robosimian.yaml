@@ -46,10 +46,10 @@ postures:
     mode: SCULL
     description: "Scull crouch: body about 0.49 m lower, near the sled; rear limbs hold their own values."
     joints: [
-      0.031, 2.140, -1.655, -1.421, 0.996, -1.744, 1.884, 0.000,  # FR
-      -0.109, -2.097, 1.725, 1.326, -1.097, 1.836, -1.871, 0.000,  # RR
-      0.109, 2.097, -1.725, -1.326, 1.097, -1.836, 1.871, 0.000,  # RL
-      -0.031, -2.140, 1.655, 1.421, -0.996, 1.744, -1.884, 0.000]  # FL
+      0.031, 2.140, -1.655, -1.421, 0.996, -1.744, 1.419, 0.000,  # FR
+      -0.109, -2.097, 1.725, 1.326, -1.097, 1.836, -1.562, 0.000,  # RR
+      0.109, 2.097, -1.725, -1.326, 1.097, -1.836, 1.562, 0.000,  # RL
+      -0.031, -2.140, 1.655, 1.421, -0.996, 1.744, -1.419, 0.000]  # FL
   - name: HIGH_STANCE
     description: "Body raised above the home stance; the way to and from the walking stance."
     joints: [
