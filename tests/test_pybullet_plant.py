@@ -103,15 +103,24 @@ def test_each_mode_makes_forward_progress(costs) -> None:
 
 
 def test_driving_is_by_far_the_cheapest(costs) -> None:
-    # seed 002: driving is the cheapest mode on firm ground. (Its other claim, walking the
-    # dearest, does not hold in this simulation: see the README's pybullet section.)
+    # seed 002: driving is the cheapest mode on firm ground, by more than an order of
+    # magnitude here (its limbs are braked; the legged modes hold the body on motors)
     drive = costs["DRIVE"][0]
     assert all(costs[m][0] > 20.0 * drive for m in ("INCHWORM", "SCULL", "WALK")), costs
 
 
-def test_inchworming_is_the_cheapest_legged_mode(costs) -> None:
-    # the slip-recovery pair of seed 002: after driving, inch-worming is the next cheapest
-    assert costs["INCHWORM"][0] < min(costs["SCULL"][0], costs["WALK"][0]), costs
+def test_cost_ordering_is_the_papers(costs) -> None:
+    # seed 002 / robosimian.md on firm ground: driving cheapest, walking dearest,
+    # inch-worming and sculling in between (their order between them is not stated)
+    j = {m: c[0] for m, c in costs.items()}
+    assert j["DRIVE"] < j["INCHWORM"] < j["WALK"], j
+    assert j["DRIVE"] < j["SCULL"] < j["WALK"], j
+
+
+def test_scull_makes_its_unit_with_the_wheels_rolling(costs) -> None:
+    # the crouch's wheels point along the sweep: the stroke gives the unit distance
+    # (with the recorded splay the free pair scrubbed sideways and made 0.9 of it)
+    assert costs["SCULL"][1] == pytest.approx(UNITS["SCULL"].distance_m, rel=0.05), costs
 
 
 AGREEMENT = 0.35  # measured J/m within 35 % of the graph's C-bar (= surrogate firm ground)

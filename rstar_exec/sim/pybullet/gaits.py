@@ -15,7 +15,10 @@ unit step (robosimian.md describes the recorded gaits; the simplifications are s
 - scull (simplified; the recorded amplitudes are not public): from the crouch, the two
   diagonal pairs sweep in turn, the held diagonal's wheels pushing the body forward while
   the free diagonal's wheels roll forward (straight-line sweeps along x by inverse
-  kinematics);
+  kinematics). The crouch's wheels point straight ahead (SCULL_STANCE's j7, the steering
+  roll of a vertical wrist link, turned from the recorded crouch's splay of 27 deg front and
+  18 deg rear), so the free pair rolls along its sweep: with the recorded splay it was
+  dragged sideways across its heading, and the scrub was ~85 % of the step's energy;
 - walk: a statically stable crawl: the body sways 0.12 m to the left, the right rear and
   then the right front limb each lift 6 cm, swing one unit forward and are set down; the
   body sways right (and forward over the footholds) and the left limbs step; the body
@@ -48,8 +51,9 @@ SETTLE_S = 0.3
 # stroke / distance made, measured on firm ground: each gait's stroke is sized so that one
 # primitive makes its unit distance (held wheels give a little up to scrub and compliance)
 # (the crawl is not scaled: longer strides slipped more and gained nothing; it makes
-# about 0.78 of its unit)
-SCULL_STROKE_GAIN = 1.6
+# about 0.78 of its unit). The scull needs no gain now that its free wheels roll along
+# their sweep (it makes 1.01 of its unit; it needed 1.6 while they scrubbed sideways).
+SCULL_STROKE_GAIN = 1.0
 INCHWORM_STROKE_GAIN = 1.5
 WALK_LIFT_M = 0.06
 WALK_SWAY_M = 0.12  # lateral body sway away from the stepping side (reference: +-77 mm)
@@ -161,6 +165,13 @@ ANCHORED = np.array([WHEEL_FREE, WHEEL_HOLD, WHEEL_HOLD, WHEEL_FREE])  # FR, RR,
 TRANSITION_KI = np.array(([1000.0] * 7 + [0.0]) * 4)
 _ALL_HOLD = np.full(4, WHEEL_HOLD)
 _ALL_FREE = np.full(4, WHEEL_FREE)
+# the scull's gains: with the default set (no integral on the roll joints) the leading
+# front wheels, free and rolling, crept inward (their heading follows the compliant joints'
+# deflection, as a leading caster does), the stance's stress grew, each step's copper
+# tripled over five steps and the body began to yaw; with integral action on the roll
+# joints the deflection is taken out and none on j6 (it wound up against j4 through the
+# ground); measured: 203 J the first step, 411 J the 25th, the yaw under 0.004 rad
+SCULL_KI = np.array(([300.0, 1000.0, 300.0, 1000.0, 300.0, 0.0, 300.0] + [0.0]) * 4)
 
 
 def _settle(q: np.ndarray, charged: np.ndarray, modes: np.ndarray = _ALL_HOLD) -> Phase:
@@ -283,7 +294,7 @@ def scull(q_crouch: np.ndarray, distance_m: float, duration_s: float) -> Motion:
     return Motion((Phase(t, q_crouch, q_a, hold1, _ZERO4, c),
                    Phase(2 * t, q_a, q_b, hold2, _ZERO4, c),
                    Phase(t, q_b, q_crouch, hold1, _ZERO4, c), _settle(q_crouch, c, hold1)),
-                  q_crouch)
+                  q_crouch, SCULL_KI)
 
 
 @functools.lru_cache(maxsize=32)
