@@ -62,6 +62,23 @@ def test_drive_stance_wheel_axes_are_lateral_and_signs_roll_forward() -> None:
         assert np.sign(axis[1]) == (-1.0 if limb in ("FR", "RR") else 1.0)
 
 
+def test_rolling_wheels_point_along_their_sweep() -> None:
+    # a wheel that rolls along x must point along x, or it is dragged sideways: the scull
+    # crouch's wheels point straight ahead; the inch-worm steers its splayed wheels in place
+    from rstar_exec.sim.pybullet import gaits
+
+    def axes(q):
+        return np.array([limb_fk(limb, q[8 * i:8 * i + 7])[1] for i, limb in enumerate(LIMBS)])
+
+    scull = np.array(GRAPH.postures["SCULL_STANCE"].joints)
+    assert np.allclose(np.abs(axes(scull)[:, 1]), 1.0, atol=1e-3)
+    ext = np.array(GRAPH.postures["INCHWORM_STANCE"].joints)
+    assert np.abs(axes(ext)[:, 0]).min() > 0.1  # the recorded stance is splayed
+    steered = ext + gaits._steer_straight(ext, (0, 1, 2, 3))
+    assert np.allclose(np.abs(axes(steered)[:, 0]), 0.0, atol=1e-6)
+    assert np.allclose(gaits.wheel_centres(steered), gaits.wheel_centres(ext), atol=1e-6)
+
+
 @pytest.mark.parametrize("posture", sorted(GRAPH.postures))
 def test_every_graph_posture_holds(posture: str) -> None:
     pl = _plant(posture)

@@ -9,9 +9,9 @@ unit step (robosimian.md describes the recorded gaits; the simplifications are s
   0.24 s (right wheels negative, left positive), sized so one primitive rolls its unit
   distance in its graph duration;
 - inch-worm: from the extended stance, contract with the front wheels held and the rear
-  free, then extend with the rear held and the front free; the contraction is the
-  fraction of the recorded extension that gives the unit distance (a full recorded cycle
-  is ~0.6 m); the free wheels roll passively instead of at the recorded speed profile;
+  driven, then extend with the rear held and the front driven, the wheels moving straight
+  along x by the unit distance (a full recorded cycle is ~0.6 m); the rolling pair steers
+  straight ahead before it rolls and back after (the stance's wheels are splayed);
 - scull (simplified; the recorded amplitudes are not public): from the crouch, the two
   diagonal pairs sweep in turn, the held diagonal's wheels pushing the body forward while
   the free diagonal's wheels roll forward (straight-line sweeps along x by inverse
@@ -54,7 +54,8 @@ SETTLE_S = 0.3
 # about 0.78 of its unit). The scull needs no gain now that its free wheels roll along
 # their sweep (it makes 1.01 of its unit; it needed 1.6 while they scrubbed sideways).
 SCULL_STROKE_GAIN = 1.0
-INCHWORM_STROKE_GAIN = 1.5
+INCHWORM_STROKE_GAIN = 1.0  # straight strokes, steered wheels: no scrub to make up
+INCHWORM_STEER_S = 0.25  # each steer of the rolling pair, in place (0.13 rad, <= 0.8 rad/s)
 WALK_LIFT_M = 0.06
 WALK_SWAY_M = 0.12  # lateral body sway away from the stepping side (reference: +-77 mm)
 INCHWORM_EXTENDED = (0.195, 1.739, -0.924, -0.442, 0.912, -1.467, 2.858)  # robosimian.md
@@ -207,38 +208,72 @@ def wheelbase(q: np.ndarray) -> float:
     return float(np.mean(w[list(FRONT), 0]) - np.mean(w[list(REAR), 0]))
 
 
+def _steer_straight(q: np.ndarray, limbs: tuple[int, ...]) -> np.ndarray:
+    """Return the j7 offsets (32, zero elsewhere) that point ``limbs``' wheels along x.
+
+    In the stances where this is used the wrist link is vertical, so j7 steers the wheel
+    about the vertical through its centre without moving it (held by a test).
+    """
+    out = np.zeros(N_JOINTS)
+    for i in limbs:
+        q7 = q[8 * i:8 * i + 7].copy()
+
+        def heading_x(d: float, _i: int = i, _q7: np.ndarray = q7) -> float:
+            return float(limb_pose(LIMBS[_i], np.r_[_q7[:6], _q7[6] + d])[1][0, 1])
+
+        lo, hi = -0.6, 0.6  # the wheel axis' x component changes sign once in here
+        if heading_x(lo) * heading_x(hi) > 0:
+            raise ValueError(f"{LIMBS[i]}: no straight-ahead steer within 0.6 rad")
+        for _ in range(40):
+            mid = 0.5 * (lo + hi)
+            if heading_x(lo) * heading_x(mid) <= 0:
+                hi = mid
+            else:
+                lo = mid
+        out[8 * i + 6] = 0.5 * (lo + hi)
+    return out
+
+
 @functools.lru_cache(maxsize=32)
-def _contraction(q_key: tuple[float, ...], distance_m: float) -> float:
-    """Return the fraction s of the way to the home stance that shortens the base by d."""
+def _inchworm_keyframes(q_key: tuple[float, ...], distance_m: float
+                        ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Return the contracted stance and the front and rear pairs' straight-ahead steers."""
     q_ext = np.array(q_key)
-    home = symmetric(HOME)
-    lo, hi = 0.0, 1.0
-    full = wheelbase(q_ext) - wheelbase(home)
-    if full < distance_m:
-        raise ValueError(f"inch-worm unit {distance_m} m exceeds the full stroke {full:.3f} m")
-    for _ in range(40):
-        mid = 0.5 * (lo + hi)
-        if wheelbase(q_ext) - wheelbase(q_ext + mid * (home - q_ext)) < distance_m:
-            lo = mid
-        else:
-            hi = mid
-    return 0.5 * (lo + hi)
+    half = 0.5 * INCHWORM_STROKE_GAIN * distance_m
+    q_c = _shifted(q_ext, np.array([-half, half, half, -half]))  # FR, RR, RL, FL
+    return q_c, _steer_straight(q_ext, FRONT), _steer_straight(q_ext, REAR)
 
 
 def inchworm(q_ext: np.ndarray, distance_m: float, duration_s: float) -> Motion:
-    """Return one inch-worm cycle of ``distance_m`` from (and back to) the extended stance."""
-    s = _contraction(tuple(q_ext.tolist()), INCHWORM_STROKE_GAIN * distance_m)
-    q_c = q_ext + s * (symmetric(HOME) - q_ext)
-    c = _charged(True)
-    half = 0.5 * (duration_s - SETTLE_S)
+    """Return one inch-worm cycle of ``distance_m`` from (and back to) the extended stance.
+
+    Contraction: the front pair holds while the wheels move straight along x toward each
+    other by ``distance_m`` (inverse kinematics keeping every wheel link's orientation) and
+    the rear pair is driven at the speed the limbs need; extension: the rear pair holds
+    and the front is driven. The extended stance's wheels are splayed 7.6 deg, so the
+    rolling pair first steers straight ahead (j7, in place), rolls, and steers back: with
+    the splay, and with the old joint-space contraction toward home (which narrowed the
+    track by 8 cm mid-stroke), the wheels were dragged sideways (measured: 1,443 J a
+    step, now ~510 J). Steering in place is cheap here: the sphere wheels have no
+    spinning friction.
+    """
+    q_c, steer_front, steer_rear = _inchworm_keyframes(tuple(q_ext.tolist()), distance_m)
+    c = _charged(True, (0, 1, 2, 3))
+    stroke = 0.5 * (duration_s - SETTLE_S) - 2.0 * INCHWORM_STEER_S
     front_hold = _modes(FR=WHEEL_HOLD, FL=WHEEL_HOLD, RR=WHEEL_DRIVE, RL=WHEEL_DRIVE)
     rear_hold = _modes(FR=WHEEL_DRIVE, FL=WHEEL_DRIVE, RR=WHEEL_HOLD, RL=WHEEL_HOLD)
     settle = _modes(FR=WHEEL_FREE, FL=WHEEL_FREE, RR=WHEEL_HOLD, RL=WHEEL_HOLD)
-    c = _charged(True, (0, 1, 2, 3))
-    rolls = (_roll_angles(q_ext, q_c, FRONT), _roll_angles(q_c, q_ext, REAR), None)
-    return Motion(counter_rotated((Phase(half, q_ext, q_c, front_hold, _ZERO4, c),
-                                   Phase(half, q_c, q_ext, rear_hold, _ZERO4, c),
-                                   _settle(q_ext, c, settle)), rolls), q_ext)
+    st, sr, sf = INCHWORM_STEER_S, steer_rear, steer_front
+    phases = (Phase(st, q_ext, q_ext + sr, _ALL_HOLD, _ZERO4, c),
+              Phase(stroke, q_ext + sr, q_c + sr, front_hold, _ZERO4, c),
+              Phase(st, q_c + sr, q_c, _ALL_HOLD, _ZERO4, c),
+              Phase(st, q_c, q_c + sf, _ALL_HOLD, _ZERO4, c),
+              Phase(stroke, q_c + sf, q_ext + sf, rear_hold, _ZERO4, c),
+              Phase(st, q_ext + sf, q_ext, _ALL_HOLD, _ZERO4, c),
+              _settle(q_ext, c, settle))
+    rolls = (None, _roll_angles(q_ext + sr, q_c + sr, FRONT), None, None,
+             _roll_angles(q_c + sf, q_ext + sf, REAR), None, None)
+    return Motion(counter_rotated(phases, rolls), q_ext)
 
 
 def _roll_angles(q0: np.ndarray, q1: np.ndarray, held: tuple[int, int]) -> np.ndarray:
