@@ -24,7 +24,8 @@ from vv.loop import traverse_batch
 from vv.worlds import shipped_graph
 
 ALPHAS = (0.05, 0.1, 0.2, 0.3)
-LAMBDAS = (2.0, 5.0, 10.0, 20.0)
+LAMBDAS = (250.0, 500.0, 750.0, 1500.0)
+DELTA = 5000.0  # J/m, the dictionary's default (README, dictionary section: why)
 
 
 def main() -> None:
@@ -40,12 +41,12 @@ def main() -> None:
     for name in ("slip-rope", "slip-rope-noisy"):
         scenario = load_scenario(name)
         print(f"\n{name}: return distance (m), mean over runs that returned "
-              f"[returned/{args.runs}]; delta 3 J/m, rho 0.05")
+              f"[returned/{args.runs}]; delta {DELTA:g} J/m, rho 0.05")
         print("alpha \\ lambda " + "".join(f"{lam:>16g}" for lam in LAMBDAS))
         for alpha in ALPHAS:
             cells = []
             for lam in LAMBDAS:
-                spec = PolicySpec(name="rstar", alpha=alpha, delta=3.0, lam=lam, rho=0.05)
+                spec = PolicySpec(name="rstar", alpha=alpha, delta=DELTA, lam=lam, rho=0.05)
                 m = traverse_batch(campaign, scenario, graph, PolicyEntry(label="r", policy=spec),
                                    NoiseLevel(name="none"), range(args.runs)).metrics
                 back = ~np.isnan(m.return_m)

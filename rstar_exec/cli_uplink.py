@@ -7,7 +7,7 @@ from pathlib import Path
 import click
 
 PLANTS = ("surrogate", "pybullet")
-DEFAULT_PLANT = "surrogate"
+DEFAULT_PLANT = "pybullet"  # issue 7: the physics robot; --plant surrogate for speed
 
 
 def _fresh_out_dir(sequence: str) -> Path:

@@ -4,14 +4,14 @@ sequence: sol-0002-drive-rstar-params
 sol: 2
 dictionary: {name: robosimian, version: 1}
 description: Re-tune R* (alpha, lambda, a lower bound) and drive 3 m.
-budgets: {energy_j: 2000.0, duration_s: 1800.0}
+budgets: {energy_j: 30000.0, duration_s: 1800.0}
 commands:
   - cmd: RSTAR_RESET_BOUNDS
     ack_hazard: "sol 1 bounds were learned on the slip rope; start from the verified figures"
   - cmd: RSTAR_SET_PARAMS
-    args: {alpha: 0.05, lambda: 4.0}
+    args: {alpha: 0.05, lambda: 600.0}
   - cmd: RSTAR_SET_LOWER_BOUND
-    args: {mode: INCHWORM, value_j_per_m: 40.0}
+    args: {mode: INCHWORM, value_j_per_m: 6500.0}
   - cmd: GOTO_POSTURE
     args: {posture: DRIVE_STANCE}
   - cmd: TRAVERSE

@@ -29,7 +29,7 @@ def test_path_in_a_real_subprocess():
     lines = done.stdout.splitlines()
     assert lines[0] == "DRIVE_STANCE -> WALK_STANCE by energy: 2 primitives"
     assert "DRIVE_TO_HIGH" in lines[1] and "HIGH_TO_WALK" in lines[2]
-    assert lines[3].split() == ["total", "32.000", "J", "11.000", "s"]
+    assert lines[3].split() == ["total", "1479.000", "J", "11.000", "s"]
     done = subprocess.run([rstar, "graph", "path", "NOPE", "WALK_STANCE"],
                           capture_output=True, text=True, timeout=60, check=False)
     assert done.returncode == 1
@@ -43,7 +43,7 @@ def test_path_json_and_duration(capsys):
     body = json.loads(out)
     assert [p["name"] for p in body["primitives"]] == [
         "WALK_TO_HIGH", "HIGH_TO_DRIVE", "DRIVE_TO_CROUCH", "STOW"]
-    assert body["duration_s"] == 28.0 and body["energy_j"] == 48.0 and body["by"] == "duration"
+    assert body["duration_s"] == 28.0 and body["energy_j"] == 3246.0 and body["by"] == "duration"
 
 
 def test_path_accepts_mode_names(capsys):
@@ -68,7 +68,7 @@ def test_show_text_and_json(capsys):
     code, out, _ = run(["graph", "show", "--format", "json"], capsys)
     body = json.loads(out)
     assert body["modes"] == ["DRIVE", "INCHWORM", "SCULL", "WALK"]
-    assert body["lower_bounds_j_per_m"]["WALK"] == 140.0
+    assert body["lower_bounds_j_per_m"]["WALK"] == 9230.0
     assert len(body["postures"]) == 7 and len(body["sha256"]) == 64
 
 

@@ -111,5 +111,5 @@ def test_text_mode_prints_a_verdict_per_file(capsys: pytest.CaptureFixture[str])
     bad = BAD / "unknown-command.yaml"
     code, _, err = run_cli(["validate", str(seq), str(bad)], capsys)
     assert code == 1
-    assert f"{seq}: valid (6 commands; estimate " in err and "of 2,000 J" in err
+    assert f"{seq}: valid (6 commands; estimate " in err and "of 30,000 J" in err
     assert f"{bad}: invalid (1 problem)" in err

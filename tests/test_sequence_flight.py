@@ -173,7 +173,7 @@ def test_unsafe_end() -> None:
 def test_plan_is_frozen_and_typed(tmp_path: Path) -> None:
     d, g = load_dictionary(), load_graph()
     path = tmp_path / "p.yaml"
-    path.write_text(HEAD + """budgets: {energy_j: 5000.0}
+    path.write_text(HEAD + """budgets: {energy_j: 50000.0}
 commands:
   - cmd: DOWNLINK
   - cmd: RSTAR_SET_PARAMS
@@ -190,7 +190,7 @@ commands:
     assert (plan.dictionary_name, plan.dictionary_version, plan.dictionary_sha256) == (
         "robosimian", 1, d.sha256)
     assert (plan.energy_budget_j, plan.duration_budget_s) == (
-        5000.0, d.constants.sol_duration_budget_s)
+        50000.0, d.constants.sol_duration_budget_s)
     c = plan.commands
     assert [x.name for x in c] == ["DOWNLINK", "RSTAR_SET_PARAMS", "RSTAR_RESET_BOUNDS",
                                    "TRAVERSE"]

@@ -31,8 +31,13 @@ FIRM = """
 
 
 def uplink(*args: str | Path, cwd: Path | None = None) -> subprocess.CompletedProcess:
-    """Run the real CLI."""
-    return subprocess.run([*RSTAR, "uplink", *map(str, args)], capture_output=True,
+    """Run the real CLI, on the surrogate plant unless a ``--plant`` is given.
+
+    The default plant of ``rstar uplink`` is PyBullet; these end-to-end tests run on the
+    fast surrogate and say so explicitly (one default-plant run below).
+    """
+    plant = () if "--plant" in map(str, args) else ("--plant", "surrogate")
+    return subprocess.run([*RSTAR, "uplink", *map(str, args), *plant], capture_output=True,
                           text=True, timeout=120, cwd=cwd)
 
 
@@ -114,7 +119,10 @@ def test_slip_sol_leaves_drive_and_returns(tmp_path: Path) -> None:
 
 
 def test_ideal_slip_returns_after_the_forgetting_distance(tmp_path: Path) -> None:
-    """Ideal odometry: one release at the first pull, one return ~15 inch-worm steps later."""
+    """Ideal odometry: one release at the first pull, one return ~7 inch-worm steps later.
+
+    (alpha 0.1, lambda 750 J/m, delta 5000 J/m: the dictionary defaults; README, dictionary.)
+    """
     body = ("  - cmd: GOTO_POSTURE\n    args: {posture: DRIVE_STANCE}\n"
             "  - cmd: TRAVERSE\n    args: {distance_m: 6.0, mode: DRIVE}\n")
     out = tmp_path / "out"
@@ -127,7 +135,7 @@ def test_ideal_slip_returns_after_the_forgetting_distance(tmp_path: Path) -> Non
     assert (back["from_mode"], back["to_mode"]) == ("INCHWORM", "DRIVE")
     assert 0.9 <= leave["at_m"] <= 1.0
     inch = summary["by_mode"]["INCHWORM"]
-    assert 10 <= inch["steps"] <= 20 and back["at_m"] - leave["at_m"] > 2.0
+    assert 5 <= inch["steps"] <= 10 and back["at_m"] - leave["at_m"] > 1.0
 
 
 def test_invalid_sequence_refused_nothing_written(tmp_path: Path) -> None:
@@ -185,7 +193,8 @@ def _budget_scenario(tmp: Path, cost: float, speed: float) -> Path:
 
 
 @pytest.mark.parametrize(("budgets", "cost", "speed", "kind"), [
-    ("budgets: {energy_j: 120.0}\n", 4.0, 1.0, "energy-budget"),
+    # estimate 3,059 J (nominal) < 3,200 J < 2,970 J of transitions + 3 m x 4 x 29.6 J/m
+    ("budgets: {energy_j: 3200.0}\n", 4.0, 1.0, "energy-budget"),
     ("budgets: {duration_s: 110.0}\n", 1.0, 0.5, "time-budget"),
 ])
 def test_budget_overrun_is_a_fault(tmp_path: Path, budgets: str, cost: float, speed: float,
@@ -209,7 +218,7 @@ def test_learned_bounds_persist_and_foreign_state_is_refused(tmp_path: Path) -> 
                 "--out", tmp_path / "a", "--no-plot")
     assert r1.returncode == 0, r1.stderr
     learned = json.loads(state.read_text())["payload"]["lower_bounds"]
-    assert learned["DRIVE"] < 12.0                         # eq. 19 lowered it
+    assert learned["DRIVE"] < 29.6                         # eq. 19 lowered it
     r2 = uplink(SEQ / "sol-0001-drive.yaml", "--state", state, "--out", tmp_path / "b",
                 "--no-plot")
     assert r2.returncode == 0
@@ -231,7 +240,7 @@ def test_learned_bounds_persist_and_foreign_state_is_refused(tmp_path: Path) -> 
     events = read_events(tmp_path / "c" / "events.jsonl")
     assert events[0]["event"] == "STATE_REFUSED"
     assert events[0]["args"]["code"] == "foreign-dictionary"
-    assert events[1]["args"]["lower_bounds"]["DRIVE"] == 12.0   # cold start
+    assert events[1]["args"]["lower_bounds"]["DRIVE"] == 29.6   # cold start
     assert (tmp_path / "state.json.refused").read_bytes() == foreign
 
 
@@ -292,8 +301,9 @@ def test_kill_and_resume_matches_uninterrupted(tmp_path: Path) -> None:
     reference = json.loads((ref_out / "summary.json").read_text())
 
     out, state = tmp_path / "run", tmp_path / "state.json"
-    proc = subprocess.Popen([*RSTAR, "uplink", str(seq), "--scenario", sc, "--seed", "7",
-                             "--state", str(state), "--out", str(out), "--no-plot"],
+    proc = subprocess.Popen([*RSTAR, "uplink", str(seq), "--plant", "surrogate", "--scenario",
+                             sc, "--seed", "7", "--state", str(state), "--out", str(out),
+                             "--no-plot"],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     killed_at = None
     deadline = time.monotonic() + 60
@@ -324,6 +334,20 @@ def test_kill_and_resume_matches_uninterrupted(tmp_path: Path) -> None:
     assert done == set(range(121)) and resumed["commands_executed"] == 121
     final = json.loads(state.read_text())["payload"]
     assert final["lower_bounds"] == json.loads(ref_state.read_text())["payload"]["lower_bounds"]
+
+
+def test_default_plant_is_pybullet(tmp_path: Path) -> None:
+    """One short physics run with no --plant: the default plant is the PyBullet robot."""
+    seq = sequence_file(tmp_path, "  - cmd: GOTO_POSTURE\n    args: {posture: DRIVE_STANCE}\n"
+                                  "  - cmd: TRAVERSE\n    args: {distance_m: 0.2, mode: DRIVE}\n")
+    out = tmp_path / "out"
+    r = subprocess.run([*RSTAR, "uplink", str(seq), "--out", str(out), "--no-plot"],
+                       capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr
+    summary, _ = outputs(out)
+    assert summary["plant"] == "pybullet" and summary["distance_m"] >= 0.19
+    # transitions at the calibrated graph's kJ scale, not the surrogate's exact figures
+    assert summary["energy_j"] > 1000.0
 
 
 @pytest.mark.slow

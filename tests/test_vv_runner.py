@@ -77,11 +77,12 @@ def test_r_star_without_noise_follows_its_reference_exactly() -> None:
     entry = PolicyEntry(label="r", policy=POLICIES[0])
     m = traverse_batch(SMOKE.campaign, SMOKE.scenario, GRAPH, entry, NoiseLevel(name="none"),
                        range(5)).metrics
-    # only the reference's own 9 transitions (5 to inch-worm, 4 back, 24 J each), the rest
-    # at the graph's cost levels: 12 J/m driving, 45 J/m inch-worming, nothing else
-    assert m.final_energy_j - m.mobility_energy_j == pytest.approx(np.full(5, 9 * 24.0))
+    # only the reference's own 9 transitions (5 to inch-worm at 1620 J, 4 back at 1740 J),
+    # the rest at the graph's cost levels: 29.6 J/m driving, 7060 J/m inch-worming, nothing else
+    assert m.final_energy_j - m.mobility_energy_j == pytest.approx(
+        np.full(5, 5 * 1620.0 + 4 * 1740.0))
     drive, inch = m.mode_distance_m[:, 0], m.mode_distance_m[:, 1]
-    assert m.mobility_energy_j == pytest.approx(12 * drive + 45 * inch)
+    assert m.mobility_energy_j == pytest.approx(29.6 * drive + 7060 * inch)
     assert (m.mode_distance_m[:, 2:] == 0).all() and (m.switches == 0).all()
     assert inch == pytest.approx(np.full(5, 5 * 0.6))  # each 0.5 m leg: three 0.2 m steps
     assert ((drive > 3.5 - 1e-9) & (drive < 3.5 + 5 * 0.1)).all()

@@ -13,7 +13,9 @@ frozen :class:`Scenario`. Both the surrogate and the PyBullet plant read the sam
 - ``slips``: ``pull`` events (a backward rope force in newtons acting for ``duration_s``
   seconds from when the robot first reaches ``at_m``; the PyBullet plant applies the
   force, the surrogate applies its stated per-mode ``progress`` factor, the fraction of
-  nominal progress made while pulled, negative = dragged back) and ``patch`` events (a
+  nominal progress made while pulled, negative = dragged back, and ``energy_factor``, the
+  energy per step while pulled as a multiple of nominal: back-driven wheel motors burn
+  copper; both measured on PyBullet by ``benchmarks/calibrate_pybullet.py``) and ``patch`` events (a
   loss of progress over ``length_m`` of ground).
 - ``faults``: faults a plant reports when the robot reaches ``at_m`` (``locked-wheel``,
   ``nan-odometry``, ``nan-power``, ``joint-tracking``), for ``count`` mobility primitives
@@ -48,7 +50,8 @@ ModeName = Literal["DRIVE", "INCHWORM", "SCULL", "WALK"]
 Name = Annotated[str, Field(min_length=1, max_length=64, pattern=r"^[a-z][a-z0-9_-]*$")]
 Metres = Annotated[float, Field(ge=0.0, le=10_000.0, allow_inf_nan=False)]
 Factor = Annotated[float, Field(gt=0.0, le=100.0, allow_inf_nan=False)]
-Progress = Annotated[float, Field(ge=-5.0, le=5.0, allow_inf_nan=False)]
+# A pulled walking robot is dragged back ~6 times its firm-ground stride (PyBullet).
+Progress = Annotated[float, Field(ge=-20.0, le=20.0, allow_inf_nan=False)]
 SmallRel = Annotated[float, Field(ge=0.0, le=1.0, allow_inf_nan=False)]
 
 
@@ -91,6 +94,13 @@ class PullSlip(_Strict):
     duration_s: Annotated[float, Field(gt=0.0, le=3600.0, allow_inf_nan=False)]
     progress: ModeProgress = Field(description="surrogate: fraction of nominal progress "
                                                "made while pulled (negative: dragged back)")
+    energy_factor: dict[ModeName, Factor] | None = Field(
+        default=None, description="surrogate: energy per step while pulled as a multiple of "
+                                  "the nominal (None: 1 for every mode, power unchanged)")
+
+    def energy_factor_of(self, mode: str) -> float:
+        """Return the pulled energy multiple of ``mode`` (1.0 when none is stated)."""
+        return 1.0 if self.energy_factor is None else self.energy_factor[mode]  # type: ignore[index]
 
 
 class PatchSlip(_Strict):
@@ -224,6 +234,11 @@ def _semantic_checks(sc: Scenario, doc: Document) -> list[Diagnostic]:
         if missing:
             diags.append(doc.diagnostic(("slips", i, "progress"), "scenario-slip-modes",
                                         f"slip progress lacks {', '.join(missing)}"))
+        factors = getattr(slip, "energy_factor", None)
+        missing = [m for m in MODES if factors is not None and m not in factors]
+        if missing:
+            diags.append(doc.diagnostic(("slips", i, "energy_factor"), "scenario-slip-modes",
+                                        f"slip energy_factor lacks {', '.join(missing)}"))
     return diags
 
 

@@ -4,12 +4,14 @@ A mobility primitive of mode ``m`` at the robot's true position ``x`` (segment `
 
 - nominal distance ``d = unit_distance(m) x speed_factor(s, m)``; the primitive takes its
   nominal duration (gaits are timed cycles);
-- energy ``E = cost(s, m) x d x max(1 + energy_rel z0, 0)``: power stays nominal, as in
-  seed 002's slip runs ("the change in power consumption was minimal");
+- energy ``E = cost(s, m) x d x max(1 + energy_rel z0, 0) x power``: ``power`` is 1
+  unless a rope pull acts (below);
 - progress: each rope pull armed when ``x`` first reached its ``at_m`` acts for its
   duration; over the overlapping fraction ``f`` of the step the mode makes
-  ``progress(m)`` of nominal (``1 + f (progress - 1)``); a patch multiplies by its
-  ``progress(m)``; true distance ``d x progress``;
+  ``progress(m)`` of nominal (``1 + f (progress - 1)``) and spends ``energy_factor(m)``
+  times the nominal energy (``power = 1 + f (energy_factor - 1)``: a pulled drive step's
+  wheel motors are back-driven and burn copper, as the PyBullet robot measures); a patch
+  multiplies by its ``progress(m)``; true distance ``d x progress``;
 - faults: the first listed fault reached, in this mode, with count left: ``locked-wheel``
   and ``joint-tracking`` make no progress; ``nan-odometry`` / ``nan-power`` report NaN;
 - odometry: ``measured = true + sqrt((odometry_rel d)^2 + odometry_abs^2) z1``.
@@ -72,7 +74,8 @@ class SurrogatePlant:
         self._unit_d = tb.unit_distance_m.tolist()
         self._unit_t = tb.unit_duration_s.tolist()
         self._pulls = list(zip(tb.pull_at.tolist(), tb.pull_duration.tolist(),
-                               tb.pull_progress.tolist(), strict=True))
+                               tb.pull_progress.tolist(), tb.pull_energy.tolist(),
+                               strict=True))
         self._patches = list(zip(tb.patch_at.tolist(), tb.patch_end.tolist(),
                                  tb.patch_progress.tolist(), strict=True))
         self._faults = list(zip(tb.fault_code.tolist(), tb.fault_at.tolist(),
@@ -134,14 +137,16 @@ class SurrogatePlant:
         dur = self._unit_t[j]
         d_nom = self._unit_d[j] * self._speed[s][j]
         energy = self._cost[s][j] * d_nom * max(1.0 + tb.energy_rel * z0, 0.0)
-        progress = 1.0
-        for p, (at, length, prog) in enumerate(self._pulls):
+        progress = power = 1.0
+        for p, (at, length, prog, pull_e) in enumerate(self._pulls):
             if math.isnan(self._armed[p]) and x >= at:
                 self._armed[p] = t
             a = self._armed[p]
             if not math.isnan(a):
                 overlap = max(min(t + dur, a + length) - max(t, a), 0.0)
                 progress += (overlap / dur) * (prog[j] - 1.0)
+                power += (overlap / dur) * (pull_e[j] - 1.0)
+        energy = energy * power
         for at, end, prog in self._patches:
             if at <= x < end:
                 progress *= prog[j]
@@ -221,6 +226,7 @@ class BatchSurrogate:
         d_nom = tb.unit_distance_m[mode] * tb.speed_factor[s, mode]
         energy = tb.cost_j_per_m[s, mode] * d_nom * np.maximum(1.0 + tb.energy_rel * z[:, 0], 0.0)
         progress = np.ones(self.n)
+        power = np.ones(self.n)
         for p in range(len(tb.pull_at)):
             arm = active & np.isnan(self._armed[:, p]) & (x >= tb.pull_at[p])
             self._armed[:, p] = np.where(arm, t, self._armed[:, p])
@@ -229,6 +235,9 @@ class BatchSurrogate:
                                  0.0)
             gain = (overlap / dur) * (tb.pull_progress[p, mode] - 1.0)
             progress = np.where(np.isnan(a), progress, progress + gain)
+            extra = (overlap / dur) * (tb.pull_energy[p, mode] - 1.0)
+            power = np.where(np.isnan(a), power, power + extra)
+        energy = energy * power
         for q in range(len(tb.patch_at)):
             inside = (tb.patch_at[q] <= x) & (x < tb.patch_end[q])
             progress = np.where(inside, progress * tb.patch_progress[q, mode], progress)

@@ -41,6 +41,7 @@ class TerrainTables:
     pull_at: np.ndarray            # (P,)
     pull_duration: np.ndarray      # (P,)
     pull_progress: np.ndarray      # (P, M)
+    pull_energy: np.ndarray        # (P, M) energy multiple while pulled
     patch_at: np.ndarray           # (Q,)
     patch_end: np.ndarray          # (Q,)
     patch_progress: np.ndarray     # (Q, M)
@@ -79,6 +80,8 @@ def resolve(scenario: Scenario, graph: FeasibilityGraph) -> TerrainTables:
         pull_duration=np.array([p.duration_s for p in pulls], dtype=float),
         pull_progress=np.array([[p.progress[m] for m in MODES] for p in pulls],
                                dtype=float).reshape(len(pulls), len(MODES)),
+        pull_energy=np.array([[p.energy_factor_of(m) for m in MODES] for p in pulls],
+                             dtype=float).reshape(len(pulls), len(MODES)),
         patch_at=np.array([p.at_m for p in patches], dtype=float),
         patch_end=np.array([p.at_m + p.length_m for p in patches], dtype=float),
         patch_progress=np.array([[p.progress[m] for m in MODES] for p in patches],

@@ -6,8 +6,8 @@ description: >-
   round of exploring every mode is paid back by driving. MAB is greedy after trying each
   mode once (epsilon 0: without noise it maximises energy efficiency, i.e. it drives).
   Noise is injected into the cost feedback only. The envelope is checked on the energy of
-  the mobility primitives (the cost levels of Fig. 8: 12 J/m driving, 45 J/m inch-worming);
-  posture-transition energy is in the total-energy figures and the final-energy table.
+  the mobility primitives (the graph's PyBullet C-bar: 29.6 J/m driving, 7,060 inch-worming;
+  margin 2,000 J, see fig8-noise); transition energy is in the total-energy figures.
 scenario: flat
 reference:
   - {mode: DRIVE, distance_m: 0.7}
@@ -22,13 +22,13 @@ reference:
   - {mode: INCHWORM, distance_m: 0.5}
 policies:
   - label: rstar
-    policy: {name: rstar, alpha: 0.1, delta: 3.0, lam: 5.0, rho: 0.05}
+    policy: {name: rstar, alpha: 0.1, delta: 5000.0, lam: 750.0, rho: 0.05}
   - label: mab
     policy: {name: mab, epsilon: 0.0}
 noise_levels:
   - name: none
-  - name: additive-30
-    components: [{kind: additive, magnitude: 30.0}]
+  - name: multiplicative-1.0
+    components: [{kind: multiplicative, magnitude: 1.0}]
 runs: 200
 master_seed: 20190302
 loop: {chunk_runs: 50, trace_runs: 10}
@@ -37,7 +37,7 @@ bounds:
     kind: envelope
     policies: [rstar]
     energy: mobility
-    margin_j: 15.0
+    margin_j: 2000.0
   - name: rstar-completes
     kind: completes
     policies: [rstar]
@@ -46,11 +46,11 @@ bounds:
     policies: [mab]
     noise_levels: [none]
     energy: mobility
-    margin_j: 15.0
+    margin_j: 2000.0
   - name: mab-leaves-envelope-under-noise
     kind: envelope
     policies: [mab]
-    noise_levels: [additive-30]
+    noise_levels: [multiplicative-1.0]
     energy: mobility
-    margin_j: 15.0
+    margin_j: 2000.0
     expect: fail

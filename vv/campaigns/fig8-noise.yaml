@@ -10,8 +10,12 @@ description: >-
   round of exploring every mode is paid back by driving. MAB is greedy after trying each
   mode once (epsilon 0: without noise it maximises energy efficiency, i.e. it drives).
   Noise is injected into the cost feedback only. The envelope is checked on the energy of
-  the mobility primitives (the cost levels of Fig. 8: 12 J/m driving, 45 J/m inch-worming);
-  posture-transition energy is in the total-energy figures and the final-energy table.
+  the mobility primitives (the cost levels of Fig. 8: the graph's C-bar, 29.6 J/m driving,
+  7,060 J/m inch-worming, as measured on the PyBullet robot), with a 2,000 J margin: one
+  round of the bandit's exploration (a 3,500 J scull step and a 923 J walk step) costs 1,602 J
+  above the inch-worm line; noise magnitudes are on the same scale (R*: the dictionary's
+  defaults, delta 5,000 J/m, lambda 750). Posture-transition energy is in the total-energy
+  figures and the final-energy table.
 scenario: flat
 reference:
   - {mode: DRIVE, distance_m: 0.7}
@@ -26,17 +30,17 @@ reference:
   - {mode: INCHWORM, distance_m: 0.5}
 policies:
   - label: rstar
-    policy: {name: rstar, alpha: 0.1, delta: 3.0, lam: 5.0, rho: 0.05}
+    policy: {name: rstar, alpha: 0.1, delta: 5000.0, lam: 750.0, rho: 0.05}
   - label: mab
     policy: {name: mab, epsilon: 0.0}
 noise_levels:
   - name: none
-  - name: additive-30
-    components: [{kind: additive, magnitude: 30.0}]
+  - name: additive-3500
+    components: [{kind: additive, magnitude: 3500.0}]
   - name: multiplicative-0.5
     components: [{kind: multiplicative, magnitude: 0.5}]
-  - name: outliers-30
-    components: [{kind: outliers, magnitude: 30.0, rate: 0.1}]
+  - name: outliers-5000
+    components: [{kind: outliers, magnitude: 5000.0, rate: 0.1}]
 runs: 10000
 master_seed: 20190302
 loop: {chunk_runs: 1250, trace_runs: 30, max_steps_per_leg: 200}
@@ -45,7 +49,7 @@ bounds:
     kind: envelope
     policies: [rstar]
     energy: mobility
-    margin_j: 15.0
+    margin_j: 2000.0
   - name: rstar-completes
     kind: completes
     policies: [rstar]
@@ -54,11 +58,11 @@ bounds:
     policies: [mab]
     noise_levels: [none]
     energy: mobility
-    margin_j: 15.0
+    margin_j: 2000.0
   - name: mab-leaves-envelope-under-noise
     kind: envelope
     policies: [mab]
-    noise_levels: [additive-30, multiplicative-0.5, outliers-30]
+    noise_levels: [additive-3500, multiplicative-0.5, outliers-5000]
     energy: mobility
-    margin_j: 15.0
+    margin_j: 2000.0
     expect: fail

@@ -5,15 +5,15 @@
 campaign: pybullet-slip-rope
 description: >-
   A 3 m DRIVE on slip-rope (three 350 N pulls of 3 s from 0.9, 1.1 and 1.3 m) on the
-  PyBullet robot. R* (alpha 0.1, delta 3 J/m, lambda 5, rho 0.05) against the graph's
-  lower bounds; cost feedback clean, or with 5 % multiplicative noise. The pull must make
+  PyBullet robot. R* (alpha 0.1, delta 5,000 J/m, lambda 750, rho 0.05: the dictionary's
+  defaults) against the graph's lower bounds (calibrated on this robot); cost feedback clean, or with 5 % multiplicative noise. The pull must make
   R* leave driving, and every run must complete the 3 m.
 scenario: slip-rope
 plant: pybullet
 reference:
   - {mode: DRIVE, distance_m: 3.0}
 policies:
-  - {label: rstar, policy: {name: rstar, alpha: 0.1, delta: 3.0, lam: 5.0, rho: 0.05}}
+  - {label: rstar, policy: {name: rstar, alpha: 0.1, delta: 5000.0, lam: 750.0, rho: 0.05}}
 noise_levels:
   - name: none
   - name: multiplicative-5

@@ -15,11 +15,11 @@ constants:
   xi_min_m: 0.005              # rstar.md: C = energy / max(xi, xi_min)
   no_progress_distance_m: 0.05 # fault: less than this gained over no_progress_time_s
   no_progress_time_s: 120.0
-  sol_energy_budget_j: 20000.0 # default sol budgets when a sequence states none
+  sol_energy_budget_j: 100000.0 # default sol budgets when a sequence states none (README)
   sol_duration_budget_s: 14400.0
   alpha: 0.1                   # eq. 11 step size
-  delta: 3.0                   # eq. 10 dead-band, J/m
-  lam: 5.0                     # eq. 15 latching strength
+  delta: 5000.0                # eq. 10 dead-band, J/m (README, dictionary: why)
+  lam: 750.0                   # eq. 15 latching strength, J/m
   rho: 0.05                    # eq. 19 lower-bound learning rate
   max_sequence_commands: 100000
 
@@ -80,9 +80,9 @@ commands:
     args:
       alpha: {type: float, min: 0.001, max: 1.0, required: false,
               description: step size (eq. 11)}
-      delta: {type: float, min: 0.01, max: 1000.0, units: J/m, required: false,
+      delta: {type: float, min: 0.01, max: 100000.0, units: J/m, required: false,
               description: dead-band (eq. 10)}
-      lambda: {type: float, min: 0.01, max: 1000.0, required: false,
+      lambda: {type: float, min: 0.01, max: 100000.0, required: false,
                description: latching strength (eq. 15)}
       rho: {type: float, min: 0.001, max: 0.999, required: false,
             description: lower-bound learning rate (eq. 19)}
@@ -93,7 +93,7 @@ commands:
     description: Set R*'s lower bound on the cost of one mode (C-bar of eq. 19).
     args:
       mode: {type: enum, values: [DRIVE, INCHWORM, SCULL, WALK]}
-      value_j_per_m: {type: float, min: 0.1, max: 10000.0, units: J/m}
+      value_j_per_m: {type: float, min: 0.1, max: 1000000.0, units: J/m}
 
   RSTAR_RESET_BOUNDS:
     opcode: 0x0303

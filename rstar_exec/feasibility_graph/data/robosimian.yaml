@@ -4,8 +4,11 @@
 # FR, RR, RL, FL, joints 1-7 then the wheel slot 8 (0 in a posture), radians.
 # Symmetry for joints 1-7: FL = -FR and RR = -RL; RL = FR except in SCULL_STANCE, whose
 # rear limbs have their own crouch values (reference/robosimian.md).
-# Figures are nominal firm-ground values (interfaces.md); the PyBullet robot re-calibrates
-# them. A mobility primitive's energy_j is lower_bound_j_per_m x distance_m for now.
+# Energies and C-bar are the PyBullet robot's, measured on firm ground (the line below says
+# when; re-run `python benchmarks/calibrate_pybullet.py --write` after a gait change); the
+# durations are the gaits' commanded times. A mobility primitive's energy_j is
+# lower_bound_j_per_m x distance_m (its unit distance).
+# calibrated: figures measured on the PyBullet plant by benchmarks/calibrate_pybullet.py on 2026-12-13 (flat, dt 0.002 s)
 graph: robosimian
 version: 1
 description: RoboSimian postures, unit mobility steps in four modes, and the posture transitions between them.
@@ -73,8 +76,8 @@ primitives:
     to_posture: DRIVE_STANCE
     distance_m: 0.1
     duration_s: 2.083
-    energy_j: 1.2
-    lower_bound_j_per_m: 12.0
+    energy_j: 2.96
+    lower_bound_j_per_m: 29.6
     description: "Drive 0.1 m, limbs locked in the home stance, wheels at +-0.4 rad/s."
   - name: INCHWORM_STEP
     kind: mobility
@@ -83,8 +86,8 @@ primitives:
     to_posture: INCHWORM_STANCE
     distance_m: 0.2
     duration_s: 5.882
-    energy_j: 9.0
-    lower_bound_j_per_m: 45.0
+    energy_j: 1412.0
+    lower_bound_j_per_m: 7060.0
     description: "Inch-worm 0.2 m: contract with the front wheels held, extend with the rear wheels held."
   - name: SCULL_STEP
     kind: mobility
@@ -93,8 +96,8 @@ primitives:
     to_posture: SCULL_STANCE
     distance_m: 0.2
     duration_s: 10.0
-    energy_j: 14.0
-    lower_bound_j_per_m: 70.0
+    energy_j: 3500.0
+    lower_bound_j_per_m: 17500.0
     description: "Scull 0.2 m: limb sweeps from the crouch, wheels not spinning."
   - name: WALK_STEP
     kind: mobility
@@ -103,104 +106,104 @@ primitives:
     to_posture: WALK_STANCE
     distance_m: 0.1
     duration_s: 10.0
-    energy_j: 14.0
-    lower_bound_j_per_m: 140.0
+    energy_j: 923.0
+    lower_bound_j_per_m: 9230.0
     description: "Walk 0.1 m: half a stride of the statically stable crawl."
   - name: UNSTOW
     kind: transition
     from_posture: STOWED
     to_posture: CROUCH
     duration_s: 12.0
-    energy_j: 36.0
+    energy_j: 1260.0
     description: "Unfold the limbs and lift the body off the sled."
   - name: STOW
     kind: transition
     from_posture: CROUCH
     to_posture: STOWED
     duration_s: 12.0
-    energy_j: 18.0
+    energy_j: 1410.0
     description: "Lower the body onto the sled and fold the limbs."
   - name: CROUCH_TO_DRIVE
     kind: transition
     from_posture: CROUCH
     to_posture: DRIVE_STANCE
     duration_s: 5.0
-    energy_j: 15.0
+    energy_j: 1710.0
     description: "Rise from the crouch to the home stance."
   - name: DRIVE_TO_CROUCH
     kind: transition
     from_posture: DRIVE_STANCE
     to_posture: CROUCH
     duration_s: 5.0
-    energy_j: 8.0
+    energy_j: 828.0
     description: "Lower from the home stance to the crouch."
   - name: DRIVE_TO_INCHWORM
     kind: transition
     from_posture: DRIVE_STANCE
     to_posture: INCHWORM_STANCE
     duration_s: 8.0
-    energy_j: 24.0
+    energy_j: 1620.0
     description: "Front limbs reach forward, rear limbs back (8.0 s from home)."
   - name: INCHWORM_TO_DRIVE
     kind: transition
     from_posture: INCHWORM_STANCE
     to_posture: DRIVE_STANCE
     duration_s: 8.0
-    energy_j: 24.0
+    energy_j: 1740.0
     description: "Contract from the inch-worm extended posture to home."
   - name: DRIVE_TO_SCULL
     kind: transition
     from_posture: DRIVE_STANCE
     to_posture: SCULL_STANCE
     duration_s: 3.9
-    energy_j: 8.0
+    energy_j: 1020.0
     description: "Crouch from home to the scull stance (3.9 s), wheels still."
   - name: SCULL_TO_DRIVE
     kind: transition
     from_posture: SCULL_STANCE
     to_posture: DRIVE_STANCE
     duration_s: 3.9
-    energy_j: 14.0
+    energy_j: 1920.0
     description: "Rise from the scull crouch to home."
   - name: CROUCH_TO_SCULL
     kind: transition
     from_posture: CROUCH
     to_posture: SCULL_STANCE
     duration_s: 3.0
-    energy_j: 6.0
+    energy_j: 566.0
     description: "Settle from the crouch into the scull stance."
   - name: SCULL_TO_CROUCH
     kind: transition
     from_posture: SCULL_STANCE
     to_posture: CROUCH
     duration_s: 3.0
-    energy_j: 9.0
+    energy_j: 711.0
     description: "Lift from the scull stance to the crouch."
   - name: DRIVE_TO_HIGH
     kind: transition
     from_posture: DRIVE_STANCE
     to_posture: HIGH_STANCE
     duration_s: 6.0
-    energy_j: 20.0
+    energy_j: 1170.0
     description: "Raise the body above the home stance."
   - name: HIGH_TO_DRIVE
     kind: transition
     from_posture: HIGH_STANCE
     to_posture: DRIVE_STANCE
     duration_s: 6.0
-    energy_j: 10.0
+    energy_j: 690.0
     description: "Lower the body back to the home stance."
   - name: HIGH_TO_WALK
     kind: transition
     from_posture: HIGH_STANCE
     to_posture: WALK_STANCE
     duration_s: 5.0
-    energy_j: 12.0
+    energy_j: 309.0
     description: "Place the feet for the crawl."
   - name: WALK_TO_HIGH
     kind: transition
     from_posture: WALK_STANCE
     to_posture: HIGH_STANCE
     duration_s: 5.0
-    energy_j: 12.0
+    energy_j: 318.0
     description: "Gather the feet from the crawl stance."

@@ -1,15 +1,17 @@
 # As slip-rope, with 2 % odometry and power noise on the surrogate.
 # Seed 002, section 5, "Slip Recovery Experiments": a drive on firm ground while an
 # operator pulls the robot back with a rope, in discrete events, in the middle of the run.
+# calibrated: pull progress/energy_factor measured on the PyBullet plant by benchmarks/calibrate_pybullet.py on 2026-12-13 (350 N)
 scenario: slip-rope-noisy
 description: >-
   A 3 m drive on firm ground with three backward rope pulls in the middle (seed 002, Fig. 5
   to 7). PyBullet applies each pull as an external backward force of force_n newtons on the
   torso for duration_s seconds, from when the robot first reaches at_m. The surrogate's
-  equivalent is the per-mode progress factor: the fraction of nominal progress a mode makes
-  while pulled. Wheels slip and the robot is dragged back when driving (negative); inch-
-  worming keeps progressing because one wheel pair always holds (robosimian.md); power
-  stays nominal (seed 002: power changed little, odometry spiked).
+  equivalent is the per-mode progress factor (the fraction of nominal progress a mode makes
+  while pulled) and energy factor (its energy per step while pulled, as a multiple of
+  nominal), both measured on the PyBullet robot. Wheels slip and the robot is dragged back
+  when driving (negative), its back-driven wheel motors burning copper; inch-worming keeps
+  progressing because one wheel pair always holds (robosimian.md).
 length_m: 3.0
 surfaces:
   firm:
@@ -27,17 +29,20 @@ slips:
     at_m: 0.9
     force_n: 350.0
     duration_s: 3.0
-    progress: {DRIVE: -0.6, INCHWORM: 0.7, SCULL: 0.4, WALK: 0.8}
+    progress: {DRIVE: -0.333, INCHWORM: 0.506, SCULL: -2.11, WALK: -6.21}
+    energy_factor: {DRIVE: 16.5, INCHWORM: 1.05, SCULL: 0.7, WALK: 3.88}
   - kind: pull
     at_m: 1.1
     force_n: 350.0
     duration_s: 3.0
-    progress: {DRIVE: -0.6, INCHWORM: 0.7, SCULL: 0.4, WALK: 0.8}
+    progress: {DRIVE: -0.333, INCHWORM: 0.506, SCULL: -2.11, WALK: -6.21}
+    energy_factor: {DRIVE: 16.5, INCHWORM: 1.05, SCULL: 0.7, WALK: 3.88}
   - kind: pull
     at_m: 1.3
     force_n: 350.0
     duration_s: 3.0
-    progress: {DRIVE: -0.6, INCHWORM: 0.7, SCULL: 0.4, WALK: 0.8}
+    progress: {DRIVE: -0.333, INCHWORM: 0.506, SCULL: -2.11, WALK: -6.21}
+    energy_factor: {DRIVE: 16.5, INCHWORM: 1.05, SCULL: 0.7, WALK: 3.88}
 noise:
   odometry_rel: 0.02
   odometry_abs_m: 0.0005
