@@ -10,8 +10,10 @@ MODES = ("DRIVE", "INCHWORM", "SCULL", "WALK")
 NOMINAL = {"DRIVE": 29.6, "INCHWORM": 7060.0, "SCULL": 17500.0, "WALK": 9230.0}
 HOME = (0.262, 1.571, -0.524, -1.571, 1.571, -0.524, 1.571)
 INCHWORM = (0.195, 1.739, -0.924, -0.442, 0.912, -1.467, 2.858)
-SCULL_FRONT = (0.031, 2.140, -1.655, -1.421, 0.996, -1.744, 1.884)
-SCULL_REAR = (0.109, 2.097, -1.725, -1.326, 1.097, -1.836, 1.871)
+# the recorded crouch with j7 (the wrist's steering roll) turned so the wheels point
+# straight ahead, as the scull rolls them (recorded j7: 1.884 front, 1.871 rear)
+SCULL_FRONT = (0.031, 2.140, -1.655, -1.421, 0.996, -1.744, 1.419)
+SCULL_REAR = (0.109, 2.097, -1.725, -1.326, 1.097, -1.836, 1.562)
 
 
 @pytest.fixture(scope="module")
