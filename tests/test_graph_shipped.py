@@ -7,7 +7,7 @@ from rstar_exec.feasibility_graph import N_JOINTS, check_graph_file, load_graph,
 
 MODES = ("DRIVE", "INCHWORM", "SCULL", "WALK")
 # C-bar as measured on the PyBullet robot (benchmarks/calibrate_pybullet.py --write)
-NOMINAL = {"DRIVE": 29.6, "INCHWORM": 7060.0, "SCULL": 17500.0, "WALK": 9230.0}
+NOMINAL = {"DRIVE": 29.6, "INCHWORM": 2640.0, "SCULL": 1150.0, "WALK": 9230.0}
 HOME = (0.262, 1.571, -0.524, -1.571, 1.571, -0.524, 1.571)
 INCHWORM = (0.195, 1.739, -0.924, -0.442, 0.912, -1.467, 2.858)
 # the recorded crouch with j7 (the wrist's steering roll) turned so the wheels point
@@ -68,14 +68,15 @@ def test_mobility_figures(graph):
         assert prim.kind == "mobility"
         assert prim.from_posture == prim.to_posture == graph.mode_posture(mode)
         assert prim.energy_j == pytest.approx(NOMINAL[mode] * prim.distance_m)
-    # seed 002: driving cheapest per metre, inch-worming the cheapest limb mode
+    # seed 002: driving cheapest per metre, walking dearest
     bounds = graph.lower_bounds()
-    assert sorted(MODES, key=lambda m: bounds[m])[:2] == ["DRIVE", "INCHWORM"]
+    order = sorted(MODES, key=lambda m: bounds[m])
+    assert order[0] == "DRIVE" and order[-1] == "WALK"
 
 
-@pytest.mark.xfail(strict=True, reason="the PyBullet-calibrated graph has sculling dearest; "
-                   "the gait engineer is making WALK the dearest mode: after that lands and "
-                   "calibrate_pybullet.py --write is re-run this passes and the marker goes")
+@pytest.mark.xfail(strict=True, reason="on the PyBullet robot sculling (1,150 J/m) is cheaper "
+                   "than inch-worming (2,640 J/m), against the interfaces.md nominal order; if "
+                   "a gait change and calibrate_pybullet.py --write restore it, the marker goes")
 def test_mobility_ordering_is_seed_002s(graph):
     # seed 002 ordering: driving cheapest per metre, walking dearest
     assert sorted(MODES, key=lambda m: graph.lower_bounds()[m]) == list(MODES)
@@ -103,9 +104,9 @@ def test_hand_computed_paths(graph):
     assert p.names == ("DRIVE_TO_HIGH", "HIGH_TO_WALK")
     assert (p.energy_j, p.duration_s, p.distance_m) == (1479.0, 11.0, 0.0)
     assert p.postures == ("DRIVE_STANCE", "HIGH_STANCE", "WALK_STANCE")
-    # STOWED -> SCULL: via CROUCH directly (1260 + 566 J) beats via DRIVE (1260 + 1710 + 1020)
+    # STOWED -> SCULL: via CROUCH directly (1260 + 463 J) beats via DRIVE (1260 + 1710 + 827)
     assert graph.path_to_mode("STOWED", "SCULL").names == ("UNSTOW", "CROUCH_TO_SCULL")
-    # DRIVE -> STOWED: 828 + 1410 = 2238 J via CROUCH
+    # DRIVE -> STOWED: 828 + 1410 = 2238 J via CROUCH (via SCULL: 827 + 309 + 1410)
     back = graph.shortest_path("DRIVE_STANCE", "STOWED")
     assert back.names == ("DRIVE_TO_CROUCH", "STOW") and back.energy_j == 2238.0
     # by duration, SCULL -> DRIVE direct 3.9 s beats SCULL_TO_CROUCH + CROUCH_TO_DRIVE 8 s

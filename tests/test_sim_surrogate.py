@@ -44,7 +44,7 @@ def test_transition_moves_nothing_and_changes_posture() -> None:
     assert (out.distance_m, out.energy_j, out.duration_s) == (0.0, prim.energy_j, prim.duration_s)
     assert p.posture == "INCHWORM_STANCE" and p.position_m == 0.0
     step = p.execute(GRAPH.mobility_primitive("INCHWORM"))
-    assert step.distance_m == 0.2 and step.energy_j == pytest.approx(1412.0, rel=1e-15)
+    assert step.distance_m == 0.2 and step.energy_j == pytest.approx(528.0, rel=1e-15)  # 2640 x 0.2
 
 
 def test_wrong_start_posture_is_a_fault_and_changes_nothing() -> None:

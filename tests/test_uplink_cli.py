@@ -14,6 +14,7 @@ import pytest
 
 from rstar_exec.executive.eventlog import read_events
 from rstar_exec.executive.telemetry import read_telemetry
+from rstar_exec.feasibility_graph import load_graph
 
 ROOT = Path(__file__).resolve().parents[1]
 SEQ = ROOT / "sequences"
@@ -115,7 +116,9 @@ def test_slip_sol_leaves_drive_and_returns(tmp_path: Path) -> None:
     switch = next(e for e in events if e["event"] == "MODE_SWITCH")
     assert set(switch["args"]["q"]) == {"DRIVE", "INCHWORM", "SCULL", "WALK"}
     assert switch["args"]["q"][switch["args"]["to_mode"]] < switch["args"]["q"]["DRIVE"]
-    assert summary["by_mode"]["INCHWORM"]["steps"] >= 1
+    bounds = load_graph().lower_bounds()   # eq. 16: the cheapest limb mode by C-bar
+    assert summary["by_mode"][min(("INCHWORM", "SCULL", "WALK"), key=bounds.__getitem__)][
+        "steps"] >= 1
 
 
 def test_ideal_slip_returns_after_the_forgetting_distance(tmp_path: Path) -> None:
@@ -131,10 +134,15 @@ def test_ideal_slip_returns_after_the_forgetting_distance(tmp_path: Path) -> Non
     assert r.returncode == 0, r.stderr
     summary, _ = outputs(out)
     (leave, back) = summary["switches"]
-    assert (leave["from_mode"], leave["to_mode"]) == ("DRIVE", "INCHWORM")
-    assert (back["from_mode"], back["to_mode"]) == ("INCHWORM", "DRIVE")
+    # eq. 16: of the modes in the active set (all limb modes: the pulled step costs more
+    # than any of their C-bar), the one with the lowest C-bar; on the PyBullet-calibrated
+    # graph that is sculling (seed 002's robot: inch-worming)
+    bounds = load_graph().lower_bounds()
+    limb = min(("INCHWORM", "SCULL", "WALK"), key=bounds.__getitem__)
+    assert (leave["from_mode"], leave["to_mode"]) == ("DRIVE", limb)
+    assert (back["from_mode"], back["to_mode"]) == (limb, "DRIVE")
     assert 0.9 <= leave["at_m"] <= 1.0
-    inch = summary["by_mode"]["INCHWORM"]
+    inch = summary["by_mode"][limb]
     assert 5 <= inch["steps"] <= 10 and back["at_m"] - leave["at_m"] > 1.0
 
 

@@ -78,11 +78,11 @@ def test_r_star_without_noise_follows_its_reference_exactly() -> None:
     m = traverse_batch(SMOKE.campaign, SMOKE.scenario, GRAPH, entry, NoiseLevel(name="none"),
                        range(5)).metrics
     # only the reference's own 9 transitions (5 to inch-worm at 1620 J, 4 back at 1740 J),
-    # the rest at the graph's cost levels: 29.6 J/m driving, 7060 J/m inch-worming, nothing else
+    # the rest at the graph's cost levels: 29.6 J/m driving, 2640 J/m inch-worming, nothing else
     assert m.final_energy_j - m.mobility_energy_j == pytest.approx(
         np.full(5, 5 * 1620.0 + 4 * 1740.0))
     drive, inch = m.mode_distance_m[:, 0], m.mode_distance_m[:, 1]
-    assert m.mobility_energy_j == pytest.approx(29.6 * drive + 7060 * inch)
+    assert m.mobility_energy_j == pytest.approx(29.6 * drive + 2640 * inch)
     assert (m.mode_distance_m[:, 2:] == 0).all() and (m.switches == 0).all()
     assert inch == pytest.approx(np.full(5, 5 * 0.6))  # each 0.5 m leg: three 0.2 m steps
     assert ((drive > 3.5 - 1e-9) & (drive < 3.5 + 5 * 0.1)).all()
@@ -208,14 +208,22 @@ def test_campaign_plant_names_are_the_plant_factory() -> None:
 
 
 def test_campaign_lower_bounds_replace_the_graph_ones() -> None:
-    # C-bar(INCHWORM) stated at 10 J/m: inch-worming measures 45, far off its bound, so R*
-    # leaves it and spends differently; the envelope is spanned by the stated levels
-    lb = {"DRIVE": 12.0, "INCHWORM": 10.0, "SCULL": 70.0, "WALK": 140.0}
-    c = SMOKE.campaign.model_copy(update={"lower_bounds": lb})
+    # C-bar(INCHWORM) stated at 10 J/m: inch-worming measures 2,640, more than delta off its
+    # bound, so R* leaves it and spends differently; the envelope is spanned by the stated
+    # levels. (The smoke campaign's delta, 5,000 J/m, is above every firm-ground cost of the
+    # PyBullet-calibrated graph, so both runs here use R* with delta 1,000 J/m and lambda
+    # 250, which releases the latch within the 0.5 m leg: (1 - 0.1)^1 < 2630 / (2630 + 250).)
+    lb = {"DRIVE": 29.6, "INCHWORM": 10.0, "SCULL": 1150.0, "WALK": 9230.0}
+    first = SMOKE.campaign.policies[0]
+    tight = first.model_copy(update={"policy": first.policy.model_copy(update={"delta": 1000.0,
+                                                                               "lam": 250.0})})
+    base = SMOKE.campaign.model_copy(update={"policies": (tight, *SMOKE.campaign.policies[1:])})
+    c = base.model_copy(update={"lower_bounds": lb})
     loaded = SMOKE.model_copy(update={"campaign": c})
     result = run_campaign(loaded, runs=8, workers=1)
-    assert (result.c_lo, result.c_hi) == (10.0, 12.0)
+    assert (result.c_lo, result.c_hi) == (10.0, 29.6)
     rstar = result.summaries[0].metrics  # rstar, no noise
-    default = run_campaign(SMOKE, runs=8, workers=1).summaries[0].metrics
+    default = run_campaign(SMOKE.model_copy(update={"campaign": base}), runs=8,
+                           workers=1).summaries[0].metrics
     assert not np.array_equal(rstar.final_energy_j, default.final_energy_j)
     assert build_report(result)["lower_bounds"] == lb

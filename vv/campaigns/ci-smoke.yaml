@@ -6,8 +6,8 @@ description: >-
   round of exploring every mode is paid back by driving. MAB is greedy after trying each
   mode once (epsilon 0: without noise it maximises energy efficiency, i.e. it drives).
   Noise is injected into the cost feedback only. The envelope is checked on the energy of
-  the mobility primitives (the graph's PyBullet C-bar: 29.6 J/m driving, 7,060 inch-worming;
-  margin 2,000 J, see fig8-noise); transition energy is in the total-energy figures.
+  the mobility primitives (the graph's PyBullet C-bar: 29.6 J/m driving, 2,640 inch-worming;
+  margin 150 J, see fig8-noise); transition energy is in the total-energy figures.
 scenario: flat
 reference:
   - {mode: DRIVE, distance_m: 0.7}
@@ -27,8 +27,8 @@ policies:
     policy: {name: mab, epsilon: 0.0}
 noise_levels:
   - name: none
-  - name: multiplicative-1.0
-    components: [{kind: multiplicative, magnitude: 1.0}]
+  - name: additive-1500-mult-1.5
+    components: [{kind: additive, magnitude: 1500.0}, {kind: multiplicative, magnitude: 1.5}]
 runs: 200
 master_seed: 20190302
 loop: {chunk_runs: 50, trace_runs: 10}
@@ -37,7 +37,7 @@ bounds:
     kind: envelope
     policies: [rstar]
     energy: mobility
-    margin_j: 2000.0
+    margin_j: 150.0
   - name: rstar-completes
     kind: completes
     policies: [rstar]
@@ -46,11 +46,11 @@ bounds:
     policies: [mab]
     noise_levels: [none]
     energy: mobility
-    margin_j: 2000.0
+    margin_j: 150.0
   - name: mab-leaves-envelope-under-noise
     kind: envelope
     policies: [mab]
-    noise_levels: [multiplicative-1.0]
+    noise_levels: [additive-1500-mult-1.5]
     energy: mobility
-    margin_j: 2000.0
+    margin_j: 150.0
     expect: fail

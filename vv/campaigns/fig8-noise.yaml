@@ -11,11 +11,11 @@ description: >-
   mode once (epsilon 0: without noise it maximises energy efficiency, i.e. it drives).
   Noise is injected into the cost feedback only. The envelope is checked on the energy of
   the mobility primitives (the cost levels of Fig. 8: the graph's C-bar, 29.6 J/m driving,
-  7,060 J/m inch-worming, as measured on the PyBullet robot), with a 2,000 J margin: one
-  round of the bandit's exploration (a 3,500 J scull step and a 923 J walk step) costs 1,602 J
-  above the inch-worm line; noise magnitudes are on the same scale (R*: the dictionary's
-  defaults, delta 5,000 J/m, lambda 750). Posture-transition energy is in the total-energy
-  figures and the final-energy table.
+  2,640 J/m inch-worming, as measured on the PyBullet robot), with a 150 J margin: one round
+  of the bandit's exploration (a 230 J scull step and a 923 J walk step) ends 100 J above the
+  inch-worm line; noise magnitudes are on the same scale (R*: the dictionary's defaults,
+  delta 5,000 J/m, lambda 750). Posture-transition energy is in the total-energy figures
+  and the final-energy table.
 scenario: flat
 reference:
   - {mode: DRIVE, distance_m: 0.7}
@@ -35,12 +35,12 @@ policies:
     policy: {name: mab, epsilon: 0.0}
 noise_levels:
   - name: none
-  - name: additive-3500
-    components: [{kind: additive, magnitude: 3500.0}]
+  - name: additive-3000
+    components: [{kind: additive, magnitude: 3000.0}]
   - name: multiplicative-0.5
     components: [{kind: multiplicative, magnitude: 0.5}]
-  - name: outliers-5000
-    components: [{kind: outliers, magnitude: 5000.0, rate: 0.1}]
+  - name: outliers-2000
+    components: [{kind: outliers, magnitude: 2000.0, rate: 0.1}]
 runs: 10000
 master_seed: 20190302
 loop: {chunk_runs: 1250, trace_runs: 30, max_steps_per_leg: 200}
@@ -49,7 +49,7 @@ bounds:
     kind: envelope
     policies: [rstar]
     energy: mobility
-    margin_j: 2000.0
+    margin_j: 150.0
   - name: rstar-completes
     kind: completes
     policies: [rstar]
@@ -58,11 +58,11 @@ bounds:
     policies: [mab]
     noise_levels: [none]
     energy: mobility
-    margin_j: 2000.0
+    margin_j: 150.0
   - name: mab-leaves-envelope-under-noise
     kind: envelope
     policies: [mab]
-    noise_levels: [additive-3500, multiplicative-0.5, outliers-5000]
+    noise_levels: [additive-3000, multiplicative-0.5, outliers-2000]
     energy: mobility
-    margin_j: 2000.0
+    margin_j: 150.0
     expect: fail

@@ -4,8 +4,8 @@
 campaign: noise-kinds
 description: >-
   fig8-noise's traverse (drive 0.7 m / inch-worm 0.5 m, five times) and policies under
-  dropout, drift (+-800 J/m per metre travelled; the graph's costs are PyBullet's, 29.6 J/m
-  driving, 7,060 J/m inch-worming) and all five noise kinds together. R* stays
+  dropout, drift (+-300 J/m per metre travelled; the graph's costs are PyBullet's, 29.6 J/m
+  driving, 2,640 J/m inch-worming) and all five noise kinds together. R* stays
   inside the envelope under every kind. A dropout keeps the bandit in the mode it is
   trying until a measurement arrives, so its round of sculling and walking lasts longer
   and its worst case leaves the envelope with no noise on the values at all; a drift
@@ -31,17 +31,17 @@ noise_levels:
   - name: none
   - name: dropout-0.5
     components: [{kind: dropout, magnitude: 0.5}]
-  - name: drift+800
-    components: [{kind: drift, magnitude: 800.0}]
-  - name: drift-800
-    components: [{kind: drift, magnitude: -800.0}]
+  - name: drift+300
+    components: [{kind: drift, magnitude: 300.0}]
+  - name: drift-300
+    components: [{kind: drift, magnitude: -300.0}]
   - name: all-five
     components:
-      - {kind: additive, magnitude: 2000.0}
+      - {kind: additive, magnitude: 750.0}
       - {kind: multiplicative, magnitude: 0.3}
-      - {kind: outliers, magnitude: 5000.0, rate: 0.05}
+      - {kind: outliers, magnitude: 2000.0, rate: 0.05}
       - {kind: dropout, magnitude: 0.2}
-      - {kind: drift, magnitude: 300.0}
+      - {kind: drift, magnitude: 100.0}
 runs: 2000
 master_seed: 20190302
 loop: {chunk_runs: 500, trace_runs: 20, max_steps_per_leg: 200}
@@ -50,17 +50,17 @@ bounds:
     kind: envelope
     policies: [rstar]
     energy: mobility
-    margin_j: 2000.0
+    margin_j: 150.0
   - name: mab-inside-envelope-under-drift
     kind: envelope
     policies: [mab]
-    noise_levels: [none, drift+800, drift-800]
+    noise_levels: [none, drift+300, drift-300]
     energy: mobility
-    margin_j: 2000.0
+    margin_j: 150.0
   - name: mab-leaves-envelope-under-dropout
     kind: envelope
     policies: [mab]
     noise_levels: [dropout-0.5, all-five]
     energy: mobility
-    margin_j: 2000.0
+    margin_j: 150.0
     expect: fail

@@ -86,8 +86,8 @@ primitives:
     to_posture: INCHWORM_STANCE
     distance_m: 0.2
     duration_s: 5.882
-    energy_j: 1412.0
-    lower_bound_j_per_m: 7060.0
+    energy_j: 528.0
+    lower_bound_j_per_m: 2640.0
     description: "Inch-worm 0.2 m: contract with the front wheels held, extend with the rear wheels held."
   - name: SCULL_STEP
     kind: mobility
@@ -96,8 +96,8 @@ primitives:
     to_posture: SCULL_STANCE
     distance_m: 0.2
     duration_s: 10.0
-    energy_j: 3500.0
-    lower_bound_j_per_m: 17500.0
+    energy_j: 230.0
+    lower_bound_j_per_m: 1150.0
     description: "Scull 0.2 m: limb sweeps from the crouch, wheels not spinning."
   - name: WALK_STEP
     kind: mobility
@@ -156,28 +156,28 @@ primitives:
     from_posture: DRIVE_STANCE
     to_posture: SCULL_STANCE
     duration_s: 3.9
-    energy_j: 1020.0
+    energy_j: 827.0
     description: "Crouch from home to the scull stance (3.9 s), wheels still."
   - name: SCULL_TO_DRIVE
     kind: transition
     from_posture: SCULL_STANCE
     to_posture: DRIVE_STANCE
     duration_s: 3.9
-    energy_j: 1920.0
+    energy_j: 1480.0
     description: "Rise from the scull crouch to home."
   - name: CROUCH_TO_SCULL
     kind: transition
     from_posture: CROUCH
     to_posture: SCULL_STANCE
     duration_s: 3.0
-    energy_j: 566.0
+    energy_j: 463.0
     description: "Settle from the crouch into the scull stance."
   - name: SCULL_TO_CROUCH
     kind: transition
     from_posture: SCULL_STANCE
     to_posture: CROUCH
     duration_s: 3.0
-    energy_j: 711.0
+    energy_j: 309.0
     description: "Lift from the scull stance to the crouch."
   - name: DRIVE_TO_HIGH
     kind: transition

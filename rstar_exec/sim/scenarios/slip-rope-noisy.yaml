@@ -29,20 +29,20 @@ slips:
     at_m: 0.9
     force_n: 350.0
     duration_s: 3.0
-    progress: {DRIVE: -0.333, INCHWORM: 0.506, SCULL: -2.11, WALK: -6.21}
-    energy_factor: {DRIVE: 16.5, INCHWORM: 1.05, SCULL: 0.7, WALK: 3.88}
+    progress: {DRIVE: -0.333, INCHWORM: 0.545, SCULL: 0.159, WALK: -6.21}
+    energy_factor: {DRIVE: 16.5, INCHWORM: 2.2, SCULL: 3.86, WALK: 3.88}
   - kind: pull
     at_m: 1.1
     force_n: 350.0
     duration_s: 3.0
-    progress: {DRIVE: -0.333, INCHWORM: 0.506, SCULL: -2.11, WALK: -6.21}
-    energy_factor: {DRIVE: 16.5, INCHWORM: 1.05, SCULL: 0.7, WALK: 3.88}
+    progress: {DRIVE: -0.333, INCHWORM: 0.545, SCULL: 0.159, WALK: -6.21}
+    energy_factor: {DRIVE: 16.5, INCHWORM: 2.2, SCULL: 3.86, WALK: 3.88}
   - kind: pull
     at_m: 1.3
     force_n: 350.0
     duration_s: 3.0
-    progress: {DRIVE: -0.333, INCHWORM: 0.506, SCULL: -2.11, WALK: -6.21}
-    energy_factor: {DRIVE: 16.5, INCHWORM: 1.05, SCULL: 0.7, WALK: 3.88}
+    progress: {DRIVE: -0.333, INCHWORM: 0.545, SCULL: 0.159, WALK: -6.21}
+    energy_factor: {DRIVE: 16.5, INCHWORM: 2.2, SCULL: 3.86, WALK: 3.88}
 noise:
   odometry_rel: 0.02
   odometry_abs_m: 0.0005
