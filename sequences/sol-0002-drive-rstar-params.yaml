@@ -11,7 +11,7 @@ commands:
   - cmd: RSTAR_SET_PARAMS
     args: {alpha: 0.05, lambda: 600.0}
   - cmd: RSTAR_SET_LOWER_BOUND
-    args: {mode: INCHWORM, value_j_per_m: 6500.0}
+    args: {mode: INCHWORM, value_j_per_m: 2400.0}
   - cmd: GOTO_POSTURE
     args: {posture: DRIVE_STANCE}
   - cmd: TRAVERSE

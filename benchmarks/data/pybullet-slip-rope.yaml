@@ -13,9 +13,9 @@ commands:
   - cmd: RSTAR_SET_LOWER_BOUND
     args: {mode: DRIVE, value_j_per_m: 29.6}
   - cmd: RSTAR_SET_LOWER_BOUND
-    args: {mode: INCHWORM, value_j_per_m: 7060.0}
+    args: {mode: INCHWORM, value_j_per_m: 2640.0}
   - cmd: RSTAR_SET_LOWER_BOUND
-    args: {mode: SCULL, value_j_per_m: 17500.0}
+    args: {mode: SCULL, value_j_per_m: 1150.0}
   - cmd: RSTAR_SET_LOWER_BOUND
     args: {mode: WALK, value_j_per_m: 9230.0}
   - cmd: GOTO_POSTURE
