@@ -49,8 +49,8 @@ def test_mixed_terrain_lookups_by_hand() -> None:
     assert [sc.segment_at(x).surface for x in (0.0, 1.99, 2.0, 3.5, 6.0, 7.0, 9.9, 50.0)] == [
         "firm", "firm", "ice", "loose-regolith", "rubble", "firm-slope", "firm", "firm"]
     assert sc.surface_at(2.5).friction == 0.1
-    # regolith: driving 5.5 x 29.6 = 162.8 J/m, inch-worming 1.2 x 2640 = 3168 J/m
-    assert sc.mode_cost_j_per_m(GRAPH, "DRIVE", 4.0) == pytest.approx(162.8)
+    # regolith: driving 150 x 29.6 = 4440 J/m is dearer than inch-worming 1.2 x 2640 = 3168 J/m
+    assert sc.mode_cost_j_per_m(GRAPH, "DRIVE", 4.0) == pytest.approx(4440.0)
     assert sc.mode_cost_j_per_m(GRAPH, "INCHWORM", 4.0) == pytest.approx(3168.0)
     # 2 degree climb: 1215 N x sin(2 deg) / 0.5 = 84.8 J/m on top of every mode
     assert sc.climb_cost_j_per_m(2.0) == pytest.approx(84.80, abs=0.01)

@@ -50,6 +50,8 @@ ModeName = Literal["DRIVE", "INCHWORM", "SCULL", "WALK"]
 Name = Annotated[str, Field(min_length=1, max_length=64, pattern=r"^[a-z][a-z0-9_-]*$")]
 Metres = Annotated[float, Field(ge=0.0, le=10_000.0, allow_inf_nan=False)]
 Factor = Annotated[float, Field(gt=0.0, le=100.0, allow_inf_nan=False)]
+# A stalled wheel's J/m can pass a limb mode's: ~100x driving's firm C-bar (PyBullet).
+CostFactor = Annotated[float, Field(gt=0.0, le=1000.0, allow_inf_nan=False)]
 # A pulled walking robot is dragged back ~6 times its firm-ground stride (PyBullet).
 Progress = Annotated[float, Field(ge=-20.0, le=20.0, allow_inf_nan=False)]
 SmallRel = Annotated[float, Field(ge=0.0, le=1.0, allow_inf_nan=False)]
@@ -62,7 +64,7 @@ class _Strict(BaseModel):
 class ModeFigures(_Strict):
     """A surface's figures for one mode, as multipliers of the graph's nominal ones."""
 
-    cost_factor: Factor = Field(description="J/m as a multiple of the graph's C-bar")
+    cost_factor: CostFactor = Field(description="J/m as a multiple of the graph's C-bar")
     speed_factor: Factor = Field(description="speed as a multiple of the unit primitive's")
 
 

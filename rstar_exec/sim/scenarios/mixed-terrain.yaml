@@ -1,6 +1,10 @@
 # A 10 m traverse over firm ground, ice, loose regolith, rubble and a slope.
 # Where a mode slips its speed drops and, at near-constant power, its J/m rises by about
 # the inverse: cost_factor ~ 1 / speed_factor (seed 002: energy efficiency tracks odometry).
+# Where the wheels dig in or snag (regolith, rubble) driving nearly stalls and its J/m goes
+# the way of a rope-pulled drive step (~330x its firm C-bar on the PyBullet robot, whose
+# driving is ~90x cheaper than inch-worming): cost_factors of 60-150 make it dearer than
+# the limb modes there, as the description says.
 scenario: mixed-terrain
 description: >-
   Firm ground, then ice (wheels spin: driving slows and gets dear, inch-worming holds),
@@ -26,14 +30,14 @@ surfaces:
   loose-regolith:
     friction: 0.4
     modes:
-      DRIVE: {cost_factor: 5.5, speed_factor: 0.2}
+      DRIVE: {cost_factor: 150.0, speed_factor: 0.2}
       INCHWORM: {cost_factor: 1.2, speed_factor: 0.85}
       SCULL: {cost_factor: 1.1, speed_factor: 0.9}
       WALK: {cost_factor: 1.3, speed_factor: 0.75}
   rubble:
     friction: 0.9
     modes:
-      DRIVE: {cost_factor: 4.0, speed_factor: 0.3}
+      DRIVE: {cost_factor: 60.0, speed_factor: 0.3}
       INCHWORM: {cost_factor: 1.8, speed_factor: 0.6}
       SCULL: {cost_factor: 1.1, speed_factor: 0.9}
       WALK: {cost_factor: 1.0, speed_factor: 1.0}
