@@ -198,6 +198,7 @@ def _replace_checked(path: Path, text: str, check) -> None:
 
 
 def main(argv: list[str] | None = None) -> int:
+    """Measure, print, and with ``--write`` write the figures; return the exit code."""
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--write", action="store_true", help="write the figures into the files")
     ap.add_argument("--date", default=dt.datetime.now(dt.UTC).date().isoformat())
@@ -229,8 +230,8 @@ def main(argv: list[str] | None = None) -> int:
               + [(graph.primitives[n], d) for n, (_, d) in transitions.items()]
               if not _duration_written(p, d)]
     if longer:
-        print(f"durations kept as commanded (the gait runs longer than the graph's "
-              f"duration_s, so no graph figure can match): "
+        print("durations kept as commanded (the gait runs longer than the graph's "
+              "duration_s, so no graph figure can match): "
               + ", ".join(f"{n} {d:.3f} s vs {g:.3f} s" for n, d, g in longer))
     if not args.write:
         return 0
