@@ -18,7 +18,7 @@ naming this script and the date) into the graph YAML (mobility ``lower_bound_j_p
 is validated by its own loader before it atomically replaces the old one: a figure the
 loader would refuse changes nothing.
 
-Usage: python benchmarks/calibrate_pybullet.py [--write] [--date YYYY-MM-DD]
+Usage: python benchmarks/calibrate_pybullet.py [--write] [--date WHEN]
 """
 
 from __future__ import annotations
@@ -201,7 +201,8 @@ def main(argv: list[str] | None = None) -> int:
     """Measure, print, and with ``--write`` write the figures; return the exit code."""
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--write", action="store_true", help="write the figures into the files")
-    ap.add_argument("--date", default=dt.datetime.now(dt.UTC).date().isoformat())
+    ap.add_argument("--date", default=dt.datetime.now(dt.UTC).strftime("%Y-%m-%d %H:%M UTC"),
+                    help="when, for the comment written with the figures (default: now)")
     args = ap.parse_args(argv)
     t0 = time.perf_counter()
     graph = load_graph()
