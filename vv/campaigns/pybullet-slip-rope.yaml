@@ -6,8 +6,9 @@ campaign: pybullet-slip-rope
 description: >-
   A 3 m DRIVE on slip-rope (three 350 N pulls of 3 s from 0.9, 1.1 and 1.3 m) on the
   PyBullet robot. R* (alpha 0.1, delta 5,000 J/m, lambda 750, rho 0.05: the dictionary's
-  defaults) against the graph's lower bounds (calibrated on this robot); cost feedback clean, or with 5 % multiplicative noise. The pull must make
-  R* leave driving, and every run must complete the 3 m.
+  defaults) against the graph's lower bounds (calibrated on this robot); cost feedback
+  clean, or with 5 % multiplicative noise. The pull must make R* leave driving and come
+  back within 2.5 m, and every run must complete the 3 m.
 scenario: slip-rope
 plant: pybullet
 reference:
@@ -28,3 +29,7 @@ bounds:
   - name: completes
     kind: completes
     policies: [rstar]
+  - name: returns-within-2.5m
+    kind: return
+    policies: [rstar]
+    max_m: 2.5
