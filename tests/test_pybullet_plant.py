@@ -8,6 +8,7 @@ import numpy as np
 import pybullet as p
 import pytest
 
+from rstar_exec.dictionary import load_dictionary
 from rstar_exec.feasibility_graph import load_graph
 from rstar_exec.sim.plants import make_plant
 from rstar_exec.sim.pybullet.kinematics import limb_fk
@@ -140,12 +141,13 @@ def test_scull_makes_its_unit_with_the_wheels_rolling(costs) -> None:
     assert costs["SCULL"][1] == pytest.approx(UNITS["SCULL"].distance_m, rel=0.05), costs
 
 
-AGREEMENT = 0.35  # measured J/m within 35 % of the graph's C-bar (= surrogate firm ground)
+# The graph's C-bar (= the surrogate's firm-ground cost) comes from this plant, measured by
+# benchmarks/calibrate_pybullet.py as the mean of unit steps 2-5; this test measures steps
+# 2-3 in a fresh world, so the two agree within the steps' own spread (the limb modes'
+# integrators make their cost creep a few per cent a step).
+AGREEMENT = 0.10
 
 
-@pytest.mark.xfail(strict=True, reason="the graph's C-bar still holds the interfaces.md nominal "
-                   "figures; the lead applies the measured ones (README pybullet), then this "
-                   "marker must go (strict: an unexpected pass fails)")
 def test_surrogate_and_pybullet_agree_on_firm_ground(costs) -> None:
     for mode, (j_per_m, _) in costs.items():
         nominal = UNITS[mode].lower_bound_j_per_m
@@ -186,11 +188,16 @@ def test_rope_pull_drags_a_driving_robot_back_and_rstar_switches() -> None:
     out = pl.execute(UNITS["DRIVE"])
     assert out.telemetry["pull_n"] == 350.0
     assert out.telemetry["true_distance_m"] < 0.0  # dragged back, as in seed 002's Fig. 5
+    k = load_dictionary().constants
     bounds = {m: UNITS[m].lower_bound_j_per_m for m in GRAPH.modes}
     agent = RStar(lower_bounds=bounds, reference="DRIVE",
-                  config=RStarConfig(alpha=0.1, delta=3.0, lam=5.0, rho=0.05))
-    cost = out.energy_j / max(out.distance_m, 0.005)
-    assert agent.update(cost) == "INCHWORM"
+                  config=RStarConfig(alpha=k.alpha, delta=k.delta, lam=k.lam, rho=k.rho))
+    cost = out.energy_j / max(out.distance_m, k.xi_min_m)
+    # the pulled drive step costs more than every limb mode's best case but walking's ...
+    assert bounds["INCHWORM"] < cost and bounds["SCULL"] < cost
+    # ... so eq. 16 leaves DRIVE for the active mode with the lowest C-bar (rstar.md ties)
+    active = [m for m in GRAPH.modes if m != "DRIVE" and bounds[m] <= cost]
+    assert agent.update(cost) == min(active, key=bounds.__getitem__) == "SCULL"
 
 
 def test_locked_wheel_is_reported() -> None:

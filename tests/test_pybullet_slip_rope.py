@@ -15,7 +15,7 @@ RSTAR = [sys.executable, "-c", "from rstar_exec.cli import main; raise SystemExi
 
 
 @pytest.mark.slow
-def test_rope_pull_makes_rstar_inchworm_and_come_back_to_driving(tmp_path: Path) -> None:
+def test_rope_pull_makes_rstar_leave_driving_inchworm_and_come_back(tmp_path: Path) -> None:
     out = tmp_path / "out"
     r = subprocess.run([*RSTAR, "uplink", str(SEQUENCE), "--plant", "pybullet", "--scenario",
                         "slip-rope", "--out", str(out), "--no-plot"], capture_output=True,
@@ -24,7 +24,10 @@ def test_rope_pull_makes_rstar_inchworm_and_come_back_to_driving(tmp_path: Path)
     events = [json.loads(line) for line in (out / "events.jsonl").open()]
     switches = [e["args"] for e in events if e["event"] == "MODE_SWITCH"]
     first = switches[0]
-    assert (first["from_mode"], first["to_mode"]) == ("DRIVE", "INCHWORM")
+    # it leaves DRIVE for the cheapest limb mode by C-bar (sculling, in this simulation),
+    # which slips under the pull too; inch-worming, whose held pair keeps progressing, follows
+    assert (first["from_mode"], first["to_mode"]) == ("DRIVE", "SCULL")
+    assert any(s["to_mode"] == "INCHWORM" for s in switches)
     # the first pull acts from 0.9 m and drags the driving robot back before R* switches
     assert 0.5 <= first["distance_m"] <= 1.0
     assert any(e["event"] == "RETURN_TO_REFERENCE" for e in events)
