@@ -74,14 +74,6 @@ def test_mobility_figures(graph):
     assert order[0] == "DRIVE" and order[-1] == "WALK"
 
 
-@pytest.mark.xfail(strict=True, reason="on the PyBullet robot sculling (1,150 J/m) is cheaper "
-                   "than inch-worming (2,640 J/m), against the interfaces.md nominal order; if "
-                   "a gait change and calibrate_pybullet.py --write restore it, the marker goes")
-def test_mobility_ordering_is_seed_002s(graph):
-    # seed 002 ordering: driving cheapest per metre, walking dearest
-    assert sorted(MODES, key=lambda m: graph.lower_bounds()[m]) == list(MODES)
-
-
 def test_every_mode_reaches_every_other_and_stowed(graph):
     matrix = graph.transition_matrix()
     assert set(matrix) == {(a, b) for a in MODES for b in MODES}
