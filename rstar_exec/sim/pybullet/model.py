@@ -21,10 +21,11 @@ it keeps explicit PD damping stable at 2 ms.
 from __future__ import annotations
 
 import math
-import os
 import tempfile
 from dataclasses import dataclass
 from pathlib import Path
+
+from rstar_exec.atomicfile import write_atomic
 
 LIMBS: tuple[str, ...] = ("FR", "RR", "RL", "FL")
 """Limb order of every 32-value joint vector (robosimian.md)."""
@@ -216,14 +217,5 @@ def write_urdf(directory: str | Path | None = None) -> Path:
     path = folder / f"rstar_robosimian_{digest}.urdf"
     if path.exists() and path.read_text() == text:
         return path
-    fd, tmp = tempfile.mkstemp(prefix=".rstar_urdf_", suffix=".tmp", dir=folder)
-    try:
-        with os.fdopen(fd, "w") as fh:
-            fh.write(text)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    write_atomic(path, text, sync_dir=False)  # a cache file: no need to outlive a power cut
     return path
