@@ -78,8 +78,11 @@ commands:
     category: rstar
     description: Change R*'s parameters for the following TRAVERSE commands.
     args:
-      alpha: {type: float, min: 0.001, max: 1.0, required: false,
-              description: step size (eq. 11)}
+      # Flight rule tighter than eq. 11's 0 < alpha <= 1: above 0.5, q(a') of a latched
+      # reference under in-band costs decays to exactly 0 in floating point (at 1, in one
+      # step), ties the modes at 0 and releases the latch with no off-nominal cost at all.
+      alpha: {type: float, min: 0.001, max: 0.5, required: false,
+              description: step size (eq. 11); at most 0.5 so that in-band costs keep the latch}
       delta: {type: float, min: 0.01, max: 100000.0, units: J/m, required: false,
               description: dead-band (eq. 10)}
       lambda: {type: float, min: 0.01, max: 100000.0, required: false,
