@@ -34,7 +34,7 @@ DICT = load_dictionary()
 GRAPH = load_graph()
 SCENARIO = load_scenario("flat")
 CFG = RStarConfig(alpha=0.1, delta=3.0, lam=5.0, rho=0.05)
-DISTANCE_M = 90.0   # 900 unit steps of DRIVE (flat scenario is 100 m long)
+DISTANCE_M = 90.0  # 900 unit steps of DRIVE (flat scenario is 100 m long)
 REPEATS = 5
 
 
@@ -69,20 +69,29 @@ def bare_loop() -> int:
 
 def executive(out_dir: Path | None) -> int:
     plant = SurrogatePlant(SCENARIO, GRAPH, np.random.default_rng(0), posture="DRIVE_STANCE")
-    ob = Onboard(lower_bounds=dict(GRAPH.lower_bounds()),
-                 params={"alpha": 0.1, "delta": 3.0, "lam": 5.0, "rho": 0.05}, mode="DRIVE")
+    ob = Onboard(
+        lower_bounds=dict(GRAPH.lower_bounds()),
+        params={"alpha": 0.1, "delta": 3.0, "lam": 5.0, "rho": 0.05},
+        mode="DRIVE",
+    )
     if out_dir is not None:
         for f in out_dir.iterdir():
             f.unlink()
     events = EventLog(None if out_dir is None else out_dir / "events.jsonl", DICT.events)
-    tele = TelemetryWriter(None if out_dir is None else out_dir / "telemetry.csv",
-                           columns(GRAPH.modes, DICT.telemetry))
+    tele = TelemetryWriter(
+        None if out_dir is None else out_dir / "telemetry.csv", columns(GRAPH.modes, DICT.telemetry)
+    )
     c = DICT.constants
-    ex = Executive(steps=[Step(0, "TRAVERSE", {"distance_m": DISTANCE_M, "mode": "DRIVE"})],
-                   dictionary=DICT, graph=GRAPH, plant=plant, onboard=ob, events=events,
-                   telemetry=tele,
-                   budgets=Budgets(1e9, 1e9, c.no_progress_distance_m, c.no_progress_time_s,
-                                   c.xi_min_m))
+    ex = Executive(
+        steps=[Step(0, "TRAVERSE", {"distance_m": DISTANCE_M, "mode": "DRIVE"})],
+        dictionary=DICT,
+        graph=GRAPH,
+        plant=plant,
+        onboard=ob,
+        events=events,
+        telemetry=tele,
+        budgets=Budgets(1e9, 1e9, c.no_progress_distance_m, c.no_progress_time_s, c.xi_min_m),
+    )
     result = ex.run()
     events.close()
     tele.close()
@@ -102,8 +111,10 @@ def main() -> None:
     print(f"  bare loop (plant + R*)   {b * 1e6:8.2f} us  {b / p:5.1f}x")
     print(f"  executive, in memory     {mem * 1e6:8.2f} us  {mem / p:5.1f}x")
     print(f"  executive, with files    {files * 1e6:8.2f} us  {files / p:5.1f}x")
-    print(f"executive's own overhead: {(mem - b) / p:.1f}x the R* update in memory, "
-          f"{(files - b) / p:.1f}x with the files written")
+    print(
+        f"executive's own overhead: {(mem - b) / p:.1f}x the R* update in memory, "
+        f"{(files - b) / p:.1f}x with the files written"
+    )
 
 
 if __name__ == "__main__":

@@ -36,16 +36,29 @@ def make_parts(n_postures: int, n_primitives: int, n_modes: int, rng: random.Ran
     names = [f"P{i:05d}" for i in range(n_postures)]
     modes = [f"M{i:04d}" for i in range(n_modes)]
     joints = tuple(round(rng.uniform(-3.0, 3.0), 3) for _ in range(N_JOINTS))
-    postures = [Posture(name=n, joints=joints, safe=(i == 0),
-                        mode=modes[i - 1] if 1 <= i <= n_modes else None)
-                for i, n in enumerate(names)]
+    postures = [
+        Posture(
+            name=n, joints=joints, safe=(i == 0), mode=modes[i - 1] if 1 <= i <= n_modes else None
+        )
+        for i, n in enumerate(names)
+    ]
     prims = []
     for i, m in enumerate(modes):
         home = names[i + 1]
         cost = rng.uniform(5.0, 200.0)
-        prims.append(Primitive(name=f"MOB_{m}", kind="mobility", mode=m, from_posture=home,
-                               to_posture=home, distance_m=0.1, duration_s=2.0,
-                               energy_j=cost * 0.1, lower_bound_j_per_m=cost))
+        prims.append(
+            Primitive(
+                name=f"MOB_{m}",
+                kind="mobility",
+                mode=m,
+                from_posture=home,
+                to_posture=home,
+                distance_m=0.1,
+                duration_s=2.0,
+                energy_j=cost * 0.1,
+                lower_bound_j_per_m=cost,
+            )
+        )
     edges = set()
     for i in range(n_postures):  # two-way ring: strongly connected
         edges.add((i, (i + 1) % n_postures))
@@ -55,9 +68,16 @@ def make_parts(n_postures: int, n_primitives: int, n_modes: int, rng: random.Ran
         if a != b:
             edges.add((a, b))
     for k, (a, b) in enumerate(sorted(edges)):
-        prims.append(Primitive(name=f"T{k:06d}", kind="transition", from_posture=names[a],
-                               to_posture=names[b], energy_j=round(rng.uniform(1.0, 50.0), 3),
-                               duration_s=round(rng.uniform(1.0, 20.0), 3)))
+        prims.append(
+            Primitive(
+                name=f"T{k:06d}",
+                kind="transition",
+                from_posture=names[a],
+                to_posture=names[b],
+                energy_j=round(rng.uniform(1.0, 50.0), 3),
+                duration_s=round(rng.uniform(1.0, 20.0), 3),
+            )
+        )
     return names, modes, postures, prims
 
 
@@ -84,16 +104,24 @@ def plain_dijkstra(adj: dict[str, list[tuple[str, float]]], a: str, b: str) -> f
 def to_yaml(modes, postures, prims) -> str:
     lines = ["graph: bench", "version: 1", f"modes: [{', '.join(modes)}]", "postures:"]
     for p in postures:
-        lines.append(f"  - {{name: {p.name}, safe: {str(p.safe).lower()}, "
-                     + (f"mode: {p.mode}, " if p.mode else "")
-                     + f"joints: [{', '.join(str(j) for j in p.joints)}]}}")
+        lines.append(
+            f"  - {{name: {p.name}, safe: {str(p.safe).lower()}, "
+            + (f"mode: {p.mode}, " if p.mode else "")
+            + f"joints: [{', '.join(str(j) for j in p.joints)}]}}"
+        )
     lines.append("primitives:")
     for q in prims:
-        extra = (f", mode: {q.mode}, distance_m: {q.distance_m}, "
-                 f"lower_bound_j_per_m: {q.lower_bound_j_per_m}" if q.kind == "mobility" else "")
-        lines.append(f"  - {{name: {q.name}, kind: {q.kind}, from_posture: {q.from_posture}, "
-                     f"to_posture: {q.to_posture}, duration_s: {q.duration_s}, "
-                     f"energy_j: {q.energy_j}{extra}}}")
+        extra = (
+            f", mode: {q.mode}, distance_m: {q.distance_m}, "
+            f"lower_bound_j_per_m: {q.lower_bound_j_per_m}"
+            if q.kind == "mobility"
+            else ""
+        )
+        lines.append(
+            f"  - {{name: {q.name}, kind: {q.kind}, from_posture: {q.from_posture}, "
+            f"to_posture: {q.to_posture}, duration_s: {q.duration_s}, "
+            f"energy_j: {q.energy_j}{extra}}}"
+        )
     return "\n".join(lines) + "\n"
 
 
@@ -116,13 +144,17 @@ def main() -> None:
     t2 = time.perf_counter()
     current, peak = tracemalloc.get_traced_memory()
     tracemalloc.stop()
-    print(f"graph: {len(graph.postures):,} postures, {len(graph.primitives):,} primitives, "
-          f"{len(graph.modes)} modes")
+    print(
+        f"graph: {len(graph.postures):,} postures, {len(graph.primitives):,} primitives, "
+        f"{len(graph.modes)} modes"
+    )
     print(f"build: models {t1 - t0:.3f} s, validate + index {t2 - t1:.3f} s")
-    print(f"memory (tracemalloc, models + graph): {current / 2**20:.1f} MiB held, "
-          f"{peak / 2**20:.1f} MiB peak = {peak / (SEED_002_GB * 1e9):.2%} of seed 002's "
-          f"{SEED_002_GB} GB; the index alone (over the models) "
-          f"{(current - parts_bytes) / 2**20:.1f} MiB")
+    print(
+        f"memory (tracemalloc, models + graph): {current / 2**20:.1f} MiB held, "
+        f"{peak / 2**20:.1f} MiB peak = {peak / (SEED_002_GB * 1e9):.2%} of seed 002's "
+        f"{SEED_002_GB} GB; the index alone (over the models) "
+        f"{(current - parts_bytes) / 2**20:.1f} MiB"
+    )
 
     with tempfile.TemporaryDirectory() as tmp:
         path = Path(tmp) / "bench.yaml"
@@ -133,8 +165,10 @@ def main() -> None:
         loaded, problems = parse_document(doc)
         t5 = time.perf_counter()
         assert loaded is not None and not problems, problems[:3]
-        print(f"load from YAML ({path.stat().st_size / 1e6:.2f} MB): read {t4 - t3:.3f} s, "
-              f"validate + build {t5 - t4:.3f} s")
+        print(
+            f"load from YAML ({path.stat().st_size / 1e6:.2f} MB): read {t4 - t3:.3f} s, "
+            f"validate + build {t5 - t4:.3f} s"
+        )
         assert load_graph(path).sha256 == loaded.sha256
 
     pairs = [(rng.choice(names), rng.choice(names)) for _ in range(args.queries)]
@@ -151,11 +185,12 @@ def main() -> None:
     assert worst < 1e-6, worst  # same optimum: the comparison is like for like
     per_ours = (t7 - t6) / len(pairs) * 1e3
     per_base = (t8 - t7) / len(pairs) * 1e3
-    print(f"path query ({len(pairs)} random pairs, by energy): {per_ours:.3f} ms each; "
-          f"plain-dict Dijkstra {per_base:.3f} ms; ratio {per_ours / per_base:.2f}x")
+    print(
+        f"path query ({len(pairs)} random pairs, by energy): {per_ours:.3f} ms each; "
+        f"plain-dict Dijkstra {per_base:.3f} ms; ratio {per_ours / per_base:.2f}x"
+    )
     # Worst case for the name tie-break: every transition 1 J, so equal-cost paths abound.
-    flat = [q.model_copy(update={"energy_j": 1.0}) if q.kind == "transition" else q
-            for q in prims]
+    flat = [q.model_copy(update={"energy_j": 1.0}) if q.kind == "transition" else q for q in prims]
     tied = build_graph("bench-ties", 1, modes, postures, flat)
     flat_adj = {k: [(v, 1.0) for v, _ in edges] for k, edges in adj.items()}
     t6 = time.perf_counter()
@@ -164,13 +199,16 @@ def main() -> None:
     base = [plain_dijkstra(flat_adj, a, b) for a, b in pairs]
     t8 = time.perf_counter()
     assert ours == base
-    print(f"same, every transition 1 J (ties everywhere): "
-          f"{(t7 - t6) / len(pairs) * 1e3:.3f} ms each; ratio {(t7 - t6) / (t8 - t7):.2f}x")
+    print(
+        f"same, every transition 1 J (ties everywhere): "
+        f"{(t7 - t6) / len(pairs) * 1e3:.3f} ms each; ratio {(t7 - t6) / (t8 - t7):.2f}x"
+    )
     t9 = time.perf_counter()
     matrix = graph.transition_matrix()
     t10 = time.perf_counter()
-    print(f"transition_matrix over {len(graph.modes)} modes ({len(matrix):,} paths): "
-          f"{t10 - t9:.3f} s")
+    print(
+        f"transition_matrix over {len(graph.modes)} modes ({len(matrix):,} paths): {t10 - t9:.3f} s"
+    )
 
 
 if __name__ == "__main__":

@@ -18,9 +18,12 @@ from rstar_exec.policy.batched import make_batched_policy
 
 BOUNDS = {"DRIVE": 12.0, "INCHWORM": 45.0, "SCULL": 70.0, "WALK": 140.0}
 PARAMS = {"alpha": 0.1, "delta": 3.0, "lam": 5.0, "rho": 0.05, "epsilon": 0.1}
-TAKES = {"rstar": ("alpha", "delta", "lam", "rho"),
-         "epsilon-rstar": ("alpha", "delta", "lam", "rho", "epsilon"),
-         "mab": ("epsilon",), "mab-nonstationary": ("epsilon", "alpha")}
+TAKES = {
+    "rstar": ("alpha", "delta", "lam", "rho"),
+    "epsilon-rstar": ("alpha", "delta", "lam", "rho", "epsilon"),
+    "mab": ("epsilon",),
+    "mab-nonstationary": ("epsilon", "alpha"),
+}
 N_SCALAR = 200
 
 
@@ -32,8 +35,14 @@ def stream(n: int, steps: int, seed: int) -> np.ndarray:
 
 def batched_rate(name: str, n: int, costs: np.ndarray, valid: np.ndarray | None) -> float:
     params = {k: PARAMS[k] for k in TAKES[name]}
-    batch = make_batched_policy(name, n, lower_bounds=BOUNDS, reference="DRIVE", params=params,
-                                rngs=[np.random.default_rng(k) for k in range(n)])
+    batch = make_batched_policy(
+        name,
+        n,
+        lower_bounds=BOUNDS,
+        reference="DRIVE",
+        params=params,
+        rngs=[np.random.default_rng(k) for k in range(n)],
+    )
     batch.update(costs[0], None if valid is None else valid[0])  # first fill of the buffers
     t0 = time.perf_counter()
     for t in range(1, costs.shape[0]):
@@ -48,8 +57,13 @@ def scalar_rate(name: str, costs: np.ndarray, valid: np.ndarray | None) -> float
     t0 = time.perf_counter()
     done = 0
     for k in range(N_SCALAR):
-        p = make_policy(name, lower_bounds=BOUNDS, reference="DRIVE", params=params,
-                        rng=np.random.default_rng(k))
+        p = make_policy(
+            name,
+            lower_bounds=BOUNDS,
+            reference="DRIVE",
+            params=params,
+            rng=np.random.default_rng(k),
+        )
         row = cols[k]
         if oks is None:
             for c in row:
@@ -64,11 +78,9 @@ def scalar_rate(name: str, costs: np.ndarray, valid: np.ndarray | None) -> float
 
 
 def main() -> None:
-    print(f"{'policy':<26} {'N':>7} {'batched steps/s':>16} {'scalar steps/s':>15} "
-          f"{'ratio':>7}")
+    print(f"{'policy':<26} {'N':>7} {'batched steps/s':>16} {'scalar steps/s':>15} {'ratio':>7}")
     for name in ("rstar", "epsilon-rstar", "mab", "mab-nonstationary"):
-        for n, steps, dropout in ((10_000, 300, False), (100_000, 60, False),
-                                  (100_000, 60, True)):
+        for n, steps, dropout in ((10_000, 300, False), (100_000, 60, False), (100_000, 60, True)):
             costs = stream(n, steps, seed=n)
             valid = None
             if dropout:

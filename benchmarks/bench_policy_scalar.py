@@ -18,8 +18,13 @@ CFG = RStarConfig(alpha=0.1, delta=3.0, lam=5.0, rho=0.05)
 def plain_agent(bounds: dict[str, float], reference: str) -> dict:
     """The state of a plain-dict R*: eq. 15 initialisation."""
     q = {m: (-CFG.lam if m == reference else 0.0) for m in bounds}
-    return {"q": q, "lb": dict(bounds), "a": reference, "ref": reference,
-            "order": {m: k for k, m in enumerate(bounds)}}
+    return {
+        "q": q,
+        "lb": dict(bounds),
+        "a": reference,
+        "ref": reference,
+        "order": {m: k for k, m in enumerate(bounds)},
+    }
 
 
 def plain_update(st: dict, cost: float) -> str:
@@ -68,8 +73,10 @@ def per_call_us(fn, costs: list[float], repeats: int = 5) -> float:  # noqa: ANN
 
 
 def main() -> None:
-    print(f"{'modes':>5} {'RStar.update µs':>16} {'RStar.step µs':>14} {'plain-dict µs':>14} "
-          f"{'ratio':>6}")
+    print(
+        f"{'modes':>5} {'RStar.update µs':>16} {'RStar.step µs':>14} {'plain-dict µs':>14} "
+        f"{'ratio':>6}"
+    )
     for n_modes, steps in ((4, 100_000), (100, 10_000)):
         bounds = bounds_for(n_modes)
         ref = next(iter(bounds))

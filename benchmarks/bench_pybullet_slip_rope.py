@@ -24,8 +24,7 @@ from pathlib import Path
 HERE = Path(__file__).resolve().parent
 SEQUENCE = HERE / "data" / "pybullet-slip-rope.yaml"
 FIGURE = HERE / "bench_pybullet_slip_rope.png"
-COLOURS = {"DRIVE": "tab:blue", "INCHWORM": "tab:orange", "SCULL": "tab:green",
-           "WALK": "tab:red"}
+COLOURS = {"DRIVE": "tab:blue", "INCHWORM": "tab:orange", "SCULL": "tab:green", "WALK": "tab:red"}
 
 
 def _slopes() -> dict[str, float]:
@@ -33,8 +32,11 @@ def _slopes() -> dict[str, float]:
     from rstar_exec.yamlio import load_file
 
     doc = load_file(SEQUENCE)
-    return {c["args"]["mode"]: float(c["args"]["value_j_per_m"]) for c in doc.data["commands"]
-            if c["cmd"] == "RSTAR_SET_LOWER_BOUND"}
+    return {
+        c["args"]["mode"]: float(c["args"]["value_j_per_m"])
+        for c in doc.data["commands"]
+        if c["cmd"] == "RSTAR_SET_LOWER_BOUND"
+    }
 
 
 def main() -> int:
@@ -45,9 +47,24 @@ def main() -> int:
     out = Path(tempfile.mkdtemp(prefix="bench-slip-rope-"))
     rstar = Path(sys.executable).with_name("rstar")
     t0 = time.perf_counter()
-    proc = subprocess.run([str(rstar), "uplink", str(SEQUENCE), "--plant", "pybullet",
-                           "--scenario", "slip-rope", "--seed", str(args.seed), "--out",
-                           str(out)], capture_output=True, text=True, check=False)
+    proc = subprocess.run(
+        [
+            str(rstar),
+            "uplink",
+            str(SEQUENCE),
+            "--plant",
+            "pybullet",
+            "--scenario",
+            "slip-rope",
+            "--seed",
+            str(args.seed),
+            "--out",
+            str(out),
+        ],
+        capture_output=True,
+        text=True,
+        check=False,
+    )
     wall = time.perf_counter() - t0
     print(proc.stdout.strip().splitlines()[-1] if proc.stdout.strip() else proc.stderr)
     rows = list(csv.DictReader((out / "telemetry.csv").open()))
@@ -56,8 +73,10 @@ def main() -> int:
         if e["event"] in ("MODE_SWITCH", "RETURN_TO_REFERENCE"):
             print(f"  t {e['time_s']:7.1f} s  {e['event']:20s} {e['message']}")
     sim_s = float(rows[-1]["time_s"]) if rows else 0.0
-    print(f"  sol time {sim_s:.1f} s simulated in {wall:.1f} s wall: RTF {sim_s / wall:.1f} "
-          f"(whole uplink process, model load included)")
+    print(
+        f"  sol time {sim_s:.1f} s simulated in {wall:.1f} s wall: RTF {sim_s / wall:.1f} "
+        f"(whole uplink process, model load included)"
+    )
     _plot(rows, _slopes(), events)
     print(f"  plot: {FIGURE}")
     return proc.returncode
@@ -76,17 +95,27 @@ def _plot(rows: list[dict[str, str]], slopes: dict[str, float], events: list[dic
     d = [0.0] + [float(r["distance_m"]) for r in trav]
     e = [0.0] + [float(r["energy_j"]) - base for r in trav]
     for mode, slope in slopes.items():
-        ax.plot([0, 3.2], [0, slope * 3.2], ":", color=COLOURS[mode],
-                label=f"{mode} on firm ground ({slope:,.0f} J/m)")
+        ax.plot(
+            [0, 3.2],
+            [0, slope * 3.2],
+            ":",
+            color=COLOURS[mode],
+            label=f"{mode} on firm ground ({slope:,.0f} J/m)",
+        )
     ax.plot(d, e, "-", color="k", lw=1.8, label="measured (mobility + transitions)")
     for i, r in enumerate(trav):
         if r["kind"] == "mobility":
-            ax.plot(d[i:i + 2], e[i:i + 2], "-", color=COLOURS[r["mode"]], lw=3)
+            ax.plot(d[i : i + 2], e[i : i + 2], "-", color=COLOURS[r["mode"]], lw=3)
     for ev in events:
         if ev["event"] == "MODE_SWITCH":
-            ax.annotate(f"{ev['args']['from_mode']}->{ev['args']['to_mode']}",
-                        (ev["args"]["distance_m"], 0), rotation=90, fontsize=7,
-                        xytext=(0, 4), textcoords="offset points")
+            ax.annotate(
+                f"{ev['args']['from_mode']}->{ev['args']['to_mode']}",
+                (ev["args"]["distance_m"], 0),
+                rotation=90,
+                fontsize=7,
+                xytext=(0, 4),
+                textcoords="offset points",
+            )
     ax.set_ylim(0, max(e) * 1.2)
     ax.set_xlim(min(0.0, min(d)), 3.2)
     ax.set_xlabel("distance along the heading (m)")

@@ -36,10 +36,12 @@ def _case(name: str, mode: str, distance_m: float) -> None:
         dist += out.telemetry["true_distance_m"]
     wall = time.perf_counter() - t0
     inside = plant.world.physics_wall_s
-    print(f"{name:10s} {n:3d} steps of {prim.name}: {dist:6.3f} m, {energy:9.1f} J "
-          f"({energy / dist:8.1f} J/m), sim {plant.time_s:6.1f} s, wall {wall:6.2f} s, "
-          f"RTF {plant.time_s / wall:5.1f}, {plant.steps / wall:6.0f} steps/s; "
-          f"plant / bare stepSimulation = {wall / inside:4.2f}")
+    print(
+        f"{name:10s} {n:3d} steps of {prim.name}: {dist:6.3f} m, {energy:9.1f} J "
+        f"({energy / dist:8.1f} J/m), sim {plant.time_s:6.1f} s, wall {wall:6.2f} s, "
+        f"RTF {plant.time_s / wall:5.1f}, {plant.steps / wall:6.0f} steps/s; "
+        f"plant / bare stepSimulation = {wall / inside:4.2f}"
+    )
 
 
 def main() -> None:

@@ -40,8 +40,10 @@ PATTERN = [
 def write_sequence(path: Path, n: int) -> None:
     """Write an n-command sequence cycling through the pattern above."""
     body = "".join(PATTERN[i % len(PATTERN)] for i in range(n))
-    path.write_text("sequence: bench\nsol: 1\ndictionary: {name: robosimian, version: 1}\n"
-                    "budgets: {energy_j: 1.0e+9, duration_s: 1.0e+9}\ncommands:\n" + body)
+    path.write_text(
+        "sequence: bench\nsol: 1\ndictionary: {name: robosimian, version: 1}\n"
+        "budgets: {energy_j: 1.0e+9, duration_s: 1.0e+9}\ncommands:\n" + body
+    )
 
 
 def interleaved(fns: dict[str, object], repeats: int = REPEATS) -> dict[str, float]:
@@ -74,15 +76,16 @@ def main() -> int:
             return yaml.load(path.read_text(), Loader=yaml.CSafeLoader)  # noqa: S506
 
         doc = load_file(path)
-        t = interleaved({
-            "full": lambda: check_file(path, dictionary, graph),
-            "door": lambda: load_file(path),
-            "checks": lambda: check_document(doc, dictionary, graph),
-            "py": py_load,
-            "c": c_load,
-        })
-        t_full, t_door, t_checks, t_py, t_c = (t[k] for k in ("full", "door", "checks",
-                                                                "py", "c"))
+        t = interleaved(
+            {
+                "full": lambda: check_file(path, dictionary, graph),
+                "door": lambda: load_file(path),
+                "checks": lambda: check_document(doc, dictionary, graph),
+                "py": py_load,
+                "c": c_load,
+            }
+        )
+        t_full, t_door, t_checks, t_py, t_c = (t[k] for k in ("full", "door", "checks", "py", "c"))
     print(f"validate {N_COMMANDS:,} commands ({size / 1024:.0f} KiB), median of {REPEATS}:")
     print(f"  rstar check_file (file -> verdict + Plan) {t_full * 1e3:8.1f} ms")
     print(f"    of which the YAML door (load_file)      {t_door * 1e3:8.1f} ms")

@@ -59,12 +59,16 @@ def main() -> None:
 
     verdicts = ", ".join(f"{b.bound.name}: {b.status}" for b in result.bounds)
     print(f"fig8-noise: {args.runs} runs x {len(cells)} cells = {total_runs:,} traverses")
-    print(f"  end to end ({args.workers} workers + report): {wall:.1f} s "
-          f"(runs {t_run:.1f} s, report {t_report:.1f} s) -> {total_runs / wall:,.0f} runs/s")
+    print(
+        f"  end to end ({args.workers} workers + report): {wall:.1f} s "
+        f"(runs {t_run:.1f} s, report {t_report:.1f} s) -> {total_runs / wall:,.0f} runs/s"
+    )
     print(f"  batched, 1 process, no report ({m} runs/cell): {batch_1p:,.0f} runs/s")
     print(f"  plain scalar loop, 1 process ({k} runs/cell): {scalar:,.0f} runs/s")
-    print(f"  ratio end-to-end / scalar: {total_runs / wall / scalar:.1f}x; "
-          f"batched / scalar, one process each: {batch_1p / scalar:.1f}x")
+    print(
+        f"  ratio end-to-end / scalar: {total_runs / wall / scalar:.1f}x; "
+        f"batched / scalar, one process each: {batch_1p / scalar:.1f}x"
+    )
     print(f"  scalar loop would take {total_runs / scalar:.0f} s for the whole campaign")
     print(f"  bounds: {verdicts}")
 

@@ -47,8 +47,10 @@ def main() -> None:
             wall = time.perf_counter() - t0
             jpm = energy / dist if dist > 1e-6 else float("inf")
             rows[name] = jpm
-            print(f"{mode:9} {name:10} {dist / args.steps:8.3f} {dist / dur:8.4f} {jpm:10.1f} "
-                  f"{wall:7.2f}")
+            print(
+                f"{mode:9} {name:10} {dist / args.steps:8.3f} {dist / dur:8.4f} {jpm:10.1f} "
+                f"{wall:7.2f}"
+            )
         print(f"{'':9} {'ratio':10} {'':8} {'':8} {rows['pybullet'] / rows['surrogate']:9.1f}x")
 
 

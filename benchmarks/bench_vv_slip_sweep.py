@@ -35,20 +35,27 @@ def main() -> None:
     args = ap.parse_args()
     graph = shipped_graph()
     base = load_campaign("slip-recovery").campaign
-    campaign = base.model_copy(update={"reference": (Leg(mode="DRIVE",
-                                                         distance_m=args.distance),)})
+    campaign = base.model_copy(update={"reference": (Leg(mode="DRIVE", distance_m=args.distance),)})
     started = time.perf_counter()
     for name in ("slip-rope", "slip-rope-noisy"):
         scenario = load_scenario(name)
-        print(f"\n{name}: return distance (m), mean over runs that returned "
-              f"[returned/{args.runs}]; delta {DELTA:g} J/m, rho 0.05")
+        print(
+            f"\n{name}: return distance (m), mean over runs that returned "
+            f"[returned/{args.runs}]; delta {DELTA:g} J/m, rho 0.05"
+        )
         print("alpha \\ lambda " + "".join(f"{lam:>16g}" for lam in LAMBDAS))
         for alpha in ALPHAS:
             cells = []
             for lam in LAMBDAS:
                 spec = PolicySpec(name="rstar", alpha=alpha, delta=DELTA, lam=lam, rho=0.05)
-                m = traverse_batch(campaign, scenario, graph, PolicyEntry(label="r", policy=spec),
-                                   NoiseLevel(name="none"), range(args.runs)).metrics
+                m = traverse_batch(
+                    campaign,
+                    scenario,
+                    graph,
+                    PolicyEntry(label="r", policy=spec),
+                    NoiseLevel(name="none"),
+                    range(args.runs),
+                ).metrics
                 back = ~np.isnan(m.return_m)
                 span = (m.return_m - m.leave_m)[back]
                 mean = f"{span.mean():.2f}" if span.size else "-"

@@ -40,8 +40,8 @@ from rstar_exec.sim.scenario import MODES, SCENARIO_DIR, PullSlip, load_scenario
 ROOT = Path(__file__).resolve().parents[1]
 GRAPH_YAML = ROOT / "rstar_exec" / "feasibility_graph" / "data" / "robosimian.yaml"
 PULL_SCENARIOS = ("slip-rope", "slip-rope-noisy")
-FIRM_STEPS = (2, 5)    # mean of unit steps 2..5 (1-based), as the README's table
-PULLED_STEPS = 2       # steps 2..3 under the pull
+FIRM_STEPS = (2, 5)  # mean of unit steps 2..5 (1-based), as the README's table
+PULLED_STEPS = 2  # steps 2..3 under the pull
 MARK = "# calibrated:"
 DURATION_TOLERANCE_S = 0.01  # a few physics steps of rounding
 
@@ -51,11 +51,11 @@ class ModeFigures:
     """Firm-ground and pulled figures of one mode's unit step."""
 
     j_per_m: float
-    distance_m: float      # mean true distance per step, firm ground
+    distance_m: float  # mean true distance per step, firm ground
     duration_s: float
-    energy_j: float        # mean energy per step, firm ground
-    pull_progress: float   # pulled distance per step / firm distance per step
-    pull_energy: float     # pulled energy per step / firm energy per step
+    energy_j: float  # mean energy per step, firm ground
+    pull_progress: float  # pulled distance per step / firm distance per step
+    pull_energy: float  # pulled energy per step / firm energy per step
 
 
 def _steps(plant, prim, n: int) -> list:
@@ -72,29 +72,38 @@ def measure_mode(graph, flat, pulled_sc, mode: str) -> ModeFigures:
     """Measure one mode on firm ground and under the pull (two plants, one world)."""
     prim = graph.mobility_primitive(mode)
     first, last = FIRM_STEPS
-    outs = _steps(make_plant("pybullet", flat, graph, 0, posture=prim.from_posture), prim,
-                  last)[first - 1:last]
+    outs = _steps(make_plant("pybullet", flat, graph, 0, posture=prim.from_posture), prim, last)[
+        first - 1 : last
+    ]
     dist = sum(o.telemetry["true_distance_m"] for o in outs)
     energy = sum(o.energy_j for o in outs)
     dur = sum(o.duration_s for o in outs) / len(outs)
     # The pull arms when the body first passes half a unit, i.e. at the start of step 2,
     # and lasts exactly PULLED_STEPS step durations.
     pull = pulled_sc.slips[0]
-    slip = pull.model_copy(update={"at_m": 0.5 * prim.distance_m,
-                                   "duration_s": PULLED_STEPS * prim.duration_s})
+    slip = pull.model_copy(
+        update={"at_m": 0.5 * prim.distance_m, "duration_s": PULLED_STEPS * prim.duration_s}
+    )
     sc = pulled_sc.model_copy(update={"slips": (slip,), "scenario": "calibrate-pull"})
     plant = make_plant("pybullet", sc, graph, 0, posture=prim.from_posture)
     _steps(plant, prim, 1)
     if plant.position_m < 0.5 * prim.distance_m:
-        raise SystemExit(f"{mode}: first step made {plant.position_m:.3f} m, too little to "
-                         "arm the pull at half a unit")
+        raise SystemExit(
+            f"{mode}: first step made {plant.position_m:.3f} m, too little to "
+            "arm the pull at half a unit"
+        )
     pulled = _steps(plant, prim, PULLED_STEPS)
     n = len(outs)
     p_dist = sum(o.telemetry["true_distance_m"] for o in pulled) / PULLED_STEPS
     p_energy = sum(o.energy_j for o in pulled) / PULLED_STEPS
-    return ModeFigures(j_per_m=energy / dist, distance_m=dist / n, duration_s=dur,
-                       energy_j=energy / n, pull_progress=p_dist / (dist / n),
-                       pull_energy=p_energy / (energy / n))
+    return ModeFigures(
+        j_per_m=energy / dist,
+        distance_m=dist / n,
+        duration_s=dur,
+        energy_j=energy / n,
+        pull_progress=p_dist / (dist / n),
+        pull_energy=p_energy / (energy / n),
+    )
 
 
 def measure_transitions(graph, flat) -> dict[str, tuple[float, float]]:
@@ -117,8 +126,10 @@ def _sig(v: float, digits: int = 3) -> str:
 
 def _set_in_block(text: str, name: str, key: str, value: str) -> str:
     """Replace ``key: ...`` inside the primitive block that starts with ``- name: NAME``."""
-    pat = re.compile(rf"(  - name: {re.escape(name)}\n(?:    (?!name:).*\n)*?    {key}: )"
-                     r"[^\n#]*")
+    pat = re.compile(
+        rf"(  - name: {re.escape(name)}\n(?:    (?!name:).*\n)*?    {key}: )"
+        r"[^\n#]*"
+    )
     new, n = pat.subn(lambda m: m.group(1) + value, text, count=1)
     if n != 1:
         raise SystemExit(f"graph YAML: no '{key}' in primitive {name}")
@@ -135,8 +146,13 @@ def _stamp(text: str, note: str) -> str:
     return text[:end] + line + text[end:]
 
 
-def graph_text(text: str, modes: dict[str, ModeFigures],
-               transitions: dict[str, tuple[float, float]], graph, note: str) -> str:
+def graph_text(
+    text: str,
+    modes: dict[str, ModeFigures],
+    transitions: dict[str, tuple[float, float]],
+    graph,
+    note: str,
+) -> str:
     """Return the graph YAML with the measured figures written in."""
     for mode, f in modes.items():
         prim = graph.mobility_primitive(mode)
@@ -174,11 +190,14 @@ def scenario_text(text: str, modes: dict[str, ModeFigures], note: str) -> str:
     energy = _flow({m: f.pull_energy for m, f in modes.items()})
     text = re.sub(r"^(    progress: ).*$", lambda m: m.group(1) + progress, text, flags=re.M)
     if "energy_factor:" in text:
-        text = re.sub(r"^(    energy_factor: ).*$", lambda m: m.group(1) + energy, text,
-                      flags=re.M)
+        text = re.sub(r"^(    energy_factor: ).*$", lambda m: m.group(1) + energy, text, flags=re.M)
     else:
-        text = re.sub(r"^(    progress: .*\n)", lambda m: m.group(1) + f"    energy_factor: "
-                      f"{energy}\n", text, flags=re.M)
+        text = re.sub(
+            r"^(    progress: .*\n)",
+            lambda m: m.group(1) + f"    energy_factor: {energy}\n",
+            text,
+            flags=re.M,
+        )
     return _stamp(text, note)
 
 
@@ -201,8 +220,11 @@ def main(argv: list[str] | None = None) -> int:
     """Measure, print, and with ``--write`` write the figures; return the exit code."""
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--write", action="store_true", help="write the figures into the files")
-    ap.add_argument("--date", default=dt.datetime.now(dt.UTC).strftime("%Y-%m-%d %H:%M UTC"),
-                    help="when, for the comment written with the figures (default: now)")
+    ap.add_argument(
+        "--date",
+        default=dt.datetime.now(dt.UTC).strftime("%Y-%m-%d %H:%M UTC"),
+        help="when, for the comment written with the figures (default: now)",
+    )
     args = ap.parse_args(argv)
     t0 = time.perf_counter()
     graph = load_graph()
@@ -214,40 +236,61 @@ def main(argv: list[str] | None = None) -> int:
     transitions = measure_transitions(graph, flat)
     wall = time.perf_counter() - t0
     force = rope.slips[0].force_n
-    print(f"PyBullet, flat, steps {FIRM_STEPS[0]}-{FIRM_STEPS[1]}; pull {force:.0f} N over "
-          f"{PULLED_STEPS} steps ({wall:.1f} s wall)")
-    print(f"{'mode':9} {'J/m':>9} {'m/step':>7} {'s/step':>7} {'J/step':>8} "
-          f"{'pull prog':>9} {'pull E x':>8} {'pulled C as R* sees it':>22}")
+    print(
+        f"PyBullet, flat, steps {FIRM_STEPS[0]}-{FIRM_STEPS[1]}; pull {force:.0f} N over "
+        f"{PULLED_STEPS} steps ({wall:.1f} s wall)"
+    )
+    print(
+        f"{'mode':9} {'J/m':>9} {'m/step':>7} {'s/step':>7} {'J/step':>8} "
+        f"{'pull prog':>9} {'pull E x':>8} {'pulled C as R* sees it':>22}"
+    )
     for m, f in modes.items():
         xi = max(f.pull_progress * f.distance_m, 0.005)
-        print(f"{m:9} {f.j_per_m:9.1f} {f.distance_m:7.4f} {f.duration_s:7.3f} "
-              f"{f.energy_j:8.1f} {f.pull_progress:9.3f} {f.pull_energy:8.2f} "
-              f"{f.pull_energy * f.energy_j / xi:22.0f}")
+        print(
+            f"{m:9} {f.j_per_m:9.1f} {f.distance_m:7.4f} {f.duration_s:7.3f} "
+            f"{f.energy_j:8.1f} {f.pull_progress:9.3f} {f.pull_energy:8.2f} "
+            f"{f.pull_energy * f.energy_j / xi:22.0f}"
+        )
     print(f"{'transition':20} {'J':>8} {'s':>6}")
     for name, (e, d) in transitions.items():
         print(f"{name:20} {e:8.1f} {d:6.3f}")
-    longer = [(p.name, d, p.duration_s) for p, d in
-              [(graph.mobility_primitive(m), f.duration_s) for m, f in modes.items()]
-              + [(graph.primitives[n], d) for n, (_, d) in transitions.items()]
-              if not _duration_written(p, d)]
+    longer = [
+        (p.name, d, p.duration_s)
+        for p, d in [(graph.mobility_primitive(m), f.duration_s) for m, f in modes.items()]
+        + [(graph.primitives[n], d) for n, (_, d) in transitions.items()]
+        if not _duration_written(p, d)
+    ]
     if longer:
-        print("durations kept as commanded (the gait runs longer than the graph's "
-              "duration_s, so no graph figure can match): "
-              + ", ".join(f"{n} {d:.3f} s vs {g:.3f} s" for n, d, g in longer))
+        print(
+            "durations kept as commanded (the gait runs longer than the graph's "
+            "duration_s, so no graph figure can match): "
+            + ", ".join(f"{n} {d:.3f} s vs {g:.3f} s" for n, d, g in longer)
+        )
     if not args.write:
         return 0
-    note = (f"figures measured on the PyBullet plant by benchmarks/calibrate_pybullet.py "
-            f"on {args.date} (flat, dt {make_dt()} s)")
-    _replace_checked(GRAPH_YAML, graph_text(GRAPH_YAML.read_text(encoding="utf-8"), modes,
-                                            transitions, graph, note), load_graph)
-    pull_note = (f"pull progress/energy_factor measured on the PyBullet plant by "
-                 f"benchmarks/calibrate_pybullet.py on {args.date} ({force:.0f} N)")
+    note = (
+        f"figures measured on the PyBullet plant by benchmarks/calibrate_pybullet.py "
+        f"on {args.date} (flat, dt {make_dt()} s)"
+    )
+    _replace_checked(
+        GRAPH_YAML,
+        graph_text(GRAPH_YAML.read_text(encoding="utf-8"), modes, transitions, graph, note),
+        load_graph,
+    )
+    pull_note = (
+        f"pull progress/energy_factor measured on the PyBullet plant by "
+        f"benchmarks/calibrate_pybullet.py on {args.date} ({force:.0f} N)"
+    )
     for name in PULL_SCENARIOS:
         path = SCENARIO_DIR / f"{name}.yaml"
-        _replace_checked(path, scenario_text(path.read_text(encoding="utf-8"), modes,
-                                             pull_note), load_scenario)
-    print(f"wrote {GRAPH_YAML.relative_to(ROOT)} and "
-          + ", ".join(f"{n}.yaml" for n in PULL_SCENARIOS), file=sys.stderr)
+        _replace_checked(
+            path, scenario_text(path.read_text(encoding="utf-8"), modes, pull_note), load_scenario
+        )
+    print(
+        f"wrote {GRAPH_YAML.relative_to(ROOT)} and "
+        + ", ".join(f"{n}.yaml" for n in PULL_SCENARIOS),
+        file=sys.stderr,
+    )
     return 0
 
 

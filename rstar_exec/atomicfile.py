@@ -13,6 +13,7 @@ from pathlib import Path
 
 
 def default_file_mode() -> int:
+    """Return the mode an ordinary ``open()`` would give a new file under the current umask."""
     # mkstemp makes 0600 files; give the output the mode an ordinary open() would.
     mask = os.umask(0)
     os.umask(mask)
@@ -28,8 +29,9 @@ def fsync_dir(directory: str | Path) -> None:
         os.close(fd)
 
 
-def write_atomic(path: str | Path, data: bytes | str, *, mode: int | None = None,
-                 sync_dir: bool = True) -> None:
+def write_atomic(
+    path: str | Path, data: bytes | str, *, mode: int | None = None, sync_dir: bool = True
+) -> None:
     """Write ``data`` to ``path`` atomically and durably; a reader never sees half a file.
 
     Args:

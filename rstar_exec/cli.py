@@ -26,8 +26,9 @@ EXIT_FAULT = 3
 EXIT_INTERNAL = 4
 
 
-def emit_diagnostics(diagnostics: Sequence[Diagnostic], fmt: str = "text",
-                     *, err: bool = False) -> None:
+def emit_diagnostics(
+    diagnostics: Sequence[Diagnostic], fmt: str = "text", *, err: bool = False
+) -> None:
     """Print diagnostics in ``text`` or ``json`` form, sorted by location."""
     ordered = sorted(diagnostics, key=sort_key)
     if fmt == "json":
@@ -57,8 +58,9 @@ _register()
 def main(argv: Sequence[str] | None = None) -> None:
     """Run the CLI and turn every outcome, error or bug into a message and an exit code."""
     try:
-        rv = cli.main(args=list(argv) if argv is not None else None, prog_name="rstar",
-                      standalone_mode=False)
+        rv = cli.main(
+            args=list(argv) if argv is not None else None, prog_name="rstar", standalone_mode=False
+        )
     except click.exceptions.Exit as exc:
         sys.exit(exc.exit_code)
     except click.ClickException as exc:
@@ -85,7 +87,9 @@ def main(argv: Sequence[str] | None = None) -> None:
         click.echo(f"rstar: error: {exc}", err=True)
         sys.exit(EXIT_INVALID)
     except Exception as exc:  # noqa: BLE001 - the last line of defence: no traceback
-        click.echo(f"rstar: internal error ({type(exc).__name__}: {exc}); "
-                   f"this is a bug, please report it", err=True)
+        click.echo(
+            f"rstar: internal error ({type(exc).__name__}: {exc}); this is a bug, please report it",
+            err=True,
+        )
         sys.exit(EXIT_INTERNAL)
     sys.exit(rv if isinstance(rv, int) else EXIT_OK)

@@ -9,9 +9,13 @@ import click
 
 from rstar_exec.atomicfile import write_atomic
 
-_DICT_OPTION = click.option("--dictionary", "dictionary_path", type=click.Path(),
-                            default=None,
-                            help="Dictionary YAML (default: the shipped robosimian one).")
+_DICT_OPTION = click.option(
+    "--dictionary",
+    "dictionary_path",
+    type=click.Path(),
+    default=None,
+    help="Dictionary YAML (default: the shipped robosimian one).",
+)
 
 
 @click.group("dictionary")
@@ -21,8 +25,14 @@ def dictionary_group() -> None:
 
 @dictionary_group.command("show")
 @_DICT_OPTION
-@click.option("--format", "fmt", type=click.Choice(["text", "json"]), default="text",
-              show_default=True, help="A readable listing, or the canonical JSON form.")
+@click.option(
+    "--format",
+    "fmt",
+    type=click.Choice(["text", "json"]),
+    default="text",
+    show_default=True,
+    help="A readable listing, or the canonical JSON form.",
+)
 def show_command(dictionary_path: str | None, fmt: str) -> int:
     """Print the dictionary: commands and their arguments, events, telemetry, constants."""
     from rstar_exec.dictionary import load_dictionary
@@ -39,20 +49,34 @@ def show_command(dictionary_path: str | None, fmt: str) -> int:
 
 @dictionary_group.command("schema")
 @_DICT_OPTION
-@click.option("--out", "out_dir", type=click.Path(file_okay=False), default=None,
-              help="Write dictionary.schema.json and sequence.schema.json here "
-                   "(default: print both as one JSON object).")
+@click.option(
+    "--out",
+    "out_dir",
+    type=click.Path(file_okay=False),
+    default=None,
+    help="Write dictionary.schema.json and sequence.schema.json here "
+    "(default: print both as one JSON object).",
+)
 def schema_command(dictionary_path: str | None, out_dir: str | None) -> int:
     """Export JSON Schemas of the dictionary format and of the sequence format."""
     from rstar_exec.dictionary import load_dictionary
     from rstar_exec.dictionary.schema import dictionary_schema, sequence_schema
 
     dictionary = load_dictionary(dictionary_path)
-    schemas = {"dictionary.schema.json": dictionary_schema(),
-               "sequence.schema.json": sequence_schema(dictionary)}
+    schemas = {
+        "dictionary.schema.json": dictionary_schema(),
+        "sequence.schema.json": sequence_schema(dictionary),
+    }
     if out_dir is None:
-        click.echo(json.dumps({"dictionary": schemas["dictionary.schema.json"],
-                               "sequence": schemas["sequence.schema.json"]}, indent=2))
+        click.echo(
+            json.dumps(
+                {
+                    "dictionary": schemas["dictionary.schema.json"],
+                    "sequence": schemas["sequence.schema.json"],
+                },
+                indent=2,
+            )
+        )
         return 0
     target = Path(out_dir)
     try:
@@ -60,8 +84,9 @@ def schema_command(dictionary_path: str | None, out_dir: str | None) -> int:
         for name, schema in schemas.items():
             write_atomic(target / name, json.dumps(schema, indent=2) + "\n")
     except OSError as exc:
-        raise click.ClickException(f"cannot write schemas to {target}: "
-                                   f"{exc.strerror or exc}") from None
+        raise click.ClickException(
+            f"cannot write schemas to {target}: {exc.strerror or exc}"
+        ) from None
     for name in schemas:
         click.echo(str(target / name))
     return 0

@@ -14,10 +14,16 @@ import click
 from rstar_exec.atomicfile import default_file_mode, write_atomic
 from rstar_exec.errors import InputError
 
-_GRAPH_OPTION = click.option("--graph", "graph_path", type=click.Path(), default=None,
-                             help="Graph YAML (default: the shipped robosimian one).")
-_FORMAT_OPTION = click.option("--format", "fmt", type=click.Choice(["text", "json"]),
-                              default="text", show_default=True)
+_GRAPH_OPTION = click.option(
+    "--graph",
+    "graph_path",
+    type=click.Path(),
+    default=None,
+    help="Graph YAML (default: the shipped robosimian one).",
+)
+_FORMAT_OPTION = click.option(
+    "--format", "fmt", type=click.Choice(["text", "json"]), default="text", show_default=True
+)
 
 
 @click.group("graph")
@@ -44,8 +50,14 @@ def show_command(graph_path: str | None, fmt: str) -> int:
 @graph_group.command("path")
 @click.argument("start")
 @click.argument("end")
-@click.option("--by", "weight", type=click.Choice(["energy", "duration"]), default="energy",
-              show_default=True, help="Cheapest by nominal energy or by duration.")
+@click.option(
+    "--by",
+    "weight",
+    type=click.Choice(["energy", "duration"]),
+    default="energy",
+    show_default=True,
+    help="Cheapest by nominal energy or by duration.",
+)
 @_GRAPH_OPTION
 @_FORMAT_OPTION
 def path_command(start: str, end: str, weight: str, graph_path: str | None, fmt: str) -> int:
@@ -72,11 +84,20 @@ def path_command(start: str, end: str, weight: str, graph_path: str | None, fmt:
 
 @graph_group.command("dot")
 @_GRAPH_OPTION
-@click.option("--out", "out_path", type=click.Path(dir_okay=False), default=None,
-              help="Write the DOT text here (default: print it); with Graphviz's `dot` "
-                   "on PATH, also render a PNG beside it (same name, .png).")
-@click.option("--png/--no-png", default=True, show_default=True,
-              help="Render the PNG when --out is given and `dot` is installed.")
+@click.option(
+    "--out",
+    "out_path",
+    type=click.Path(dir_okay=False),
+    default=None,
+    help="Write the DOT text here (default: print it); with Graphviz's `dot` "
+    "on PATH, also render a PNG beside it (same name, .png).",
+)
+@click.option(
+    "--png/--no-png",
+    default=True,
+    show_default=True,
+    help="Render the PNG when --out is given and `dot` is installed.",
+)
 def dot_command(graph_path: str | None, out_path: str | None, png: bool) -> int:
     """Export the graph as Graphviz DOT text (and a PNG if Graphviz is installed)."""
     from rstar_exec.feasibility_graph import load_graph
@@ -100,8 +121,13 @@ def dot_command(graph_path: str | None, out_path: str | None, png: bool) -> int:
     os.fchmod(fd, default_file_mode())
     os.close(fd)
     try:
-        done = subprocess.run([dot, "-Tpng", "-o", tmp, str(target)], capture_output=True,
-                              text=True, timeout=120, check=False)
+        done = subprocess.run(
+            [dot, "-Tpng", "-o", tmp, str(target)],
+            capture_output=True,
+            text=True,
+            timeout=120,
+            check=False,
+        )
         if done.returncode != 0:
             click.echo(f"rstar: error: dot failed: {done.stderr.strip()}", err=True)
             return 1
@@ -118,8 +144,13 @@ def dot_command(graph_path: str | None, out_path: str | None, png: bool) -> int:
 
 @graph_group.command("check")
 @click.argument("files", nargs=-1, required=True, type=click.Path())
-@click.option("--dictionary", "dictionary_path", type=click.Path(), default=None,
-              help="Also check each valid graph against this dictionary YAML.")
+@click.option(
+    "--dictionary",
+    "dictionary_path",
+    type=click.Path(),
+    default=None,
+    help="Also check each valid graph against this dictionary YAML.",
+)
 @_FORMAT_OPTION
 def check_command(files: tuple[str, ...], dictionary_path: str | None, fmt: str) -> int:
     """Validate graph files; print every located diagnostic. Exit 0 valid, 1 invalid."""

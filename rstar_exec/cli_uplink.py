@@ -22,25 +22,57 @@ def _plant_factory(name: str, scenario, graph):  # noqa: ANN001, ANN202 - shell 
 
     def build(seed: int, posture: str):  # noqa: ANN202
         return make_plant(name, scenario, graph, seed, posture=posture)
+
     return build
 
 
 @click.command("uplink")
 @click.argument("sequence", type=click.Path(dir_okay=False, allow_dash=False))
-@click.option("--plant", type=click.Choice(PLANTS), default=DEFAULT_PLANT, show_default=True,
-              help="The robot to drive: the fast surrogate model or PyBullet physics.")
-@click.option("--scenario", default="flat", show_default=True,
-              help="Shipped scenario name (flat, slip-rope, ...) or a scenario YAML path.")
-@click.option("--seed", type=click.IntRange(0, 2**63 - 1), default=0, show_default=True,
-              help="Seed of the plant's randomness (per command: derived from seed and index).")
-@click.option("--state", "state_path", type=click.Path(dir_okay=False), default=None,
-              help="On-board state file: learned lower bounds persist from sol to sol; "
-                   "an interrupted run of the same sequence resumes from it.")
-@click.option("--out", "out_dir", type=click.Path(file_okay=False), default=None,
-              help="Output folder (default: a fresh ./uplink-<sequence>-* folder).")
+@click.option(
+    "--plant",
+    type=click.Choice(PLANTS),
+    default=DEFAULT_PLANT,
+    show_default=True,
+    help="The robot to drive: the fast surrogate model or PyBullet physics.",
+)
+@click.option(
+    "--scenario",
+    default="flat",
+    show_default=True,
+    help="Shipped scenario name (flat, slip-rope, ...) or a scenario YAML path.",
+)
+@click.option(
+    "--seed",
+    type=click.IntRange(0, 2**63 - 1),
+    default=0,
+    show_default=True,
+    help="Seed of the plant's randomness (per command: derived from seed and index).",
+)
+@click.option(
+    "--state",
+    "state_path",
+    type=click.Path(dir_okay=False),
+    default=None,
+    help="On-board state file: learned lower bounds persist from sol to sol; "
+    "an interrupted run of the same sequence resumes from it.",
+)
+@click.option(
+    "--out",
+    "out_dir",
+    type=click.Path(file_okay=False),
+    default=None,
+    help="Output folder (default: a fresh ./uplink-<sequence>-* folder).",
+)
 @click.option("--no-plot", is_flag=True, default=False, help="Skip the PNG plot.")
-def uplink_command(sequence: str, plant: str, scenario: str, seed: int,
-                   state_path: str | None, out_dir: str | None, no_plot: bool) -> int:
+def uplink_command(
+    sequence: str,
+    plant: str,
+    scenario: str,
+    seed: int,
+    state_path: str | None,
+    out_dir: str | None,
+    no_plot: bool,
+) -> int:
     """Validate SEQUENCE, then run it as one sol on the robot.
 
     Writes OUT/events.jsonl and OUT/telemetry.csv as it goes, OUT/summary.json and
@@ -67,13 +99,22 @@ def uplink_command(sequence: str, plant: str, scenario: str, seed: int,
 
     state_file = Path(state_path) if state_path else None
     if state_file is not None and not state_file.parent.resolve().is_dir():
-        click.echo(f"rstar uplink: the folder of --state {state_file} does not exist; "
-                   f"nothing was executed", err=True)
+        click.echo(
+            f"rstar uplink: the folder of --state {state_file} does not exist; "
+            f"nothing was executed",
+            err=True,
+        )
         return EXIT_INVALID
     loaded = session.open_state(state_file, dictionary.sha256)
-    req = session.SolRequest(sequence_sha256=session.file_sha256(Path(sequence)), plant=plant,
-                             scenario=scenario, seed=seed, out_dir=Path("."),
-                             state_path=state_file, plot=not no_plot)
+    req = session.SolRequest(
+        sequence_sha256=session.file_sha256(Path(sequence)),
+        plant=plant,
+        scenario=scenario,
+        seed=seed,
+        out_dir=Path("."),
+        state_path=state_file,
+        plot=not no_plot,
+    )
     ck = session.resumable_checkpoint(loaded, req)
     if out_dir is not None:
         out = Path(out_dir)
@@ -82,29 +123,46 @@ def uplink_command(sequence: str, plant: str, scenario: str, seed: int,
     else:
         out = _fresh_out_dir(plan.sequence)
     if ck is None and (out / session.EVENTS_FILE).exists():
-        click.echo(f"rstar uplink: {out} already holds a run ({session.EVENTS_FILE}); "
-                   f"give a new --out, or the same --state to resume", err=True)
+        click.echo(
+            f"rstar uplink: {out} already holds a run ({session.EVENTS_FILE}); "
+            f"give a new --out, or the same --state to resume",
+            err=True,
+        )
         return EXIT_INVALID
     from dataclasses import replace
 
     req = replace(req, out_dir=out)
-    click.echo(f"rstar uplink: sol {plan.sol} '{plan.sequence}' on {plant}/{scenario} "
-               f"seed {seed} -> {out}", err=True)
-    report = session.run_sol(plan=plan, dictionary=dictionary, graph=graph, request=req,
-                             loaded=loaded, make_plant=_plant_factory(plant, world, graph),
-                             progress=session.stderr_progress())
+    click.echo(
+        f"rstar uplink: sol {plan.sol} '{plan.sequence}' on {plant}/{scenario} "
+        f"seed {seed} -> {out}",
+        err=True,
+    )
+    report = session.run_sol(
+        plan=plan,
+        dictionary=dictionary,
+        graph=graph,
+        request=req,
+        loaded=loaded,
+        make_plant=_plant_factory(plant, world, graph),
+        progress=session.stderr_progress(),
+    )
     s = report.summary
     if report.resumed_at is not None:
         click.echo(f"\nresumed at command {report.resumed_at}", err=True)
     click.echo(f"\n{report.state_note}", err=True)
     jpm = f"{s['j_per_m']:.1f} J/m" if s["j_per_m"] is not None else "- J/m"
-    line = (f"{s['status']}: {s['distance_m']:.3f} m, {s['energy_j']:.1f} J ({jpm}), "
-            f"{s['time_s']:.0f} s, {s['mode_switches']} mode switches, "
-            f"{s['commands_uplinked']} commands uplinked; outputs in {out}")
+    line = (
+        f"{s['status']}: {s['distance_m']:.3f} m, {s['energy_j']:.1f} J ({jpm}), "
+        f"{s['time_s']:.0f} s, {s['mode_switches']} mode switches, "
+        f"{s['commands_uplinked']} commands uplinked; outputs in {out}"
+    )
     click.echo(line)
     if s["fault"]:
-        click.echo(f"fault: {s['fault']['kind']}: {s['fault']['message']}; robot in "
-                   f"{s['final_state']['posture']}", err=True)
+        click.echo(
+            f"fault: {s['fault']['kind']}: {s['fault']['message']}; robot in "
+            f"{s['final_state']['posture']}",
+            err=True,
+        )
     return report.exit_code
 
 

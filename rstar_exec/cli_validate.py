@@ -11,16 +11,34 @@ if TYPE_CHECKING:
 
 
 @click.command("validate")
-@click.argument("sequences", nargs=-1, required=True,
-                type=click.Path(dir_okay=True, allow_dash=False))
-@click.option("--dictionary", "dictionary_path", type=click.Path(), default=None,
-              help="Dictionary YAML (default: the shipped robosimian one).")
-@click.option("--graph", "graph_path", type=click.Path(), default=None,
-              help="Feasibility graph YAML (default: the shipped robosimian one).")
-@click.option("--format", "fmt", type=click.Choice(["text", "json"]), default="text",
-              show_default=True, help="Diagnostics as text lines or a JSON list.")
-def validate_command(sequences: tuple[str, ...], dictionary_path: str | None,
-                     graph_path: str | None, fmt: str) -> int:
+@click.argument(
+    "sequences", nargs=-1, required=True, type=click.Path(dir_okay=True, allow_dash=False)
+)
+@click.option(
+    "--dictionary",
+    "dictionary_path",
+    type=click.Path(),
+    default=None,
+    help="Dictionary YAML (default: the shipped robosimian one).",
+)
+@click.option(
+    "--graph",
+    "graph_path",
+    type=click.Path(),
+    default=None,
+    help="Feasibility graph YAML (default: the shipped robosimian one).",
+)
+@click.option(
+    "--format",
+    "fmt",
+    type=click.Choice(["text", "json"]),
+    default="text",
+    show_default=True,
+    help="Diagnostics as text lines or a JSON list.",
+)
+def validate_command(
+    sequences: tuple[str, ...], dictionary_path: str | None, graph_path: str | None, fmt: str
+) -> int:
     """Check SEQUENCES statically; exit 0 if every one is valid, 1 if any is not.
 
     Every problem of every file is reported as path:line:col: error[RULE]: message
@@ -48,8 +66,9 @@ def validate_command(sequences: tuple[str, ...], dictionary_path: str | None,
         for line in verdicts:  # stderr: stdout carries diagnostics only
             click.echo(line, err=True)
         verdict = "valid" if not errors else f"{errors} error{'s' * (errors != 1)}"
-        click.echo(f"{len(sequences)} sequence{'s' * (len(sequences) != 1)} checked: "
-                   f"{verdict}", err=True)
+        click.echo(
+            f"{len(sequences)} sequence{'s' * (len(sequences) != 1)} checked: {verdict}", err=True
+        )
     return EXIT_INVALID if errors else EXIT_OK
 
 
@@ -59,10 +78,12 @@ def _verdict(path: str, result: CheckResult) -> str:
     if plan is None:
         n = len(result.diagnostics)
         return f"{path}: invalid ({n} problem{'s' * (n != 1)})"
-    return (f"{path}: valid ({len(plan.commands)} commands; estimate "
-            f"{plan.estimated_energy_j:,.0f} of {plan.energy_budget_j:,.0f} J, "
-            f"{plan.estimated_duration_s:,.0f} of {plan.duration_budget_s:,.0f} s; "
-            f"ends in {plan.end_posture})")
+    return (
+        f"{path}: valid ({len(plan.commands)} commands; estimate "
+        f"{plan.estimated_energy_j:,.0f} of {plan.energy_budget_j:,.0f} J, "
+        f"{plan.estimated_duration_s:,.0f} of {plan.duration_budget_s:,.0f} s; "
+        f"ends in {plan.end_posture})"
+    )
 
 
 COMMANDS: list[click.Command] = [validate_command]

@@ -27,7 +27,8 @@ class Diagnostic:
 
     def format(self) -> str:
         """Return the ``path:line:col: severity[RULE]: message`` form."""
-        return f"{self.path}:{self.line}:{self.column}: {self.severity}[{self.rule}]: {self.message}"
+        where = f"{self.path}:{self.line}:{self.column}"
+        return f"{where}: {self.severity}[{self.rule}]: {self.message}"
 
     def to_dict(self) -> dict[str, object]:
         """Return the JSON-ready mapping, keys in the documented order."""

@@ -85,8 +85,15 @@ class Document:
             return self.key_positions[key]
         return self.locate(loc)
 
-    def diagnostic(self, loc: Sequence[Hashable], rule: str, message: str, *,
-                   key: bool = False, severity: str = "error") -> Diagnostic:
+    def diagnostic(
+        self,
+        loc: Sequence[Hashable],
+        rule: str,
+        message: str,
+        *,
+        key: bool = False,
+        severity: str = "error",
+    ) -> Diagnostic:
         """Build a diagnostic located at ``loc`` (at the key itself when ``key``)."""
         line, col = self.locate_key(loc) if key else self.locate(loc)
         return Diagnostic(self.path, line, col, rule, message, severity)  # type: ignore[arg-type]
@@ -111,9 +118,12 @@ def _fail(path: str, mark: Any, rule: str, message: str) -> InputError:
 def _scalar(path: str, ev: yaml.ScalarEvent, limits: Limits) -> Any:
     value = ev.value
     if len(value) > limits.max_scalar_chars:
-        raise _fail(path, ev.start_mark, "yaml-scalar-too-long",
-                    f"scalar of {len(value):,} characters exceeds the cap of "
-                    f"{limits.max_scalar_chars:,}")
+        raise _fail(
+            path,
+            ev.start_mark,
+            "yaml-scalar-too-long",
+            f"scalar of {len(value):,} characters exceeds the cap of {limits.max_scalar_chars:,}",
+        )
     if ev.style is not None and ev.style != "":  # quoted or block scalar: always a string
         return value
     tag = _resolver.resolve(yaml.ScalarNode, value, (True, False))
@@ -121,15 +131,23 @@ def _scalar(path: str, ev: yaml.ScalarEvent, limits: Limits) -> Any:
         return None
     if tag.endswith(":bool"):
         if value.lower() in _AMBIGUOUS_BOOL:
-            raise _fail(path, ev.start_mark, "yaml-ambiguous",
-                        f"'{value}' is a boolean in YAML 1.1; write true/false, or quote it "
-                        f"to mean the string")
+            raise _fail(
+                path,
+                ev.start_mark,
+                "yaml-ambiguous",
+                f"'{value}' is a boolean in YAML 1.1; write true/false, or quote it "
+                f"to mean the string",
+            )
         return value.lower() == "true"
     if tag.endswith(":int"):
         text = value.replace("_", "")
         if ":" in text:
-            raise _fail(path, ev.start_mark, "yaml-ambiguous",
-                        f"'{value}' is a base-60 number in YAML 1.1; quote it if it is text")
+            raise _fail(
+                path,
+                ev.start_mark,
+                "yaml-ambiguous",
+                f"'{value}' is a base-60 number in YAML 1.1; quote it if it is text",
+            )
         sign = -1 if text.startswith("-") else 1
         body = text.lstrip("+-")
         if body.startswith("0b"):
@@ -139,24 +157,31 @@ def _scalar(path: str, ev: yaml.ScalarEvent, limits: Limits) -> Any:
         if body.startswith("0o"):
             return sign * int(body[2:], 8)
         if len(body) > 1 and body.startswith("0"):
-            raise _fail(path, ev.start_mark, "yaml-ambiguous",
-                        f"'{value}' is an octal number in YAML 1.1; drop the leading 0 "
-                        f"or quote it")
+            raise _fail(
+                path,
+                ev.start_mark,
+                "yaml-ambiguous",
+                f"'{value}' is an octal number in YAML 1.1; drop the leading 0 or quote it",
+            )
         if not _INT_DEC.match(text):  # pragma: no cover - resolver and regex agree
             return value
         return int(text)
     if tag.endswith(":float"):
         text = value.replace("_", "")
         if ":" in text:
-            raise _fail(path, ev.start_mark, "yaml-ambiguous",
-                        f"'{value}' is a base-60 number in YAML 1.1; quote it if it is text")
+            raise _fail(
+                path,
+                ev.start_mark,
+                "yaml-ambiguous",
+                f"'{value}' is a base-60 number in YAML 1.1; quote it if it is text",
+            )
         if _FLOAT_SPECIAL.match(text):
-            raise _fail(path, ev.start_mark, "yaml-non-finite",
-                        f"'{value}' is not a finite number")
+            raise _fail(path, ev.start_mark, "yaml-non-finite", f"'{value}' is not a finite number")
         number = float(text)
         if not math.isfinite(number):
-            raise _fail(path, ev.start_mark, "yaml-non-finite",
-                        f"'{value}' overflows to an infinite number")
+            raise _fail(
+                path, ev.start_mark, "yaml-non-finite", f"'{value}' overflows to an infinite number"
+            )
         return number
     if _NUMBER_LIKE.match(value):
         try:
@@ -164,11 +189,14 @@ def _scalar(path: str, ev: yaml.ScalarEvent, limits: Limits) -> Any:
         except ValueError:  # pragma: no cover - the pattern only admits float syntax
             return value
         if not math.isfinite(number):
-            raise _fail(path, ev.start_mark, "yaml-non-finite",
-                        f"'{value}' is not a finite number")
-        raise _fail(path, ev.start_mark, "yaml-ambiguous",
-                    f"'{value}' looks like a number but YAML 1.1 reads it as text; write "
-                    f"{_yaml11_float(value)} for the number, or quote it for the text")
+            raise _fail(path, ev.start_mark, "yaml-non-finite", f"'{value}' is not a finite number")
+        raise _fail(
+            path,
+            ev.start_mark,
+            "yaml-ambiguous",
+            f"'{value}' looks like a number but YAML 1.1 reads it as text; write "
+            f"{_yaml11_float(value)} for the number, or quote it for the text",
+        )
     # timestamps and anything else implicit stay the text that was written
     return value
 
@@ -184,8 +212,13 @@ def _yaml11_float(value: str) -> str:
     return f"{mantissa}e{exponent}" if exponent else mantissa
 
 
-def load_text(text: str | bytes, path: str = "<string>",
-              limits: Limits = DEFAULT_LIMITS, *, expect_mapping: bool = True) -> Document:
+def load_text(
+    text: str | bytes,
+    path: str = "<string>",
+    limits: Limits = DEFAULT_LIMITS,
+    *,
+    expect_mapping: bool = True,
+) -> Document:
     """Read one YAML document from text, refusing hostile input with a located error.
 
     Args:
@@ -206,8 +239,9 @@ def load_text(text: str | bytes, path: str = "<string>",
         try:
             text = text.decode("utf-8-sig")
         except UnicodeDecodeError as exc:
-            raise InputError([Diagnostic(path, 1, 1, "yaml-encoding",
-                                         f"not UTF-8 text (byte {exc.start})")]) from None
+            raise InputError(
+                [Diagnostic(path, 1, 1, "yaml-encoding", f"not UTF-8 text (byte {exc.start})")]
+            ) from None
     elif len(text.encode("utf-8", "surrogatepass")) > limits.max_bytes:
         raise _too_large(path, len(text.encode("utf-8", "surrogatepass")), limits)
     if not text.strip():
@@ -220,39 +254,60 @@ def load_text(text: str | bytes, path: str = "<string>",
         if "nesting depth" in problem:
             # libyaml's scanner reads ahead and hits its own depth limit (1000) before the
             # parser hands over the event that would trip our cap: same refusal, same rule.
-            raise _fail(path, mark, "yaml-too-deep",
-                        f"nesting deeper than {limits.max_depth} levels") from None
+            raise _fail(
+                path, mark, "yaml-too-deep", f"nesting deeper than {limits.max_depth} levels"
+            ) from None
         raise _fail(path, mark, "yaml-syntax", f"not valid YAML: {problem}") from None
     except yaml.YAMLError as exc:
-        raise InputError([Diagnostic(path, 1, 1, "yaml-syntax",
-                                     f"not valid YAML: {exc}")]) from None
+        raise InputError(
+            [Diagnostic(path, 1, 1, "yaml-syntax", f"not valid YAML: {exc}")]
+        ) from None
     except RecursionError:  # pragma: no cover - the depth cap fires first
-        raise InputError([Diagnostic(path, 1, 1, "yaml-too-deep",
-                                     "nesting too deep")]) from None
+        raise InputError([Diagnostic(path, 1, 1, "yaml-too-deep", "nesting too deep")]) from None
 
 
 def _too_large(path: str, size: int, limits: Limits) -> InputError:
-    return InputError([Diagnostic(path, 1, 1, "yaml-too-large",
-                                  f"file of {size:,} bytes exceeds the cap of "
-                                  f"{limits.max_bytes:,} bytes")])
+    return InputError(
+        [
+            Diagnostic(
+                path,
+                1,
+                1,
+                "yaml-too-large",
+                f"file of {size:,} bytes exceeds the cap of {limits.max_bytes:,} bytes",
+            )
+        ]
+    )
 
 
-def load_file(path: str | Path, limits: Limits = DEFAULT_LIMITS, *,
-              expect_mapping: bool = True) -> Document:
+def load_file(
+    path: str | Path, limits: Limits = DEFAULT_LIMITS, *, expect_mapping: bool = True
+) -> Document:
     """Read one YAML file through :func:`load_text`, never more than the byte cap."""
     name = str(path)
     try:
         with open(path, "rb") as fh:
             raw = fh.read(limits.max_bytes + 1)
     except IsADirectoryError:
-        raise InputError([Diagnostic(name, 1, 1, "file-unreadable",
-                                     "is a directory, not a file")]) from None
+        raise InputError(
+            [Diagnostic(name, 1, 1, "file-unreadable", "is a directory, not a file")]
+        ) from None
     except OSError as exc:
-        raise InputError([Diagnostic(name, 1, 1, "file-unreadable",
-                                     f"cannot read: {exc.strerror or exc}")]) from None
+        raise InputError(
+            [Diagnostic(name, 1, 1, "file-unreadable", f"cannot read: {exc.strerror or exc}")]
+        ) from None
     if len(raw) > limits.max_bytes:
-        raise InputError([Diagnostic(name, 1, 1, "yaml-too-large",
-                                     f"file exceeds the cap of {limits.max_bytes:,} bytes")])
+        raise InputError(
+            [
+                Diagnostic(
+                    name,
+                    1,
+                    1,
+                    "yaml-too-large",
+                    f"file exceeds the cap of {limits.max_bytes:,} bytes",
+                )
+            ]
+        )
     return load_text(raw, name, limits, expect_mapping=expect_mapping)
 
 
@@ -283,11 +338,16 @@ def _build(text: str, path: str, limits: Limits, expect_mapping: bool) -> Docume
             return
         if frame[2] is _NO_KEY:  # this scalar is a key
             if not isinstance(value, str):
-                raise _fail(path, mark, "yaml-key-type",
-                            f"mapping keys must be strings, got {value!r}")
+                raise _fail(
+                    path, mark, "yaml-key-type", f"mapping keys must be strings, got {value!r}"
+                )
             if value in frame[4]:
-                raise _fail(path, mark, "yaml-duplicate-key",
-                            f"duplicate key '{value}' (first at line {frame[4][value]})")
+                raise _fail(
+                    path,
+                    mark,
+                    "yaml-duplicate-key",
+                    f"duplicate key '{value}' (first at line {frame[4][value]})",
+                )
             frame[4][value] = mark.line + 1
             frame[2] = value
             doc.key_positions[(*loc, value)] = pos
@@ -304,11 +364,19 @@ def _build(text: str, path: str, limits: Limits, expect_mapping: bool) -> Docume
 
     def open_container(container: dict | list, ev: Any) -> None:
         if stack and isinstance(stack[-1][0], dict) and stack[-1][2] is _NO_KEY:
-            raise _fail(path, ev.start_mark, "yaml-key-type",
-                        "mapping keys must be strings, not a nested mapping or list")
+            raise _fail(
+                path,
+                ev.start_mark,
+                "yaml-key-type",
+                "mapping keys must be strings, not a nested mapping or list",
+            )
         if len(stack) >= limits.max_depth:
-            raise _fail(path, ev.start_mark, "yaml-too-deep",
-                        f"nesting deeper than {limits.max_depth} levels")
+            raise _fail(
+                path,
+                ev.start_mark,
+                "yaml-too-deep",
+                f"nesting deeper than {limits.max_depth} levels",
+            )
         attach(container, ev.start_mark)
         loc = return_loc.get(id(container), ()) if stack else ()
         stack.append([container, loc, _NO_KEY, None, {}])
@@ -319,21 +387,39 @@ def _build(text: str, path: str, limits: Limits, expect_mapping: bool) -> Docume
         kind = type(ev)  # exact event classes: one dict-free branch per kind, no isinstance
         if kind is _ScalarEvent or kind is _MappingStart or kind is _SequenceStart:
             if ev.anchor is not None:
-                raise _fail(path, ev.start_mark, "yaml-alias",
-                            f"anchor '&{ev.anchor}': anchors and aliases are not allowed")
+                raise _fail(
+                    path,
+                    ev.start_mark,
+                    "yaml-alias",
+                    f"anchor '&{ev.anchor}': anchors and aliases are not allowed",
+                )
             nodes += 1
             if nodes > limits.max_nodes:
-                raise _fail(path, ev.start_mark, "yaml-too-many-nodes",
-                            f"more than {limits.max_nodes:,} nodes")
+                raise _fail(
+                    path,
+                    ev.start_mark,
+                    "yaml-too-many-nodes",
+                    f"more than {limits.max_nodes:,} nodes",
+                )
             if ev.tag is not None:
-                raise _fail(path, ev.start_mark, "yaml-tag",
-                            f"explicit tag '{ev.tag}': YAML tags are not allowed")
+                raise _fail(
+                    path,
+                    ev.start_mark,
+                    "yaml-tag",
+                    f"explicit tag '{ev.tag}': YAML tags are not allowed",
+                )
             if kind is _ScalarEvent:
                 is_plain = not ev.style
-                if (is_plain and ev.value == "<<" and stack
-                        and type(stack[-1][0]) is dict and stack[-1][2] is _NO_KEY):
-                    raise _fail(path, ev.start_mark, "yaml-merge-key",
-                                "merge keys ('<<') are not allowed")
+                if (
+                    is_plain
+                    and ev.value == "<<"
+                    and stack
+                    and type(stack[-1][0]) is dict
+                    and stack[-1][2] is _NO_KEY
+                ):
+                    raise _fail(
+                        path, ev.start_mark, "yaml-merge-key", "merge keys ('<<') are not allowed"
+                    )
                 if is_plain and ev.value in plain:
                     value = plain[ev.value]
                 else:
@@ -348,20 +434,35 @@ def _build(text: str, path: str, limits: Limits, expect_mapping: bool) -> Docume
         elif kind is _MappingEnd or kind is _SequenceEnd:
             stack.pop()
         elif kind is yaml.AliasEvent:
-            raise _fail(path, ev.start_mark, "yaml-alias",
-                        f"alias '*{ev.anchor}': anchors and aliases are not allowed")
+            raise _fail(
+                path,
+                ev.start_mark,
+                "yaml-alias",
+                f"alias '*{ev.anchor}': anchors and aliases are not allowed",
+            )
         elif kind is yaml.DocumentStartEvent:
             documents += 1
             if documents > 1:
-                raise _fail(path, ev.start_mark, "yaml-multi-document",
-                            "more than one YAML document in the file")
+                raise _fail(
+                    path,
+                    ev.start_mark,
+                    "yaml-multi-document",
+                    "more than one YAML document in the file",
+                )
     if not root_set or root is None:
-        raise InputError([Diagnostic(path, 1, 1, "yaml-empty",
-                                     "the file holds no data")])
+        raise InputError([Diagnostic(path, 1, 1, "yaml-empty", "the file holds no data")])
     if expect_mapping and not isinstance(root, dict):
         kind = "a list" if isinstance(root, list) else f"a {type(root).__name__}"
-        raise InputError([Diagnostic(path, *doc.positions.get((), (1, 1)), "yaml-not-mapping",
-                                     f"the top level must be a mapping, not {kind}")])
+        raise InputError(
+            [
+                Diagnostic(
+                    path,
+                    *doc.positions.get((), (1, 1)),
+                    "yaml-not-mapping",
+                    f"the top level must be a mapping, not {kind}",
+                )
+            ]
+        )
     doc.data = root
     return doc
 

@@ -28,7 +28,6 @@ def test_a_failed_write_keeps_the_old_file_and_leaves_no_temporary(tmp_path: Pat
     target = tmp_path / "state.json"
     write_atomic(target, "old")
 
-
     with pytest.raises(TypeError):
         write_atomic(target, 12345)  # type: ignore[arg-type]  # not bytes: fails mid-write
     assert target.read_text() == "old"

@@ -17,8 +17,9 @@ from rstar_exec.feasibility_graph import load_graph
 from rstar_exec.sim.scenario import MODES, SCENARIO_DIR, load_scenario
 
 ROOT = Path(__file__).resolve().parents[1]
-_spec = importlib.util.spec_from_file_location("calibrate_pybullet",
-                                               ROOT / "benchmarks" / "calibrate_pybullet.py")
+_spec = importlib.util.spec_from_file_location(
+    "calibrate_pybullet", ROOT / "benchmarks" / "calibrate_pybullet.py"
+)
 assert _spec is not None and _spec.loader is not None
 cal = importlib.util.module_from_spec(_spec)
 sys.modules["calibrate_pybullet"] = cal
@@ -26,22 +27,27 @@ _spec.loader.exec_module(cal)
 
 GRAPH = load_graph()
 FIGURES = {
-    "DRIVE": cal.ModeFigures(31.04, 0.0996, GRAPH.mobility_primitive("DRIVE").duration_s + 0.3,
-                             3.1, -0.41, 12.5),
+    "DRIVE": cal.ModeFigures(
+        31.04, 0.0996, GRAPH.mobility_primitive("DRIVE").duration_s + 0.3, 3.1, -0.41, 12.5
+    ),
     "INCHWORM": cal.ModeFigures(2777.7, 0.19, 5.882, 530.0, 0.61, 2.34),
     "SCULL": cal.ModeFigures(1234.5, 0.2, 10.0, 247.0, 0.2, 3.5),
     "WALK": cal.ModeFigures(11111.0, 0.077, 10.0, 855.0, -6.5, 4.0),
 }
 # odd ones overrun their commanded duration by a settle (kept), even ones match within a
 # few physics steps (written)
-TRANSITIONS = {name: (1000.0 + i, p.duration_s + (0.3 if i % 2 else 0.004))
-               for i, (name, p) in enumerate(sorted((n, q) for n, q in GRAPH.primitives.items()
-                                                    if q.kind == "transition"))}
+TRANSITIONS = {
+    name: (1000.0 + i, p.duration_s + (0.3 if i % 2 else 0.004))
+    for i, (name, p) in enumerate(
+        sorted((n, q) for n, q in GRAPH.primitives.items() if q.kind == "transition")
+    )
+}
 
 
 def _graph_copy(tmp_path: Path) -> tuple[Path, str]:
-    text = cal.graph_text(cal.GRAPH_YAML.read_text(encoding="utf-8"), FIGURES, TRANSITIONS,
-                          GRAPH, "test figures")
+    text = cal.graph_text(
+        cal.GRAPH_YAML.read_text(encoding="utf-8"), FIGURES, TRANSITIONS, GRAPH, "test figures"
+    )
     path = tmp_path / "g.yaml"
     path.write_text(text, encoding="utf-8")
     return path, text
@@ -50,8 +56,12 @@ def _graph_copy(tmp_path: Path) -> tuple[Path, str]:
 def test_graph_gets_cbar_energy_and_transition_figures(tmp_path: Path) -> None:
     path, text = _graph_copy(tmp_path)
     g = load_graph(path)
-    assert g.lower_bounds() == {"DRIVE": 31.0, "INCHWORM": 2780.0, "SCULL": 1230.0,
-                                "WALK": 11100.0}   # three significant figures
+    assert g.lower_bounds() == {
+        "DRIVE": 31.0,
+        "INCHWORM": 2780.0,
+        "SCULL": 1230.0,
+        "WALK": 11100.0,
+    }  # three significant figures
     for mode in MODES:
         prim = g.mobility_primitive(mode)
         assert prim.energy_j == pytest.approx(g.lower_bounds()[mode] * prim.distance_m)
@@ -82,10 +92,14 @@ def test_pull_scenarios_get_progress_and_energy_factor(tmp_path: Path) -> None:
         path = tmp_path / f"{name}.yaml"
         path.write_text(text, encoding="utf-8")
         sc = load_scenario(path)
-        assert sc.slips and all(s.progress == {"DRIVE": -0.41, "INCHWORM": 0.61,
-                                               "SCULL": 0.2, "WALK": -6.5} for s in sc.slips)
-        assert all(s.energy_factor == {"DRIVE": 12.5, "INCHWORM": 2.34, "SCULL": 3.5,
-                                       "WALK": 4.0} for s in sc.slips)
+        assert sc.slips and all(
+            s.progress == {"DRIVE": -0.41, "INCHWORM": 0.61, "SCULL": 0.2, "WALK": -6.5}
+            for s in sc.slips
+        )
+        assert all(
+            s.energy_factor == {"DRIVE": 12.5, "INCHWORM": 2.34, "SCULL": 3.5, "WALK": 4.0}
+            for s in sc.slips
+        )
         # only the pulls' figures changed
         assert sc.surfaces == load_scenario(name).surfaces
         assert [s.at_m for s in sc.slips] == [s.at_m for s in load_scenario(name).slips]

@@ -43,8 +43,10 @@ def test_schema_out_writes_both(tmp_path: Path, capsys: pytest.CaptureFixture[st
     assert code == 0
     dschema = json.loads((tmp_path / "s" / "dictionary.schema.json").read_text())
     sschema = json.loads((tmp_path / "s" / "sequence.schema.json").read_text())
-    assert out.split() == [str(tmp_path / "s" / "dictionary.schema.json"),
-                           str(tmp_path / "s" / "sequence.schema.json")]
+    assert out.split() == [
+        str(tmp_path / "s" / "dictionary.schema.json"),
+        str(tmp_path / "s" / "sequence.schema.json"),
+    ]
     assert {"name", "version", "constants", "commands"} <= set(dschema["required"])
     assert sorted(set(sschema["required"])) == ["commands", "dictionary", "sequence", "sol"]
     assert sschema["additionalProperties"] is False
@@ -66,8 +68,9 @@ def test_schema_stdout(capsys: pytest.CaptureFixture[str]) -> None:
     assert code == 0 and set(json.loads(out)) == {"dictionary", "sequence"}
 
 
-def test_schema_out_onto_a_file_fails_cleanly(tmp_path: Path,
-                                              capsys: pytest.CaptureFixture[str]) -> None:
+def test_schema_out_onto_a_file_fails_cleanly(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
     blocker = tmp_path / "file"
     blocker.write_text("x")
     code, out, err = _run(["dictionary", "schema", "--out", str(blocker / "sub")], capsys)

@@ -21,9 +21,11 @@ from rstar_exec.sequence import EFFECTS
 D = load_dictionary()
 SHIPPED_TEXT = DEFAULT_DICTIONARY_PATH.read_text(encoding="utf-8")
 MODES = ("DRIVE", "INCHWORM", "SCULL", "WALK")
-EVENTS = ("SEQUENCE_STARTED CMD_DISPATCHED CMD_COMPLETED CMD_FAILED MODE_SWITCH LATCH_RELEASE "
-          "RETURN_TO_REFERENCE LOWER_BOUND_UPDATE POSTURE_REACHED FAULT SAFE_STOP "
-          "SEQUENCE_COMPLETE STATE_LOADED STATE_REFUSED RESUMED PARAMS_SET DOWNLINK").split()
+EVENTS = (
+    "SEQUENCE_STARTED CMD_DISPATCHED CMD_COMPLETED CMD_FAILED MODE_SWITCH LATCH_RELEASE "
+    "RETURN_TO_REFERENCE LOWER_BOUND_UPDATE POSTURE_REACHED FAULT SAFE_STOP "
+    "SEQUENCE_COMPLETE STATE_LOADED STATE_REFUSED RESUMED PARAMS_SET DOWNLINK"
+).split()
 
 
 def test_identity() -> None:
@@ -33,9 +35,18 @@ def test_identity() -> None:
 
 
 def test_contract_commands() -> None:
-    for name in ("TRAVERSE", "GOTO_POSTURE", "RSTAR_SET_PARAMS", "RSTAR_SET_LOWER_BOUND",
-                 "WAIT", "STOP", "DOWNLINK", "SET_ARTICULATION", "SET_CONTROLLER_GAINS",
-                 "SET_DISTANCE_GOAL"):
+    for name in (
+        "TRAVERSE",
+        "GOTO_POSTURE",
+        "RSTAR_SET_PARAMS",
+        "RSTAR_SET_LOWER_BOUND",
+        "WAIT",
+        "STOP",
+        "DOWNLINK",
+        "SET_ARTICULATION",
+        "SET_CONTROLLER_GAINS",
+        "SET_DISTANCE_GOAL",
+    ):
         assert D.command(name).name == name
     assert D.modes == MODES
     assert set(D.command("TRAVERSE").args) == {"distance_m", "mode"}
@@ -71,15 +82,17 @@ def test_events_and_telemetry() -> None:
         assert f"q_{mode}" in D.telemetry and f"lb_{mode}" in D.telemetry
     ev = D.events["MODE_SWITCH"]
     assert ev.fields == ("from_mode", "to_mode", "distance_m")
-    assert ev.render(from_mode="DRIVE", to_mode="INCHWORM", distance_m=1.23456) == \
-        "mode DRIVE -> INCHWORM at 1.235 m"
+    assert (
+        ev.render(from_mode="DRIVE", to_mode="INCHWORM", distance_m=1.23456)
+        == "mode DRIVE -> INCHWORM at 1.235 m"
+    )
 
 
 def test_constants() -> None:
     c = D.constants
     assert 0 < c.alpha <= 1 and c.delta > 0 and c.lam > 0 and 0 < c.rho < 1
     assert c.xi_min_m > 0 and c.sol_energy_budget_j > 0 and c.sol_duration_budget_s > 0
-    with pytest.raises(Exception):
+    with pytest.raises((AttributeError, TypeError, ValueError)):
         c.alpha = 0.5  # type: ignore[misc]  # frozen
 
 
@@ -124,30 +137,78 @@ def _line_of(text: str, needle: str, nth: int = 1) -> int:
     raise AssertionError(needle)
 
 
-@pytest.mark.parametrize(("old", "new", "rule", "needle", "message"), [
-    ("opcode: 0x0502", "opcode: 0x0501", "dictionary-duplicate", "opcode: 0x0501",
-     "opcode 0x0501 used by both SET_DISTANCE_GOAL and SET_ARTICULATION"),
-    ("kp: {type: float, min: 0.0, max: 2000.0", "kp: {type: float, min: 0.0",
-     "dictionary-schema", "kp: {type: float", "needs both min and max"),
-    ("{type: int, min: 1, max: 9, required: false, default: 5}",
-     "{type: int, min: 1, max: 9, required: false, default: 50}", "dictionary-schema",
-     "priority:", "default 50 is not a valid int"),
-    ("enabled: {type: bool}", "enabled: {type: bool, min: 0, max: 1}", "dictionary-schema",
-     "enabled: {type: bool", "cannot have min/max"),
-    ("category: mobility", "category: flying", "dictionary-schema", "category: flying",
-     "Input should be"),
-    ("hazard_reason: discards", "hazard_note: discards", "dictionary-schema", "hazard_note",
-     "unknown field"),
-    ("label: {type: string, max_length: 80,", "label: {type: string,", "dictionary-schema",
-     "label: {type: string", "needs max_length"),
-    ("RESUMED:             {id: 0x0042", "RESUMED:             {id: 0x0041",
-     "dictionary-duplicate", "id: 0x0041", "id 0x0041 used by both"),
-    ('format: "posture {posture} reached"', 'format: "posture {posture.__class__} reached"',
-     "dictionary-schema", "posture {posture.__class__}", "must be a plain name"),
-    ("  rho: 0.05 ", "  rho: 1.5 ", "dictionary-schema", "rho: 1.5", "less than 1"),
-])
-def test_bad_dictionary_is_located(old: str, new: str, rule: str, needle: str,
-                                   message: str) -> None:
+@pytest.mark.parametrize(
+    ("old", "new", "rule", "needle", "message"),
+    [
+        (
+            "opcode: 0x0502",
+            "opcode: 0x0501",
+            "dictionary-duplicate",
+            "opcode: 0x0501",
+            "opcode 0x0501 used by both SET_DISTANCE_GOAL and SET_ARTICULATION",
+        ),
+        (
+            "kp: {type: float, min: 0.0, max: 2000.0",
+            "kp: {type: float, min: 0.0",
+            "dictionary-schema",
+            "kp: {type: float",
+            "needs both min and max",
+        ),
+        (
+            "{type: int, min: 1, max: 9, required: false, default: 5}",
+            "{type: int, min: 1, max: 9, required: false, default: 50}",
+            "dictionary-schema",
+            "priority:",
+            "default 50 is not a valid int",
+        ),
+        (
+            "enabled: {type: bool}",
+            "enabled: {type: bool, min: 0, max: 1}",
+            "dictionary-schema",
+            "enabled: {type: bool",
+            "cannot have min/max",
+        ),
+        (
+            "category: mobility",
+            "category: flying",
+            "dictionary-schema",
+            "category: flying",
+            "Input should be",
+        ),
+        (
+            "hazard_reason: discards",
+            "hazard_note: discards",
+            "dictionary-schema",
+            "hazard_note",
+            "unknown field",
+        ),
+        (
+            "label: {type: string, max_length: 80,",
+            "label: {type: string,",
+            "dictionary-schema",
+            "label: {type: string",
+            "needs max_length",
+        ),
+        (
+            "RESUMED:             {id: 0x0042",
+            "RESUMED:             {id: 0x0041",
+            "dictionary-duplicate",
+            "id: 0x0041",
+            "id 0x0041 used by both",
+        ),
+        (
+            'format: "posture {posture} reached"',
+            'format: "posture {posture.__class__} reached"',
+            "dictionary-schema",
+            "posture {posture.__class__}",
+            "must be a plain name",
+        ),
+        ("  rho: 0.05 ", "  rho: 1.5 ", "dictionary-schema", "rho: 1.5", "less than 1"),
+    ],
+)
+def test_bad_dictionary_is_located(
+    old: str, new: str, rule: str, needle: str, message: str
+) -> None:
     text = _edit(old, new)
     with pytest.raises(InputError) as exc:
         load_dictionary_text(text, "d.yaml")
@@ -183,8 +244,10 @@ def test_sha256_cannot_be_written() -> None:
 
 
 def test_one_precondition_posture_at_most() -> None:
-    text = _edit("      - {posture: STOWED, description: the body must rest still on the sled}",
-                 "      - {posture: STOWED}\n      - {posture: CROUCH}")
+    text = _edit(
+        "      - {posture: STOWED, description: the body must rest still on the sled}",
+        "      - {posture: STOWED}\n      - {posture: CROUCH}",
+    )
     with pytest.raises(InputError) as exc:
         load_dictionary_text(text, "d.yaml")
     (d,) = exc.value.diagnostics

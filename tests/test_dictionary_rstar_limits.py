@@ -21,8 +21,11 @@ def test_in_band_costs_keep_the_latch_at_the_largest_uplinkable_alpha(reference:
     # policy tests pin that); the dictionary's cap is what makes the property hold on board.
     k = load_dictionary().constants
     bounds = load_graph().lower_bounds()
-    agent = RStar(lower_bounds=bounds, reference=reference,
-                  config=RStarConfig(alpha=_alpha_max(), delta=k.delta, lam=k.lam, rho=k.rho))
+    agent = RStar(
+        lower_bounds=bounds,
+        reference=reference,
+        config=RStarConfig(alpha=_alpha_max(), delta=k.delta, lam=k.lam, rho=k.rho),
+    )
     for _ in range(5000):  # far past the ~1,100 steps q(a') needs to reach float resolution
         assert agent.update(bounds[reference] + 0.5 * k.delta) == reference
     assert agent.q[reference] < 0.0

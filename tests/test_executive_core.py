@@ -43,16 +43,23 @@ def _emitted_names() -> set[str]:
     for path in PKG.glob("*.py"):
         tree = ast.parse(path.read_text())
         for node in ast.walk(tree):
-            if (isinstance(node, ast.Attribute) and isinstance(node.value, ast.Name)
-                    and node.value.id == "Event"):
+            if (
+                isinstance(node, ast.Attribute)
+                and isinstance(node.value, ast.Name)
+                and node.value.id == "Event"
+            ):
                 found.add(node.attr)
-            if (isinstance(node, ast.Call) and isinstance(node.func, ast.Attribute)
-                    and node.func.attr in ("emit", "Emit") and node.args):
+            if (
+                isinstance(node, ast.Call)
+                and isinstance(node.func, ast.Attribute)
+                and node.func.attr in ("emit", "Emit")
+                and node.args
+            ):
                 first = node.args[0]
                 # The first argument is always an Event member, never a string from data.
                 assert isinstance(first, ast.Attribute) or (
-                    isinstance(first, ast.Name) and first.id in ("event",)), (
-                    f"{path.name}:{node.lineno}: emit with a non-Event first argument")
+                    isinstance(first, ast.Name) and first.id in ("event",)
+                ), f"{path.name}:{node.lineno}: emit with a non-Event first argument"
     return found
 
 
@@ -70,16 +77,16 @@ def test_telemetry_columns_are_declared_channels() -> None:
 
 
 def test_render_fills_plain_fields_only() -> None:
-    assert render("mode {mode} at {distance_m:.3f} m", {"mode": "DRIVE",
-                                                         "distance_m": 1.23456}) == (
-        "mode DRIVE at 1.235 m")
+    assert render(
+        "mode {mode} at {distance_m:.3f} m", {"mode": "DRIVE", "distance_m": 1.23456}
+    ) == ("mode DRIVE at 1.235 m")
     assert render("{missing} {x.__class__}", {"x": 1}) == "{missing} {x.__class__}"
 
 
 # -- decisions ------------------------------------------------------------------------------
 def test_unit_cost_golden() -> None:
     assert dec.unit_cost(1.2, 0.1, 0.005) == pytest.approx(12.0)
-    assert dec.unit_cost(1.2, 0.0, 0.005) == pytest.approx(240.0)    # no progress: ξ_min
+    assert dec.unit_cost(1.2, 0.0, 0.005) == pytest.approx(240.0)  # no progress: ξ_min
     assert dec.unit_cost(1.2, -0.05, 0.005) == pytest.approx(240.0)  # dragged back: ξ_min
 
 
@@ -111,14 +118,18 @@ def test_policy_effects_return_and_bound_golden() -> None:
     before = _view("INCHWORM", {"DRIVE": 0.5, "INCHWORM": 0.4, "SCULL": 0, "WALK": 0}, LB)
     after = _view("DRIVE", {"DRIVE": -0.1, "INCHWORM": 0.3, "SCULL": 0, "WALK": 0}, lb_after)
     effects = dec.policy_effects(before, after, reference="DRIVE", cost=25.0, distance_m=2.0)
-    assert [e.event for e in effects] == [Event.LOWER_BOUND_UPDATE, Event.MODE_SWITCH,
-                                          Event.RETURN_TO_REFERENCE]
+    assert [e.event for e in effects] == [
+        Event.LOWER_BOUND_UPDATE,
+        Event.MODE_SWITCH,
+        Event.RETURN_TO_REFERENCE,
+    ]
     assert effects[0].args["old"] == 45.0 and effects[0].args["new"] == 44.0
     # Between two non-reference modes: a switch, neither a release nor a return.
     b = _view("INCHWORM", before.q, LB)
     a = _view("SCULL", after.q, LB)
-    assert [e.event for e in dec.policy_effects(b, a, reference="DRIVE", cost=80.0,
-                                                distance_m=2.0)] == [Event.MODE_SWITCH]
+    assert [
+        e.event for e in dec.policy_effects(b, a, reference="DRIVE", cost=80.0, distance_m=2.0)
+    ] == [Event.MODE_SWITCH]
 
 
 def test_policy_effects_nothing_when_nothing_changed() -> None:
@@ -126,9 +137,8 @@ def test_policy_effects_nothing_when_nothing_changed() -> None:
     assert dec.policy_effects(v, v, reference="DRIVE", cost=12.5, distance_m=0.1) == ()
 
 
-@given(st.lists(st.floats(0.0, 400.0), min_size=1, max_size=120),
-       st.sampled_from(MODES))
-@example([12.0] * 3 + [240.0] * 30 + [45.0] * 60, "DRIVE")   # a release, then a return
+@given(st.lists(st.floats(0.0, 400.0), min_size=1, max_size=120), st.sampled_from(MODES))
+@example([12.0] * 3 + [240.0] * 30 + [45.0] * 60, "DRIVE")  # a release, then a return
 def test_effects_agree_with_policy_step_info(costs: list[float], reference: str) -> None:
     """The executive's events and the policy's own StepInfo tell the same story."""
     from rstar_exec.policy import RStar, RStarConfig
@@ -138,8 +148,12 @@ def test_effects_agree_with_policy_step_info(costs: list[float], reference: str)
         before = _view(agent.action, dict(agent.q), dict(agent.lower_bounds))
         info = agent.step(cost)
         after = _view(agent.action, dict(agent.q), dict(agent.lower_bounds))
-        kinds = {e.event for e in dec.policy_effects(before, after, reference=reference,
-                                                     cost=cost, distance_m=0.0)}
+        kinds = {
+            e.event
+            for e in dec.policy_effects(
+                before, after, reference=reference, cost=cost, distance_m=0.0
+            )
+        }
         assert (Event.MODE_SWITCH in kinds) == info.switched
         assert (Event.LATCH_RELEASE in kinds) == info.latch_released
         assert (Event.RETURN_TO_REFERENCE in kinds) == info.returned_to_reference
@@ -167,6 +181,7 @@ def test_check_outcome_classes() -> None:
         energy_j = None
         duration_s = 2.0
         fault = None
+
     assert fl.check_outcome(Partial(), "P").kind == "bad-measurement"
 
 
@@ -177,7 +192,7 @@ def test_no_progress_window_golden() -> None:
     mark, f = fl.check_progress(mark, 100.0, 0.06, 0.05, 120.0)
     assert f is None and mark == fl.ProgressMark(100.0, 0.06)
     mark, f = fl.check_progress(mark, 220.0, 0.10, 0.05, 120.0)
-    assert f is None                                   # exactly the window: not yet
+    assert f is None  # exactly the window: not yet
     _, f = fl.check_progress(mark, 220.5, 0.10, 0.05, 120.0)
     assert f is not None and f.kind == "no-progress"
 
@@ -204,7 +219,7 @@ def test_goal_reached_despite_float_sums() -> None:
     d = 0.0
     for _ in range(10):
         d += 0.1
-    assert d < 1.0 and dec.traverse_done(d, 1.0)          # 0.9999999999999999 is 1 m
+    assert d < 1.0 and dec.traverse_done(d, 1.0)  # 0.9999999999999999 is 1 m
     assert not dec.traverse_done(0.999, 1.0)
 
 
@@ -213,10 +228,13 @@ def _emission_sites() -> list[tuple[str, int, str, set[str]]]:
     sites = []
     for path in PKG.glob("*.py"):
         for node in ast.walk(ast.parse(path.read_text())):
-            if not (isinstance(node, ast.Call) and node.args
-                    and isinstance(node.args[0], ast.Attribute)
-                    and isinstance(node.args[0].value, ast.Name)
-                    and node.args[0].value.id == "Event"):
+            if not (
+                isinstance(node, ast.Call)
+                and node.args
+                and isinstance(node.args[0], ast.Attribute)
+                and isinstance(node.args[0].value, ast.Name)
+                and node.args[0].value.id == "Event"
+            ):
                 continue
             keys = {k.arg for k in node.keywords if k.arg}
             if len(node.args) > 1 and isinstance(node.args[1], ast.Dict):

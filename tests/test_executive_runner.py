@@ -39,11 +39,20 @@ class BrokenPlant(SurrogatePlant):
         return super().execute(primitive)
 
 
-def run(tmp: Path, body: str, *, scenario: str = "flat", plant_mode: str | None = None,
-        seed: int = 0, state: Path | None = None, k: int = 1) -> session.SolReport:
+def run(
+    tmp: Path,
+    body: str,
+    *,
+    scenario: str = "flat",
+    plant_mode: str | None = None,
+    seed: int = 0,
+    state: Path | None = None,
+    k: int = 1,
+) -> session.SolReport:
     seq = tmp / "seq.yaml"
-    seq.write_text("sequence: t\nsol: 7\ndictionary: {name: robosimian, version: 1}\n"
-                   "commands:\n" + body)
+    seq.write_text(
+        "sequence: t\nsol: 7\ndictionary: {name: robosimian, version: 1}\ncommands:\n" + body
+    )
     result = check_file(seq, DICT, GRAPH)
     assert result.plan is not None, result.diagnostics
     world = load_scenario(scenario)
@@ -53,11 +62,24 @@ def run(tmp: Path, body: str, *, scenario: str = "flat", plant_mode: str | None 
         if plant_mode is None:
             return SurrogatePlant(world, GRAPH, rng, posture=posture)
         return BrokenPlant(world, GRAPH, rng, posture=posture, mode=plant_mode, k=k)
-    req = session.SolRequest(sequence_sha256=session.file_sha256(seq), plant="surrogate",
-                             scenario=scenario, seed=seed, out_dir=tmp / "out",
-                             state_path=state, plot=False)
-    return session.run_sol(plan=result.plan, dictionary=DICT, graph=GRAPH, request=req,
-                           loaded=session.open_state(state, DICT.sha256), make_plant=make)
+
+    req = session.SolRequest(
+        sequence_sha256=session.file_sha256(seq),
+        plant="surrogate",
+        scenario=scenario,
+        seed=seed,
+        out_dir=tmp / "out",
+        state_path=state,
+        plot=False,
+    )
+    return session.run_sol(
+        plan=result.plan,
+        dictionary=DICT,
+        graph=GRAPH,
+        request=req,
+        loaded=session.open_state(state, DICT.sha256),
+        make_plant=make,
+    )
 
 
 TRAVERSE = "  - cmd: TRAVERSE\n    args: {distance_m: 1.0, mode: DRIVE}\n"
@@ -91,7 +113,7 @@ def test_stop_ends_the_sequence_with_exit_0(tmp_path: Path) -> None:
 
 
 def test_precondition_posture_is_reached_first(tmp_path: Path) -> None:
-    body = (TRAVERSE + "  - cmd: IMU_CALIBRATE\n    args: {duration_s: 30.0}\n")
+    body = TRAVERSE + "  - cmd: IMU_CALIBRATE\n    args: {duration_s: 30.0}\n"
     report = run(tmp_path, body)
     assert report.exit_code == 0
     assert report.summary["final_state"]["posture"] == "STOWED"
@@ -101,14 +123,16 @@ def test_precondition_posture_is_reached_first(tmp_path: Path) -> None:
 
 
 def test_params_and_bounds_commands_take_effect(tmp_path: Path) -> None:
-    body = ("  - cmd: RSTAR_SET_PARAMS\n    args: {lambda: 9.0}\n"
-            "  - cmd: RSTAR_SET_LOWER_BOUND\n    args: {mode: WALK, value_j_per_m: 130.0}\n"
-            + TRAVERSE)
+    body = (
+        "  - cmd: RSTAR_SET_PARAMS\n    args: {lambda: 9.0}\n"
+        "  - cmd: RSTAR_SET_LOWER_BOUND\n    args: {mode: WALK, value_j_per_m: 130.0}\n" + TRAVERSE
+    )
     report = run(tmp_path, body)
     assert report.summary["final_state"]["params"]["lam"] == 9.0
     assert report.summary["final_state"]["lower_bounds"]["WALK"] == 130.0
-    rows = [r for r in read_telemetry(tmp_path / "out" / "telemetry.csv")
-            if r["kind"] == "mobility"]
+    rows = [
+        r for r in read_telemetry(tmp_path / "out" / "telemetry.csv") if r["kind"] == "mobility"
+    ]
     # Latched (eq. 15) with λ = 9: q(DRIVE) starts at -9 and, within δ, decays toward 0.
     q0 = float(rows[0]["q_DRIVE"])
     assert q0 == pytest.approx(-9.0 * 0.9)
@@ -116,18 +140,22 @@ def test_params_and_bounds_commands_take_effect(tmp_path: Path) -> None:
 
 
 def test_books_balance_and_transitions_are_not_fed_to_update(tmp_path: Path) -> None:
-    report = run(tmp_path, "  - cmd: TRAVERSE\n    args: {distance_m: 3.0, mode: DRIVE}\n",
-                 scenario="slip-rope", seed=1)
+    report = run(
+        tmp_path,
+        "  - cmd: TRAVERSE\n    args: {distance_m: 3.0, mode: DRIVE}\n",
+        scenario="slip-rope",
+        seed=1,
+    )
     s = report.summary
     assert s["mode_switches"] >= 1
     rows = read_telemetry(tmp_path / "out" / "telemetry.csv")
     energies = [float(r["energy_j"]) for r in rows]
-    assert energies == sorted(energies)                      # energy only accumulates
+    assert energies == sorted(energies)  # energy only accumulates
     assert energies[-1] == pytest.approx(s["energy_j"])
     mobility = [r for r in rows if r["kind"] == "mobility"]
     transitions = [r for r in rows if r["kind"] == "transition"]
     assert all(r["cost_j_per_m"] for r in mobility)
-    assert not any(r["cost_j_per_m"] for r in transitions)   # never a cost fed to R*
+    assert not any(r["cost_j_per_m"] for r in transitions)  # never a cost fed to R*
     assert len(mobility) == s["unit_steps"] == sum(m["steps"] for m in s["by_mode"].values())
     # Every switch is followed by the graph's path between the two modes' postures.
     events = read_events(tmp_path / "out" / "events.jsonl")
@@ -135,23 +163,30 @@ def test_books_balance_and_transitions_are_not_fed_to_update(tmp_path: Path) -> 
         if e["event"] == "MODE_SWITCH":
             nxt = next(x for x in events[i:] if x["event"] == "POSTURE_REACHED")
             assert nxt["args"]["posture"] == GRAPH.mode_posture(e["args"]["to_mode"])
-            path = GRAPH.shortest_path(GRAPH.mode_posture(e["args"]["from_mode"]),
-                                       GRAPH.mode_posture(e["args"]["to_mode"]))
+            path = GRAPH.shortest_path(
+                GRAPH.mode_posture(e["args"]["from_mode"]), GRAPH.mode_posture(e["args"]["to_mode"])
+            )
             assert nxt["args"]["primitives"] == list(path.names)
 
 
 def test_every_event_message_is_fully_rendered(tmp_path: Path) -> None:
-    body = ("  - cmd: RSTAR_SET_PARAMS\n    args: {alpha: 0.2}\n" + TRAVERSE
-            + "  - cmd: DOWNLINK\n    args: {product: ALL, priority: 2}\n")
+    body = (
+        "  - cmd: RSTAR_SET_PARAMS\n    args: {alpha: 0.2}\n"
+        + TRAVERSE
+        + "  - cmd: DOWNLINK\n    args: {product: ALL, priority: 2}\n"
+    )
     run(tmp_path, body, scenario="slip-rope")
     (tmp_path / "b").mkdir()
-    run(tmp_path / "b", "  - cmd: TRAVERSE\n    args: {distance_m: 3.0, mode: DRIVE}\n",
-        scenario="locked-wheel")
+    run(
+        tmp_path / "b",
+        "  - cmd: TRAVERSE\n    args: {distance_m: 3.0, mode: DRIVE}\n",
+        scenario="locked-wheel",
+    )
     for out in (tmp_path / "out", tmp_path / "b" / "out"):
         events = read_events(out / "events.jsonl")
         assert len({e["event"] for e in events}) >= 6
         for e in events:
-            assert "{" not in e["message"], e                  # every format field supplied
+            assert "{" not in e["message"], e  # every format field supplied
 
 
 def test_unrestorable_plant_snapshot_restarts_the_sol(tmp_path: Path) -> None:
@@ -180,6 +215,7 @@ def test_a_bug_in_a_handler_still_safes_the_robot(tmp_path: Path, monkeypatch) -
 
     def broken(ex, step):  # noqa: ANN001, ANN202
         raise ZeroDivisionError("a bug")
+
     monkeypatch.setitem(handlers.HANDLERS["system"], "DOWNLINK", broken)
     report = run(tmp_path, TRAVERSE + "  - cmd: DOWNLINK\n")
     assert report.exit_code == 3

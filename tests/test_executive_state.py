@@ -20,13 +20,18 @@ PARAMS = S.Params(alpha=0.1, delta=3.0, lam=5.0, rho=0.05)
 
 
 def payload(bounds: dict[str, float] | None = None, sha: str = SHA) -> S.Payload:
-    return S.Payload(dictionary=S.DictionaryPin(name="robosimian", version=1, sha256=sha),
-                     lower_bounds=bounds or {"DRIVE": 12.0, "INCHWORM": 45.0},
-                     params=PARAMS)
+    return S.Payload(
+        dictionary=S.DictionaryPin(name="robosimian", version=1, sha256=sha),
+        lower_bounds=bounds or {"DRIVE": 12.0, "INCHWORM": 45.0},
+        params=PARAMS,
+    )
 
 
-bounds_st = st.dictionaries(st.sampled_from(["DRIVE", "INCHWORM", "SCULL", "WALK"]),
-                            st.floats(1e-3, 1e6, allow_nan=False), min_size=1)
+bounds_st = st.dictionaries(
+    st.sampled_from(["DRIVE", "INCHWORM", "SCULL", "WALK"]),
+    st.floats(1e-3, 1e6, allow_nan=False),
+    min_size=1,
+)
 
 
 @given(bounds_st)
@@ -34,7 +39,7 @@ def test_round_trip_is_exact(bounds: dict[str, float]) -> None:
     p = payload(bounds)
     back = S.decode_state(S.encode_state(p), SHA)
     assert isinstance(back, S.Loaded) and back.payload == p
-    assert back.payload.lower_bounds == bounds          # floats round-trip bit for bit
+    assert back.payload.lower_bounds == bounds  # floats round-trip bit for bit
 
 
 @given(st.integers(0, 400), st.integers(1, 255))
@@ -56,8 +61,7 @@ def test_refusal_reasons() -> None:
     good = json.loads(S.encode_state(payload()))
     assert S.decode_state(b"\xff\xfe", SHA).reason == "not-json"
     assert S.decode_state(b"[1, 2]", SHA).reason == "bad-envelope"
-    assert S.decode_state(json.dumps(good | {"version": 2}).encode(), SHA).reason == (
-        "bad-version")
+    assert S.decode_state(json.dumps(good | {"version": 2}).encode(), SHA).reason == ("bad-version")
     tampered = json.loads(json.dumps(good))
     tampered["payload"]["lower_bounds"]["DRIVE"] = 1.0
     assert S.decode_state(json.dumps(tampered).encode(), SHA).reason == "bad-checksum"
@@ -79,7 +83,7 @@ def test_read_missing_and_write_state(tmp_path: Path) -> None:
     S.write_state(path, payload())
     S.write_state(path, payload({"DRIVE": 11.0}))
     assert S.read_state(path, SHA).payload.lower_bounds == {"DRIVE": 11.0}
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["state.json"]   # no temp left
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["state.json"]  # no temp left
 
 
 def test_event_log_appends_and_cuts_a_torn_record(tmp_path: Path) -> None:
@@ -88,11 +92,10 @@ def test_event_log_appends_and_cuts_a_torn_record(tmp_path: Path) -> None:
     log.emit(Event.RESUMED, {"index": 4}, time_s=1.5, cmd_index=4)
     log.close()
     with path.open("a") as fh:
-        fh.write('{"seq": 1, "event": "CMD_DISP')          # a kill mid-write
+        fh.write('{"seq": 1, "event": "CMD_DISP')  # a kill mid-write
     log = EventLog(path, DICT.events, sol=3)
     assert log.seq == 1
-    rec = log.emit(Event.DOWNLINK, {"product": "SUMMARY", "priority": 5}, time_s=2.0,
-                   cmd_index=5)
+    rec = log.emit(Event.DOWNLINK, {"product": "SUMMARY", "priority": 5}, time_s=2.0, cmd_index=5)
     log.close()
     events = read_events(path)
     assert [e["seq"] for e in events] == [0, 1]
@@ -111,8 +114,12 @@ def test_event_log_refuses_undeclared(tmp_path: Path) -> None:
 
 def test_nan_in_event_args_becomes_null(tmp_path: Path) -> None:
     log = EventLog(tmp_path / "e.jsonl", DICT.events)
-    log.emit(Event.FAULT, {"code": "bad-measurement", "detail": "x", "v": float("nan")},
-             time_s=0.0, cmd_index=1)
+    log.emit(
+        Event.FAULT,
+        {"code": "bad-measurement", "detail": "x", "v": float("nan")},
+        time_s=0.0,
+        cmd_index=1,
+    )
     log.close()
     assert read_events(tmp_path / "e.jsonl")[0]["args"]["v"] is None
 
@@ -123,7 +130,7 @@ def test_telemetry_header_once_and_torn_row_cut(tmp_path: Path) -> None:
     w.write({"a": 1, "b": float("nan")})
     w.close()
     with path.open("a") as fh:
-        fh.write("2,")                                      # torn row
+        fh.write("2,")  # torn row
     w = TelemetryWriter(path, ("a", "b"))
     w.write({"a": 3})
     w.close()

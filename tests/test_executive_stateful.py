@@ -74,16 +74,31 @@ def _command() -> st.SearchStrategy[str]:
     mode = st.sampled_from(MODES)
     dist = st.sampled_from([0.1, 0.2, 0.3, 0.5])
     return st.one_of(
-        st.builds(lambda m, d: f"  - cmd: TRAVERSE\n    args: {{distance_m: {d}, mode: {m}}}\n",
-                  mode, dist),
-        st.builds(lambda m, d: f"  - cmd: SET_DISTANCE_GOAL\n    args: {{mode: {m}, "
-                               f"distance_m: {d}}}\n", mode, dist),
-        st.builds(lambda p: f"  - cmd: GOTO_POSTURE\n    args: {{posture: {p}}}\n",
-                  st.sampled_from(POSTURES)),
-        st.builds(lambda m, v: f"  - cmd: RSTAR_SET_LOWER_BOUND\n    args: {{mode: {m}, "
-                               f"value_j_per_m: {v}}}\n", mode, st.sampled_from([10.0, 50.0])),
-        st.builds(lambda a: f"  - cmd: RSTAR_SET_PARAMS\n    args: {{alpha: {a}}}\n",
-                  st.sampled_from([0.05, 0.2])),
+        st.builds(
+            lambda m, d: f"  - cmd: TRAVERSE\n    args: {{distance_m: {d}, mode: {m}}}\n",
+            mode,
+            dist,
+        ),
+        st.builds(
+            lambda m, d: f"  - cmd: SET_DISTANCE_GOAL\n    args: {{mode: {m}, distance_m: {d}}}\n",
+            mode,
+            dist,
+        ),
+        st.builds(
+            lambda p: f"  - cmd: GOTO_POSTURE\n    args: {{posture: {p}}}\n",
+            st.sampled_from(POSTURES),
+        ),
+        st.builds(
+            lambda m, v: (
+                f"  - cmd: RSTAR_SET_LOWER_BOUND\n    args: {{mode: {m}, value_j_per_m: {v}}}\n"
+            ),
+            mode,
+            st.sampled_from([10.0, 50.0]),
+        ),
+        st.builds(
+            lambda a: f"  - cmd: RSTAR_SET_PARAMS\n    args: {{alpha: {a}}}\n",
+            st.sampled_from([0.05, 0.2]),
+        ),
         st.just("  - cmd: WAIT\n    args: {duration_s: 5.0}\n"),
         st.just("  - cmd: DOWNLINK\n"),
         st.just("  - cmd: SET_ARTICULATION\n    args: {enabled: true}\n"),
@@ -100,7 +115,7 @@ class ExecutiveMachine(RuleBasedStateMachine):
         self.sol = 0
         self.seen: list = []
         self.logs: dict[Path, bytes] = {}
-        self.pending: dict | None = None     # an interrupted sol waiting for its restart
+        self.pending: dict | None = None  # an interrupted sol waiting for its restart
 
     def teardown(self) -> None:
         shutil.rmtree(self.tmp, ignore_errors=True)
@@ -109,25 +124,51 @@ class ExecutiveMachine(RuleBasedStateMachine):
     def _plan(self, commands: list[str]):  # noqa: ANN202
         self.sol += 1
         path = self.tmp / f"seq-{self.sol}.yaml"
-        path.write_text(f"sequence: sm-{self.sol}\nsol: {self.sol}\n"
-                        f"dictionary: {{name: robosimian, version: 1}}\ncommands:\n"
-                        + "".join(commands))
+        path.write_text(
+            f"sequence: sm-{self.sol}\nsol: {self.sol}\n"
+            f"dictionary: {{name: robosimian, version: 1}}\ncommands:\n" + "".join(commands)
+        )
         result = check_file(path, DICT, GRAPH)
         return path, result.plan
 
-    def _run(self, seq: Path, plan, out: Path, seed: int, state: Path,  # noqa: ANN001
-             inject: tuple[str, int] | None) -> session.SolReport | None:
-        req = session.SolRequest(sequence_sha256=session.file_sha256(seq), plant="surrogate",
-                                 scenario="slip-rope-noisy", seed=seed, out_dir=out,
-                                 state_path=state, plot=False)
+    def _run(
+        self,
+        seq: Path,
+        plan,
+        out: Path,
+        seed: int,
+        state: Path,  # noqa: ANN001
+        inject: tuple[str, int] | None,
+    ) -> session.SolReport | None:
+        req = session.SolRequest(
+            sequence_sha256=session.file_sha256(seq),
+            plant="surrogate",
+            scenario="slip-rope-noisy",
+            seed=seed,
+            out_dir=out,
+            state_path=state,
+            plot=False,
+        )
 
         def make(s: int, posture: str) -> RecordingPlant:
-            return RecordingPlant(SCENARIO, GRAPH, np.random.default_rng(s), inject=inject,
-                                  seen=self.seen, posture=posture)
+            return RecordingPlant(
+                SCENARIO,
+                GRAPH,
+                np.random.default_rng(s),
+                inject=inject,
+                seen=self.seen,
+                posture=posture,
+            )
+
         try:
-            return session.run_sol(plan=plan, dictionary=DICT, graph=GRAPH, request=req,
-                                   loaded=session.open_state(state, DICT.sha256),
-                                   make_plant=make)
+            return session.run_sol(
+                plan=plan,
+                dictionary=DICT,
+                graph=GRAPH,
+                request=req,
+                loaded=session.open_state(state, DICT.sha256),
+                make_plant=make,
+            )
         except PowerLoss:
             return None
 
@@ -137,17 +178,21 @@ class ExecutiveMachine(RuleBasedStateMachine):
         return dict(S.read_state(self.state, DICT.sha256).payload.lower_bounds)
 
     # -- rules ---------------------------------------------------------------------------
-    @rule(commands=st.lists(_command(), min_size=1, max_size=5),
-          inject=st.none() | st.tuples(
-              st.sampled_from(["nan-power", "locked-wheel", "joint-tracking", "power-loss"]),
-              st.integers(1, 4)),
-          seed=st.integers(0, 3))
+    @rule(
+        commands=st.lists(_command(), min_size=1, max_size=5),
+        inject=st.none()
+        | st.tuples(
+            st.sampled_from(["nan-power", "locked-wheel", "joint-tracking", "power-loss"]),
+            st.integers(1, 4),
+        ),
+        seed=st.integers(0, 3),
+    )
     def uplink(self, commands: list[str], inject: tuple[str, int] | None, seed: int) -> None:
         # An interrupted sol still pending is abandoned: ground uplinks a new sequence,
         # which starts afresh (the learned bounds of the last checkpoint are kept).
         self.pending = None
         seq, plan = self._plan(commands)
-        if plan is None:       # the validator refused it (flight rules): nothing ran
+        if plan is None:  # the validator refused it (flight rules): nothing ran
             event("refused by the validator")
             return
         before = self.state.read_bytes() if self.state.exists() else None
@@ -160,8 +205,7 @@ class ExecutiveMachine(RuleBasedStateMachine):
             assert all(after[m] <= bounds_before[m] for m in MODES)
         if report is None:
             event("power loss mid-sol")
-            self.pending = {"seq": seq, "plan": plan, "out": out, "seed": seed,
-                            "before": before}
+            self.pending = {"seq": seq, "plan": plan, "out": out, "seed": seed, "before": before}
             return
         self._check_report(report, plan, out)
         event(f"sol ended {report.summary['status']}")
@@ -216,7 +260,7 @@ class ExecutiveMachine(RuleBasedStateMachine):
             assert now.startswith(old[: old.rfind(b"\n") + 1])
             self.logs[path] = now
             seqs = [e["seq"] for e in read_events(path)]
-            assert seqs == list(range(len(seqs)))        # numbered without gaps, across restarts
+            assert seqs == list(range(len(seqs)))  # numbered without gaps, across restarts
 
     @invariant()
     def robot_in_graph_postures_and_mobility_in_mode_posture(self) -> None:
@@ -231,6 +275,5 @@ class ExecutiveMachine(RuleBasedStateMachine):
             assert isinstance(S.read_state(self.state, DICT.sha256), S.Loaded)
 
 
-ExecutiveMachine.TestCase.settings = settings(max_examples=25, stateful_step_count=8,
-                                              deadline=None)
+ExecutiveMachine.TestCase.settings = settings(max_examples=25, stateful_step_count=8, deadline=None)
 TestExecutiveMachine = ExecutiveMachine.TestCase

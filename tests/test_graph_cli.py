@@ -23,26 +23,41 @@ def run(argv, capsys):
 
 def test_path_in_a_real_subprocess():
     rstar = shutil.which("rstar") or str(Path(sys.executable).parent / "rstar")
-    done = subprocess.run([rstar, "graph", "path", "DRIVE_STANCE", "WALK_STANCE"],
-                          capture_output=True, text=True, timeout=60, check=False)
+    done = subprocess.run(
+        [rstar, "graph", "path", "DRIVE_STANCE", "WALK_STANCE"],
+        capture_output=True,
+        text=True,
+        timeout=60,
+        check=False,
+    )
     assert done.returncode == 0, done.stderr
     lines = done.stdout.splitlines()
     assert lines[0] == "DRIVE_STANCE -> WALK_STANCE by energy: 2 primitives"
     assert "DRIVE_TO_HIGH" in lines[1] and "HIGH_TO_WALK" in lines[2]
     assert lines[3].split() == ["total", "1479.000", "J", "11.000", "s"]
-    done = subprocess.run([rstar, "graph", "path", "NOPE", "WALK_STANCE"],
-                          capture_output=True, text=True, timeout=60, check=False)
+    done = subprocess.run(
+        [rstar, "graph", "path", "NOPE", "WALK_STANCE"],
+        capture_output=True,
+        text=True,
+        timeout=60,
+        check=False,
+    )
     assert done.returncode == 1
     assert "unknown posture 'NOPE'" in done.stderr and "Traceback" not in done.stderr
 
 
 def test_path_json_and_duration(capsys):
-    code, out, _ = run(["graph", "path", "WALK_STANCE", "STOWED", "--by", "duration",
-                        "--format", "json"], capsys)
+    code, out, _ = run(
+        ["graph", "path", "WALK_STANCE", "STOWED", "--by", "duration", "--format", "json"], capsys
+    )
     assert code == 0
     body = json.loads(out)
     assert [p["name"] for p in body["primitives"]] == [
-        "WALK_TO_HIGH", "HIGH_TO_DRIVE", "DRIVE_TO_CROUCH", "STOW"]
+        "WALK_TO_HIGH",
+        "HIGH_TO_DRIVE",
+        "DRIVE_TO_CROUCH",
+        "STOW",
+    ]
     assert body["duration_s"] == 28.0 and body["energy_j"] == 3246.0 and body["by"] == "duration"
 
 
@@ -52,8 +67,17 @@ def test_path_accepts_mode_names(capsys):
 
 
 def test_unreachable_pair_is_exit_1(capsys):
-    code, _, err = run(["graph", "path", "WALK_STANCE", "STOWED", "--graph",
-                        str(DATA / "bad_graphs" / "no_return.yaml")], capsys)
+    code, _, err = run(
+        [
+            "graph",
+            "path",
+            "WALK_STANCE",
+            "STOWED",
+            "--graph",
+            str(DATA / "bad_graphs" / "no_return.yaml"),
+        ],
+        capsys,
+    )
     assert code == 1 and "graph-no-return" in err  # the graph itself is refused
 
 
@@ -98,8 +122,10 @@ def test_dot_png_when_graphviz_is_installed(capsys, tmp_path):
 def test_check_command(capsys):
     code, out, _ = run(["graph", "check", str(DATA / "mini_graph.yaml")], capsys)
     assert code == 0 and out == ""
-    code, out, _ = run(["graph", "check", "--format", "json",
-                        str(DATA / "bad_graphs" / "zero_cost_cycle.yaml")], capsys)
+    code, out, _ = run(
+        ["graph", "check", "--format", "json", str(DATA / "bad_graphs" / "zero_cost_cycle.yaml")],
+        capsys,
+    )
     assert code == 1
     assert [d["rule"] for d in json.loads(out)] == ["graph-zero-cost-cycle"]
 
@@ -112,6 +138,14 @@ def test_unwritable_out_is_a_clean_error(capsys, tmp_path):
 def test_check_against_a_dictionary(capsys):
     from rstar_exec.dictionary import DEFAULT_DICTIONARY_PATH
 
-    code, out, _ = run(["graph", "check", str(DATA / "mini_graph.yaml"), "--dictionary",
-                        str(DEFAULT_DICTIONARY_PATH)], capsys)
+    code, out, _ = run(
+        [
+            "graph",
+            "check",
+            str(DATA / "mini_graph.yaml"),
+            "--dictionary",
+            str(DEFAULT_DICTIONARY_PATH),
+        ],
+        capsys,
+    )
     assert code == 1 and "graph-dict-no-mobility" in out and "INCHWORM" in out

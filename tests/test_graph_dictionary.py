@@ -31,13 +31,17 @@ def test_a_small_graph_misses_modes_and_postures():
     assert ("graph-dict-no-mobility", "DRIVE") not in errors
     assert ("graph-dict-unknown-posture", "CROUCH") in errors
     assert ("graph-dict-unknown-posture", "STOWED") not in errors
-    assert all(d.path == str(DATA / "mini_graph.yaml") and d.line == 4 for d in found
-               if d.rule.startswith("graph-dict-no"))
+    assert all(
+        d.path == str(DATA / "mini_graph.yaml") and d.line == 4
+        for d in found
+        if d.rule.startswith("graph-dict-no")
+    )
 
 
 def test_a_new_traverse_mode_needs_a_primitive(shipped_text):
-    text = shipped_text.replace("values: [DRIVE, INCHWORM, SCULL, WALK]",
-                                "values: [DRIVE, INCHWORM, SCULL, WALK, ROLL]", 1)
+    text = shipped_text.replace(
+        "values: [DRIVE, INCHWORM, SCULL, WALK]", "values: [DRIVE, INCHWORM, SCULL, WALK, ROLL]", 1
+    )
     assert text != shipped_text
     found = check_against_dictionary(load_graph(), load_dictionary_text(text))
     assert [(d.rule, d.severity) for d in found] == [("graph-dict-no-mobility", "error")]
@@ -45,8 +49,11 @@ def test_a_new_traverse_mode_needs_a_primitive(shipped_text):
 
 
 def test_a_precondition_posture_must_exist(shipped_text):
-    text = shipped_text.replace("- {posture: STOWED, description: the body must rest still",
-                                "- {posture: KNEEL, description: the body must rest still", 1)
+    text = shipped_text.replace(
+        "- {posture: STOWED, description: the body must rest still",
+        "- {posture: KNEEL, description: the body must rest still",
+        1,
+    )
     assert text != shipped_text
     found = check_against_dictionary(load_graph(), load_dictionary_text(text))
     assert [d.rule for d in found] == ["graph-dict-unknown-posture"]
@@ -54,9 +61,12 @@ def test_a_precondition_posture_must_exist(shipped_text):
 
 
 def test_order_and_unnamed_posture_are_warnings(shipped_text):
-    text = shipped_text.replace("values: [DRIVE, INCHWORM, SCULL, WALK]",
-                                "values: [INCHWORM, DRIVE, SCULL, WALK]", 1)
+    text = shipped_text.replace(
+        "values: [DRIVE, INCHWORM, SCULL, WALK]", "values: [INCHWORM, DRIVE, SCULL, WALK]", 1
+    )
     text = text.replace("values: [STOWED, CROUCH, HIGH_STANCE,", "values: [STOWED, HIGH_STANCE,")
     found = check_against_dictionary(load_graph(), load_dictionary_text(text))
     assert sorted((d.rule, d.severity) for d in found) == [
-        ("graph-dict-mode-order", "warning"), ("graph-dict-unnamed-posture", "warning")]
+        ("graph-dict-mode-order", "warning"),
+        ("graph-dict-unnamed-posture", "warning"),
+    ]

@@ -20,20 +20,33 @@ def posture(name, **kw):
 
 
 def transition(name, a, b, energy, duration):
-    return Primitive(name=name, kind="transition", from_posture=a, to_posture=b,
-                     energy_j=energy, duration_s=duration)
+    return Primitive(
+        name=name,
+        kind="transition",
+        from_posture=a,
+        to_posture=b,
+        energy_j=energy,
+        duration_s=duration,
+    )
 
 
 @st.composite
 def random_graphs(draw, integer=True):
     n = draw(st.integers(2, 6))
     names = [f"P{i}" for i in range(n)]
-    figure = (st.integers(1, 4).map(float) if integer
-              else st.floats(0.01, 100.0, allow_nan=False, allow_infinity=False))
-    edges = draw(st.lists(st.tuples(st.sampled_from(names), st.sampled_from(names),
-                                    figure, figure), min_size=n, max_size=16))
-    prims = [transition(f"E{i:02d}", a, b, e, d)
-             for i, (a, b, e, d) in enumerate(edges) if a != b]
+    figure = (
+        st.integers(1, 4).map(float)
+        if integer
+        else st.floats(0.01, 100.0, allow_nan=False, allow_infinity=False)
+    )
+    edges = draw(
+        st.lists(
+            st.tuples(st.sampled_from(names), st.sampled_from(names), figure, figure),
+            min_size=n,
+            max_size=16,
+        )
+    )
+    prims = [transition(f"E{i:02d}", a, b, e, d) for i, (a, b, e, d) in enumerate(edges) if a != b]
     graph = FeasibilityGraph("random", 1, (), [posture(x) for x in names], prims)
     return graph, names, prims
 
@@ -131,9 +144,12 @@ def test_validation_reachability_matches_brute_force(case):
 
 def test_tie_break_is_fewer_hops_then_names():
     ps = [posture(x) for x in "ABCD"]
-    prims = [transition("Z_DIRECT", "A", "D", 2.0, 1.0),
-             transition("A_AB", "A", "B", 1.0, 1.0), transition("A_BD", "B", "D", 1.0, 1.0),
-             transition("Y_DIRECT", "A", "D", 2.0, 1.0)]
+    prims = [
+        transition("Z_DIRECT", "A", "D", 2.0, 1.0),
+        transition("A_AB", "A", "B", 1.0, 1.0),
+        transition("A_BD", "B", "D", 1.0, 1.0),
+        transition("Y_DIRECT", "A", "D", 2.0, 1.0),
+    ]
     g = FeasibilityGraph("t", 1, (), ps, prims)
     # three paths of 2 J: one hop beats two; between the two one-hop edges, Y < Z
     assert g.shortest_path("A", "D").names == ("Y_DIRECT",)
@@ -144,9 +160,13 @@ def test_tie_on_names_between_equal_length_paths():
     # Found by a random search against a planner that ignored the name tie-break:
     # two 2-hop paths P0 -> P4 of 4 J; (E00, E05) sorts before (E04, E02).
     ps = [posture(f"P{i}") for i in range(5)]
-    prims = [transition("E00", "P0", "P2", 2.0, 1.0), transition("E01", "P4", "P1", 2.0, 1.0),
-             transition("E02", "P1", "P4", 3.0, 1.0), transition("E04", "P0", "P1", 1.0, 1.0),
-             transition("E05", "P2", "P4", 2.0, 1.0)]
+    prims = [
+        transition("E00", "P0", "P2", 2.0, 1.0),
+        transition("E01", "P4", "P1", 2.0, 1.0),
+        transition("E02", "P1", "P4", 3.0, 1.0),
+        transition("E04", "P0", "P1", 1.0, 1.0),
+        transition("E05", "P2", "P4", 2.0, 1.0),
+    ]
     g = FeasibilityGraph("t", 1, (), ps, prims)
     assert g.shortest_path("P0", "P4").names == ("E00", "E05")
 
@@ -159,5 +179,4 @@ def test_transition_matrix_agrees_with_shortest_path():
         for (a, b), path in g.transition_matrix(weight=weight).items():
             assert path == g.shortest_path(g.mode_posture(a), g.mode_posture(b), weight)
     sub = g.transition_matrix(["WALK", "DRIVE"])
-    assert set(sub) == {("WALK", "WALK"), ("WALK", "DRIVE"), ("DRIVE", "WALK"),
-                        ("DRIVE", "DRIVE")}
+    assert set(sub) == {("WALK", "WALK"), ("WALK", "DRIVE"), ("DRIVE", "WALK"), ("DRIVE", "DRIVE")}

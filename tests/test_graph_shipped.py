@@ -23,7 +23,7 @@ def graph():
 
 def limbs(joints):
     """Split 32 targets into FR, RR, RL, FL limbs of 8."""
-    return [joints[i * 8:(i + 1) * 8] for i in range(4)]
+    return [joints[i * 8 : (i + 1) * 8] for i in range(4)]
 
 
 def test_shipped_file_has_no_diagnostics():
@@ -33,15 +33,32 @@ def test_shipped_file_has_no_diagnostics():
 def test_vocabulary(graph):
     assert graph.modes == MODES
     assert graph.safe_posture == "STOWED"
-    assert {"STOWED", "DRIVE_STANCE", "INCHWORM_STANCE", "SCULL_STANCE",
-            "WALK_STANCE", "CROUCH", "HIGH_STANCE"} <= set(graph.postures)
+    assert {
+        "STOWED",
+        "DRIVE_STANCE",
+        "INCHWORM_STANCE",
+        "SCULL_STANCE",
+        "WALK_STANCE",
+        "CROUCH",
+        "HIGH_STANCE",
+    } <= set(graph.postures)
     assert [m for m in MODES if graph.mode_posture(m)] == list(MODES)
     assert graph.mode_posture("DRIVE") == "DRIVE_STANCE"
     assert graph.mode_posture("SCULL") == "SCULL_STANCE"
 
 
-@pytest.mark.parametrize("name", ["STOWED", "CROUCH", "DRIVE_STANCE", "INCHWORM_STANCE",
-                                  "SCULL_STANCE", "HIGH_STANCE", "WALK_STANCE"])
+@pytest.mark.parametrize(
+    "name",
+    [
+        "STOWED",
+        "CROUCH",
+        "DRIVE_STANCE",
+        "INCHWORM_STANCE",
+        "SCULL_STANCE",
+        "HIGH_STANCE",
+        "WALK_STANCE",
+    ],
+)
 def test_joint_symmetry(graph, name):
     fr, rr, rl, fl = limbs(graph.postures[name].joints)
     assert len(graph.postures[name].joints) == N_JOINTS
@@ -103,7 +120,8 @@ def test_hand_computed_paths(graph):
     assert back.names == ("DRIVE_TO_CROUCH", "STOW") and back.energy_j == 2238.0
     # by duration, SCULL -> DRIVE direct 3.9 s beats SCULL_TO_CROUCH + CROUCH_TO_DRIVE 8 s
     assert graph.shortest_path("SCULL_STANCE", "DRIVE_STANCE", "duration").names == (
-        "SCULL_TO_DRIVE",)
+        "SCULL_TO_DRIVE",
+    )
 
 
 def test_empty_path_and_errors(graph):
@@ -118,8 +136,12 @@ def test_empty_path_and_errors(graph):
 
 
 def test_neighbours(graph):
-    assert graph.neighbours("DRIVE_STANCE") == ("CROUCH", "HIGH_STANCE",
-                                                "INCHWORM_STANCE", "SCULL_STANCE")
+    assert graph.neighbours("DRIVE_STANCE") == (
+        "CROUCH",
+        "HIGH_STANCE",
+        "INCHWORM_STANCE",
+        "SCULL_STANCE",
+    )
     assert [p.name for p in graph.callable_from("DRIVE_STANCE")][0] == "DRIVE_STEP"
 
 

@@ -60,8 +60,7 @@ def test_epsilon_one_is_the_uniform_draw_of_eq5() -> None:
         assert action == expected, step
 
 
-RSTAR_KEYS = ("policy", "version", "actions", "reference", "config", "q", "lower_bounds",
-              "action")
+RSTAR_KEYS = ("policy", "version", "actions", "reference", "config", "q", "lower_bounds", "action")
 
 
 def test_epsilon_rstar_draws_and_otherwise_follows_rstar() -> None:
@@ -96,9 +95,14 @@ def test_epsilon_zero_is_rstar() -> None:
 
 @pytest.mark.parametrize("name", ["rstar", "epsilon-rstar", "mab", "mab-nonstationary"])
 def test_factory_builds_every_name(name: str) -> None:
-    p = make_policy(name, lower_bounds=BOUNDS, reference="DRIVE", defaults=DEFAULTS,
-                    params=None if name == "rstar" else {"epsilon": 0.1},
-                    rng=np.random.default_rng(0))
+    p = make_policy(
+        name,
+        lower_bounds=BOUNDS,
+        reference="DRIVE",
+        defaults=DEFAULTS,
+        params=None if name == "rstar" else {"epsilon": 0.1},
+        rng=np.random.default_rng(0),
+    )
     assert isinstance(p, Policy)
     assert p.actions == tuple(BOUNDS)
     assert p.snapshot()["policy"] == name
@@ -107,18 +111,24 @@ def test_factory_builds_every_name(name: str) -> None:
 
 def test_factory_from_spec_and_refusals() -> None:
     spec = PolicySpec(name="epsilon-rstar", epsilon=0.2, alpha=0.3)
-    p = make_policy(spec, lower_bounds=BOUNDS, reference="WALK", defaults=DEFAULTS,
-                    rng=np.random.default_rng(0))
+    p = make_policy(
+        spec, lower_bounds=BOUNDS, reference="WALK", defaults=DEFAULTS, rng=np.random.default_rng(0)
+    )
     assert isinstance(p, EpsilonRStar) and p.config.alpha == 0.3 and p.epsilon == 0.2
     assert p.config.lam == 4.0 and p.reference == "WALK"
     with pytest.raises(ConfigError, match="unknown policy 'greedy'"):
         make_policy("greedy", lower_bounds=BOUNDS, reference="DRIVE")
     with pytest.raises(ConfigError, match="policy rstar takes alpha, delta, lam, rho; not epsilon"):
-        make_policy("rstar", lower_bounds=BOUNDS, reference="DRIVE",
-                    params={**DEFAULTS, "epsilon": 0.1})
+        make_policy(
+            "rstar", lower_bounds=BOUNDS, reference="DRIVE", params={**DEFAULTS, "epsilon": 0.1}
+        )
     with pytest.raises(ConfigError, match="policy rstar needs rho"):
-        make_policy("rstar", lower_bounds=BOUNDS, reference="DRIVE",
-                    params={"alpha": 0.1, "delta": 1.0, "lam": 1.0})
+        make_policy(
+            "rstar",
+            lower_bounds=BOUNDS,
+            reference="DRIVE",
+            params={"alpha": 0.1, "delta": 1.0, "lam": 1.0},
+        )
     with pytest.raises(ConfigError, match="policy mab needs a seeded"):
         make_policy("mab", lower_bounds=BOUNDS, params={"epsilon": 0.1})
     with pytest.raises(ConfigError, match="policy rstar needs lower_bounds and reference"):

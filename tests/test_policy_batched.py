@@ -15,20 +15,42 @@ NAMES = ("DRIVE", "INCHWORM", "SCULL", "WALK", "M4")
 POLICIES = ("rstar", "epsilon-rstar", "mab", "mab-nonstationary")
 
 
-def _assert_lockstep(name: str, bounds: list[dict[str, float]], refs: list[str], params: dict,
-                     seeds: list[int], costs: np.ndarray, valid: np.ndarray | None,
-                     buffer_steps: int | None = None) -> None:
+def _assert_lockstep(
+    name: str,
+    bounds: list[dict[str, float]],
+    refs: list[str],
+    params: dict,
+    seeds: list[int],
+    costs: np.ndarray,
+    valid: np.ndarray | None,
+    buffer_steps: int | None = None,
+) -> None:
     n = len(refs)
     actions = tuple(bounds[0])
-    scalars = [make_policy(name, lower_bounds=bounds[k], reference=refs[k], params=params,
-                           rng=np.random.default_rng(seeds[k])) for k in range(n)]
+    scalars = [
+        make_policy(
+            name,
+            lower_bounds=bounds[k],
+            reference=refs[k],
+            params=params,
+            rng=np.random.default_rng(seeds[k]),
+        )
+        for k in range(n)
+    ]
     per_replica = {m: np.array([b[m] for b in bounds]) for m in actions}
-    batch = make_batched_policy(name, n, lower_bounds=per_replica, reference=refs,
-                                actions=actions, params=params,
-                                rngs=[np.random.default_rng(s) for s in seeds])
+    batch = make_batched_policy(
+        name,
+        n,
+        lower_bounds=per_replica,
+        reference=refs,
+        actions=actions,
+        params=params,
+        rngs=[np.random.default_rng(s) for s in seeds],
+    )
     if buffer_steps is not None and hasattr(batch, "_stream"):
-        batch._stream = UniformStream([np.random.default_rng(s) for s in seeds],
-                                      buffer_steps=buffer_steps)
+        batch._stream = UniformStream(
+            [np.random.default_rng(s) for s in seeds], buffer_steps=buffer_steps
+        )
     for t in range(costs.shape[0]):
         for k in range(n):
             if valid is None or valid[t, k]:
@@ -38,8 +60,9 @@ def _assert_lockstep(name: str, bounds: list[dict[str, float]], refs: list[str],
         assert got == [s.action for s in scalars], f"step {t}"
         assert batch.q.tolist() == [[s.q[m] for m in actions] for s in scalars], f"step {t}"
         if name in ("rstar", "epsilon-rstar"):
-            assert batch.lower_bounds.tolist() == [[s.lower_bounds[m] for m in actions]
-                                                   for s in scalars], f"step {t}"
+            assert batch.lower_bounds.tolist() == [
+                [s.lower_bounds[m] for m in actions] for s in scalars
+            ], f"step {t}"
         else:
             assert batch.counts.tolist() == [[s.counts[m] for m in actions] for s in scalars]
 
@@ -53,11 +76,19 @@ def scenarios(draw: st.DrawFn) -> tuple:
     grid = st.one_of(st.integers(1, 60).map(float), st.floats(0.5, 100.0))
     bounds = [{NAMES[j]: draw(grid) for j in range(a)} for _ in range(n)]
     refs = [draw(st.sampled_from(NAMES[:a])) for _ in range(n)]
-    params = {"alpha": draw(st.floats(0.05, 1.0)), "delta": draw(st.floats(0.1, 10.0)),
-              "lam": draw(st.floats(0.1, 20.0)), "rho": draw(st.floats(0.01, 0.99)),
-              "epsilon": draw(st.floats(0.0, 1.0))}
-    keep = {"rstar": ("alpha", "delta", "lam", "rho"), "epsilon-rstar": tuple(params),
-            "mab": ("epsilon",), "mab-nonstationary": ("epsilon", "alpha")}[name]
+    params = {
+        "alpha": draw(st.floats(0.05, 1.0)),
+        "delta": draw(st.floats(0.1, 10.0)),
+        "lam": draw(st.floats(0.1, 20.0)),
+        "rho": draw(st.floats(0.01, 0.99)),
+        "epsilon": draw(st.floats(0.0, 1.0)),
+    }
+    keep = {
+        "rstar": ("alpha", "delta", "lam", "rho"),
+        "epsilon-rstar": tuple(params),
+        "mab": ("epsilon",),
+        "mab-nonstationary": ("epsilon", "alpha"),
+    }[name]
     params = {k: params[k] for k in keep}
     cost = st.one_of(st.integers(0, 80).map(float), st.floats(0.0, 120.0))
     costs = np.array([[draw(cost) for _ in range(n)] for _ in range(steps)])
@@ -81,19 +112,22 @@ def test_batched_equals_scalar_long_streams_with_dropouts(name: str) -> None:
     n, steps = 24, 400
     bounds = [{"DRIVE": 12.0, "INCHWORM": 45.0, "SCULL": 70.0, "WALK": 140.0}] * n
     refs = [("DRIVE", "WALK", "SCULL")[k % 3] for k in range(n)]
-    params = {"rstar": {"alpha": 0.1, "delta": 3.0, "lam": 5.0, "rho": 0.05},
-              "epsilon-rstar": {"alpha": 0.1, "delta": 3.0, "lam": 5.0, "rho": 0.05,
-                                "epsilon": 0.1},
-              "mab": {"epsilon": 0.1}, "mab-nonstationary": {"epsilon": 0.1, "alpha": 0.2}}[name]
+    params = {
+        "rstar": {"alpha": 0.1, "delta": 3.0, "lam": 5.0, "rho": 0.05},
+        "epsilon-rstar": {"alpha": 0.1, "delta": 3.0, "lam": 5.0, "rho": 0.05, "epsilon": 0.1},
+        "mab": {"epsilon": 0.1},
+        "mab-nonstationary": {"epsilon": 0.1, "alpha": 0.2},
+    }[name]
     nominal = g.choice([12.0, 45.0, 70.0, 140.0, 88.0, 300.0], size=(steps, n))
     costs = np.abs(nominal + g.normal(0.0, 4.0, size=(steps, n)))
     valid = g.random((steps, n)) > 0.15
     _assert_lockstep(name, bounds, refs, params, list(range(n)), costs, valid)
 
 
-@pytest.mark.parametrize("bit_generator", [np.random.PCG64, np.random.PCG64DXSM,
-                                           np.random.Philox, np.random.SFC64,
-                                           np.random.MT19937])
+@pytest.mark.parametrize(
+    "bit_generator",
+    [np.random.PCG64, np.random.PCG64DXSM, np.random.Philox, np.random.SFC64, np.random.MT19937],
+)
 def test_chunked_uniforms_equal_pairwise_draws(bit_generator) -> None:  # noqa: ANN001
     # The premise of UniformStream: random(2) k times == random(2k) from the same state.
     a = np.random.Generator(bit_generator(12345))

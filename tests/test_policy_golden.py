@@ -15,8 +15,12 @@ BOUNDS = {"DRIVE": 10.0, "INCHWORM": 20.0, "SCULL": 30.0, "WALK": 40.0}
 CFG = RStarConfig(alpha=0.5, delta=1.0, lam=4.0, rho=0.5)
 
 
-def agent(bounds: dict[str, float] = BOUNDS, reference: str = "DRIVE",
-          cfg: RStarConfig = CFG, actions: tuple[str, ...] | None = None) -> RStar:
+def agent(
+    bounds: dict[str, float] = BOUNDS,
+    reference: str = "DRIVE",
+    cfg: RStarConfig = CFG,
+    actions: tuple[str, ...] | None = None,
+) -> RStar:
     return RStar(lower_bounds=bounds, reference=reference, config=cfg, actions=actions)
 
 
@@ -138,8 +142,7 @@ def test_tie_level_2_keeps_the_current_action() -> None:
     # Same as above with C̄_D = C̄_I = 20: q ties (0 = 0), C̄ ties (20 = 20) -> keep the
     # current INCHWORM, though DRIVE comes first in A.
     bounds = {"DRIVE": 20.0, "INCHWORM": 20.0, "SCULL": 30.0, "WALK": 40.0}
-    a = agent(bounds, reference="INCHWORM",
-              cfg=RStarConfig(alpha=1.0, delta=1.0, lam=4.0, rho=0.5))
+    a = agent(bounds, reference="INCHWORM", cfg=RStarConfig(alpha=1.0, delta=1.0, lam=4.0, rho=0.5))
     assert a.update(20.0) == "INCHWORM"
     assert a.q["DRIVE"] == 0.0 and a.q["INCHWORM"] == 0.0
 
@@ -178,8 +181,11 @@ def test_float_underflow_of_the_latch(alpha: float, leaves_at: int | None) -> No
     # forever) when α <= 0.5, but reaches q(a') = 0 exactly when α > 0.5, and then DRIVE,
     # active and cheaper, wins the C̄ tie.
     # Pinned so that any other implementation (batched, on board) shows the same.
-    a = RStar({"DRIVE": 12.0, "INCHWORM": 45.0, "SCULL": 70.0, "WALK": 140.0}, "WALK",
-              RStarConfig(alpha=alpha, delta=3.0, lam=5.0, rho=0.05))
+    a = RStar(
+        {"DRIVE": 12.0, "INCHWORM": 45.0, "SCULL": 70.0, "WALK": 140.0},
+        "WALK",
+        RStarConfig(alpha=alpha, delta=3.0, lam=5.0, rho=0.05),
+    )
     left = next((k for k in range(1, 20_001) if a.update(140.0) != "WALK"), None)
     assert left == leaves_at
     if leaves_at is None:

@@ -22,9 +22,13 @@ from rstar_exec.policy import (
 
 NAMES = ("DRIVE", "INCHWORM", "SCULL", "WALK", "M4", "M5")
 
-configs = st.builds(RStarConfig,
-                    alpha=st.floats(0.01, 1.0), delta=st.floats(0.01, 30.0),
-                    lam=st.floats(0.01, 100.0), rho=st.floats(0.01, 0.99))
+configs = st.builds(
+    RStarConfig,
+    alpha=st.floats(0.01, 1.0),
+    delta=st.floats(0.01, 30.0),
+    lam=st.floats(0.01, 100.0),
+    rho=st.floats(0.01, 0.99),
+)
 # Integer-valued bounds and costs make ties (in q and in C̄) frequent.
 bound_values = st.one_of(st.integers(1, 200).map(float), st.floats(0.5, 300.0))
 cost_values = st.one_of(st.integers(0, 300).map(float), st.floats(0.0, 400.0))
@@ -37,8 +41,9 @@ def agents(draw: st.DrawFn, cfg: st.SearchStrategy[RStarConfig] = configs) -> RS
     return RStar(bounds, draw(st.sampled_from(NAMES[:n])), draw(cfg))
 
 
-def model_step(q: dict, lb: dict, a: str, ref: str, cfg: RStarConfig, cost: float,
-               order: tuple[str, ...]) -> str:
+def model_step(
+    q: dict, lb: dict, a: str, ref: str, cfg: RStarConfig, cost: float, order: tuple[str, ...]
+) -> str:
     """rstar.md steps 1-5, written plainly: the model the implementation is held to."""
     dev = cost - lb[a]
     c = {m: (-cfg.lam if m == ref else 0.0) for m in order}
@@ -65,8 +70,14 @@ def test_bounds_never_increase_and_stay_within(agent: RStar, costs: list[float])
 
 
 @given(agents(), st.lists(cost_values, min_size=1, max_size=60))
-@example(RStar({"DRIVE": 10.0, "INCHWORM": 20.0}, "DRIVE",
-               RStarConfig(alpha=0.5, delta=1.0, lam=4.0, rho=0.5)), [15.0, 15.0])
+@example(
+    RStar(
+        {"DRIVE": 10.0, "INCHWORM": 20.0},
+        "DRIVE",
+        RStarConfig(alpha=0.5, delta=1.0, lam=4.0, rho=0.5),
+    ),
+    [15.0, 15.0],
+)
 def test_chosen_action_is_in_the_active_set(agent: RStar, costs: list[float]) -> None:
     for cost in costs:
         action = agent.update(cost)
@@ -93,9 +104,18 @@ def test_q_signs_and_forgetting(agent: RStar, costs: list[float]) -> None:
             assert abs(agent.q[ref] + lam) <= abs(q_ref + lam) + tol
 
 
-@given(agents(st.builds(RStarConfig, alpha=st.floats(0.01, 0.95), delta=st.floats(0.01, 30.0),
-                        lam=st.floats(0.01, 100.0), rho=st.floats(0.01, 0.99))),
-       st.lists(st.floats(-0.99, 0.99), min_size=1, max_size=200))
+@given(
+    agents(
+        st.builds(
+            RStarConfig,
+            alpha=st.floats(0.01, 0.95),
+            delta=st.floats(0.01, 30.0),
+            lam=st.floats(0.01, 100.0),
+            rho=st.floats(0.01, 0.99),
+        )
+    ),
+    st.lists(st.floats(-0.99, 0.99), min_size=1, max_size=200),
+)
 def test_in_band_costs_keep_the_reference(agent: RStar, offsets: list[float]) -> None:
     cfg = agent.config
     # q(a') = -λ (1 - α)^k < 0 in exact arithmetic; in floats it underflows to 0 after
@@ -110,10 +130,17 @@ def test_in_band_costs_keep_the_reference(agent: RStar, offsets: list[float]) ->
     assert agent.q[ref] < 0.0
 
 
-@given(alpha=st.floats(0.01, 0.99), lam=st.floats(0.1, 100.0), delta=st.floats(0.1, 10.0),
-       excess=st.floats(1e-3, 500.0), frac=st.floats(0.01, 1.0), ref_bound=st.floats(5.0, 200.0))
-def test_latch_release_closed_form(alpha: float, lam: float, delta: float, excess: float,
-                                   frac: float, ref_bound: float) -> None:
+@given(
+    alpha=st.floats(0.01, 0.99),
+    lam=st.floats(0.1, 100.0),
+    delta=st.floats(0.1, 10.0),
+    excess=st.floats(1e-3, 500.0),
+    frac=st.floats(0.01, 1.0),
+    ref_bound=st.floats(5.0, 200.0),
+)
+def test_latch_release_closed_form(
+    alpha: float, lam: float, delta: float, excess: float, frac: float, ref_bound: float
+) -> None:
     d = delta + excess  # constant deviation d > δ
     cost = ref_bound + d
     ratio = d / (d + lam)
@@ -127,8 +154,11 @@ def test_latch_release_closed_form(alpha: float, lam: float, delta: float, exces
     # Stay clear of the boundary, where float rounding decides.
     assume(abs((1.0 - alpha) ** k - ratio) > 1e-9 and abs((1.0 - alpha) ** (k - 1) - ratio) > 1e-9)
     # ALT is in the active set (C̄ <= C) with q = 0; DEAR is not (C̄ > C).
-    agent = RStar({"REF": ref_bound, "ALT": frac * cost, "DEAR": cost + 1.0}, "REF",
-                  RStarConfig(alpha=alpha, delta=delta, lam=lam, rho=0.5))
+    agent = RStar(
+        {"REF": ref_bound, "ALT": frac * cost, "DEAR": cost + 1.0},
+        "REF",
+        RStarConfig(alpha=alpha, delta=delta, lam=lam, rho=0.5),
+    )
     note(f"k={k}")
     for step in range(1, k + 1):
         action = agent.update(cost)
@@ -148,10 +178,17 @@ def _policy_of(kind: int, agent: RStar, seed: int, epsilon: float):  # noqa: ANN
     return NonStationaryBandit(agent.actions, epsilon, agent.config.alpha, rng)
 
 
-@given(st.integers(0, 3), agents(), st.integers(0, 2**32), st.floats(0.0, 1.0),
-       st.lists(cost_values, min_size=2, max_size=40), st.data())
-def test_snapshots_round_trip(kind: int, agent: RStar, seed: int, epsilon: float,
-                              costs: list[float], data: st.DataObject) -> None:
+@given(
+    st.integers(0, 3),
+    agents(),
+    st.integers(0, 2**32),
+    st.floats(0.0, 1.0),
+    st.lists(cost_values, min_size=2, max_size=40),
+    st.data(),
+)
+def test_snapshots_round_trip(
+    kind: int, agent: RStar, seed: int, epsilon: float, costs: list[float], data: st.DataObject
+) -> None:
     policy = _policy_of(kind, agent, seed, epsilon)
     split = data.draw(st.integers(0, len(costs)))
     for c in costs[:split]:
@@ -176,8 +213,15 @@ class RStarAgainstModel(RuleBasedStateMachine):
 
     @rule(cost=cost_values)
     def update(self, cost: float) -> None:
-        self.a = model_step(self.q, self.lb, self.a, self.agent.reference, self.agent.config,
-                            cost, self.agent.actions)
+        self.a = model_step(
+            self.q,
+            self.lb,
+            self.a,
+            self.agent.reference,
+            self.agent.config,
+            cost,
+            self.agent.actions,
+        )
         assert self.agent.update(cost) == self.a
 
     @rule()

@@ -23,21 +23,24 @@ BOUNDS = {"DRIVE": 12.0, "INCHWORM": 45.0, "SCULL": 70.0, "WALK": 140.0}
 GOOD = {"alpha": 0.1, "delta": 3.0, "lam": 5.0, "rho": 0.05}
 
 
-@pytest.mark.parametrize(("field", "value", "message"), [
-    ("alpha", 0.0, r"alpha must be in \(0, 1\], got 0.0"),
-    ("alpha", 1.5, r"alpha must be in \(0, 1\], got 1.5"),
-    ("alpha", -0.1, r"alpha must be in \(0, 1\]"),
-    ("alpha", math.nan, r"alpha must be finite, got nan"),
-    ("delta", 0.0, r"delta must be a finite number > 0, got 0.0"),
-    ("delta", -1.0, r"delta must be a finite number > 0"),
-    ("delta", math.inf, r"delta must be finite, got inf"),
-    ("lam", 0.0, r"lam \(lambda\) must be a finite number > 0, got 0.0"),
-    ("lam", -2.0, r"lam \(lambda\) must be a finite number > 0"),
-    ("rho", 0.0, r"rho must be in \(0, 1\), got 0.0"),
-    ("rho", 1.0, r"rho must be in \(0, 1\), got 1.0"),
-    ("rho", "0.1", r"rho must be a number, got '0.1'"),
-    ("alpha", True, r"alpha must be a number, got True"),
-])
+@pytest.mark.parametrize(
+    ("field", "value", "message"),
+    [
+        ("alpha", 0.0, r"alpha must be in \(0, 1\], got 0.0"),
+        ("alpha", 1.5, r"alpha must be in \(0, 1\], got 1.5"),
+        ("alpha", -0.1, r"alpha must be in \(0, 1\]"),
+        ("alpha", math.nan, r"alpha must be finite, got nan"),
+        ("delta", 0.0, r"delta must be a finite number > 0, got 0.0"),
+        ("delta", -1.0, r"delta must be a finite number > 0"),
+        ("delta", math.inf, r"delta must be finite, got inf"),
+        ("lam", 0.0, r"lam \(lambda\) must be a finite number > 0, got 0.0"),
+        ("lam", -2.0, r"lam \(lambda\) must be a finite number > 0"),
+        ("rho", 0.0, r"rho must be in \(0, 1\), got 0.0"),
+        ("rho", 1.0, r"rho must be in \(0, 1\), got 1.0"),
+        ("rho", "0.1", r"rho must be a number, got '0.1'"),
+        ("alpha", True, r"alpha must be a number, got True"),
+    ],
+)
 def test_config_each_bad_value_its_own_message(field: str, value: object, message: str) -> None:
     with pytest.raises(ConfigError, match=message):
         RStarConfig(**{**GOOD, field: value})
@@ -50,14 +53,17 @@ def test_config_is_frozen_and_converts_ints() -> None:
         cfg.alpha = 0.5  # type: ignore[misc]
 
 
-@pytest.mark.parametrize(("bounds", "message"), [
-    ({}, "actions must not be empty"),
-    ({**BOUNDS, "WALK": 0.0}, "lower bound of WALK must be a finite number > 0, got 0.0"),
-    ({**BOUNDS, "SCULL": -3.0}, "lower bound of SCULL must be a finite number > 0"),
-    ({**BOUNDS, "DRIVE": math.inf}, "lower bound of DRIVE must be finite, got inf"),
-    ({**BOUNDS, "DRIVE": math.nan}, "lower bound of DRIVE must be finite, got nan"),
-    ({**BOUNDS, "DRIVE": None}, "lower bound of DRIVE must be a number, got None"),
-])
+@pytest.mark.parametrize(
+    ("bounds", "message"),
+    [
+        ({}, "actions must not be empty"),
+        ({**BOUNDS, "WALK": 0.0}, "lower bound of WALK must be a finite number > 0, got 0.0"),
+        ({**BOUNDS, "SCULL": -3.0}, "lower bound of SCULL must be a finite number > 0"),
+        ({**BOUNDS, "DRIVE": math.inf}, "lower bound of DRIVE must be finite, got inf"),
+        ({**BOUNDS, "DRIVE": math.nan}, "lower bound of DRIVE must be finite, got nan"),
+        ({**BOUNDS, "DRIVE": None}, "lower bound of DRIVE must be a number, got None"),
+    ],
+)
 def test_lower_bounds_refused(bounds: dict, message: str) -> None:
     with pytest.raises(ConfigError, match=message):
         RStar(lower_bounds=bounds, reference="DRIVE", config=RStarConfig(**GOOD))
@@ -65,8 +71,9 @@ def test_lower_bounds_refused(bounds: dict, message: str) -> None:
 
 def test_reference_and_actions_refused() -> None:
     cfg = RStarConfig(**GOOD)
-    with pytest.raises(ConfigError, match="reference must be one of DRIVE, INCHWORM, SCULL, "
-                                          "WALK; got 'SWIM'"):
+    with pytest.raises(
+        ConfigError, match="reference must be one of DRIVE, INCHWORM, SCULL, WALK; got 'SWIM'"
+    ):
         RStar(lower_bounds=BOUNDS, reference="SWIM", config=cfg)
     with pytest.raises(ConfigError, match="lower_bounds has no value for: WALK"):
         RStar({k: v for k, v in BOUNDS.items() if k != "WALK"}, "DRIVE", cfg, actions=tuple(BOUNDS))
@@ -80,10 +87,12 @@ def test_reference_and_actions_refused() -> None:
 
 def _policies() -> list:
     cfg = RStarConfig(**GOOD)
-    return [RStar(BOUNDS, "DRIVE", cfg),
-            EpsilonRStar(BOUNDS, "DRIVE", cfg, 0.3, np.random.default_rng(1)),
-            EpsilonGreedyBandit(tuple(BOUNDS), 0.3, np.random.default_rng(2)),
-            NonStationaryBandit(tuple(BOUNDS), 0.3, 0.2, np.random.default_rng(3))]
+    return [
+        RStar(BOUNDS, "DRIVE", cfg),
+        EpsilonRStar(BOUNDS, "DRIVE", cfg, 0.3, np.random.default_rng(1)),
+        EpsilonGreedyBandit(tuple(BOUNDS), 0.3, np.random.default_rng(2)),
+        NonStationaryBandit(tuple(BOUNDS), 0.3, 0.2, np.random.default_rng(3)),
+    ]
 
 
 @pytest.mark.parametrize("bad", [math.nan, math.inf, -math.inf, -0.5, -1e-300])
@@ -114,9 +123,14 @@ def test_views_are_read_only_and_live() -> None:
     assert list(a.lower_bounds) == list(BOUNDS)
 
 
-@pytest.mark.parametrize(("epsilon", "message"), [(-0.1, r"epsilon must be in \[0, 1\]"),
-                                                  (1.1, r"epsilon must be in \[0, 1\]"),
-                                                  (math.nan, "epsilon must be finite")])
+@pytest.mark.parametrize(
+    ("epsilon", "message"),
+    [
+        (-0.1, r"epsilon must be in \[0, 1\]"),
+        (1.1, r"epsilon must be in \[0, 1\]"),
+        (math.nan, "epsilon must be finite"),
+    ],
+)
 def test_epsilon_refused(epsilon: float, message: str) -> None:
     with pytest.raises(ConfigError, match=message):
         EpsilonGreedyBandit(("A", "B"), epsilon, np.random.default_rng(0))
@@ -129,17 +143,20 @@ def test_rng_refused() -> None:
         NonStationaryBandit(("A", "B"), 0.1, 0.0, np.random.default_rng(0))
 
 
-@pytest.mark.parametrize(("mutate", "message"), [
-    (lambda s: s.update(policy="nope"), "not a policy snapshot"),
-    (lambda s: s.update(version=2), "version 2 is not 1"),
-    (lambda s: s.update(extra=1), "unknown keys: extra"),
-    (lambda s: s.pop("q"), "lacks 'q'"),
-    (lambda s: s.update(q=[0.0]), "lists of one length"),
-    (lambda s: s.update(q=[0.0, None, 0.0, 0.0]), "q values must be finite numbers"),
-    (lambda s: s.update(action="SWIM"), "action 'SWIM' is not an action"),
-    (lambda s: s["config"].update(rho=2.0), r"rho must be in \(0, 1\)"),
-    (lambda s: s.update(lower_bounds=[12.0, -1.0, 70.0, 140.0]), "lower bound of INCHWORM"),
-])
+@pytest.mark.parametrize(
+    ("mutate", "message"),
+    [
+        (lambda s: s.update(policy="nope"), "not a policy snapshot"),
+        (lambda s: s.update(version=2), "version 2 is not 1"),
+        (lambda s: s.update(extra=1), "unknown keys: extra"),
+        (lambda s: s.pop("q"), "lacks 'q'"),
+        (lambda s: s.update(q=[0.0]), "lists of one length"),
+        (lambda s: s.update(q=[0.0, None, 0.0, 0.0]), "q values must be finite numbers"),
+        (lambda s: s.update(action="SWIM"), "action 'SWIM' is not an action"),
+        (lambda s: s["config"].update(rho=2.0), r"rho must be in \(0, 1\)"),
+        (lambda s: s.update(lower_bounds=[12.0, -1.0, 70.0, 140.0]), "lower bound of INCHWORM"),
+    ],
+)
 def test_bad_snapshot_refused(mutate, message: str) -> None:  # noqa: ANN001
     snap = _policies()[0].snapshot()
     mutate(snap)

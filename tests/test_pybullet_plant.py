@@ -33,8 +33,9 @@ def test_model_has_32_joints_in_order_and_the_reference_mass() -> None:
     n = p.getNumJoints(w.robot, physicsClientId=w.cid)
     names = tuple(p.getJointInfo(w.robot, j, physicsClientId=w.cid)[1].decode() for j in range(n))
     assert names == joint_names() and len(names) == 32
-    assert all(p.getJointInfo(w.robot, j, physicsClientId=w.cid)[2] == p.JOINT_REVOLUTE
-               for j in range(n))
+    assert all(
+        p.getJointInfo(w.robot, j, physicsClientId=w.cid)[2] == p.JOINT_REVOLUTE for j in range(n)
+    )
     mass = sum(p.getDynamicsInfo(w.robot, j, physicsClientId=w.cid)[0] for j in range(-1, n))
     assert mass == pytest.approx(124.0, abs=0.1) and ROBOT_MASS == pytest.approx(mass)
 
@@ -48,16 +49,17 @@ def test_numpy_kinematics_match_pybullet_link_states() -> None:
     rot = np.array(p.getMatrixFromQuaternion(orn)).reshape(3, 3)
     origin = np.array(pos) - rot @ local
     for i, limb in enumerate(LIMBS):
-        state = p.getLinkState(w.robot, 8 * i + 7, computeForwardKinematics=1,
-                               physicsClientId=w.cid)
-        ours, _ = limb_fk(limb, q[8 * i:8 * i + 7])
+        state = p.getLinkState(
+            w.robot, 8 * i + 7, computeForwardKinematics=1, physicsClientId=w.cid
+        )
+        ours, _ = limb_fk(limb, q[8 * i : 8 * i + 7])
         assert np.allclose(rot.T @ (np.array(state[4]) - origin), ours, atol=2e-3)
 
 
 def test_drive_stance_wheel_axes_are_lateral_and_signs_roll_forward() -> None:
     q = np.array(GRAPH.postures["DRIVE_STANCE"].joints)
     for i, limb in enumerate(LIMBS):
-        _, axis = limb_fk(limb, q[8 * i:8 * i + 7])
+        _, axis = limb_fk(limb, q[8 * i : 8 * i + 7])
         assert abs(abs(axis[1]) - 1.0) < 1e-6
         # forward rolling is a spin about +y world: right wheels negative, left positive
         assert np.sign(axis[1]) == (-1.0 if limb in ("FR", "RR") else 1.0)
@@ -69,7 +71,7 @@ def test_rolling_wheels_point_along_their_sweep() -> None:
     from rstar_exec.sim.pybullet import gaits
 
     def axes(q):
-        return np.array([limb_fk(limb, q[8 * i:8 * i + 7])[1] for i, limb in enumerate(LIMBS)])
+        return np.array([limb_fk(limb, q[8 * i : 8 * i + 7])[1] for i, limb in enumerate(LIMBS)])
 
     scull = np.array(GRAPH.postures["SCULL_STANCE"].joints)
     assert np.allclose(np.abs(axes(scull)[:, 1]), 1.0, atol=1e-3)
@@ -159,8 +161,9 @@ def test_primitive_ends_in_its_posture_within_tolerance() -> None:
     out = pl.execute(GRAPH.primitives["DRIVE_TO_INCHWORM"])
     assert out.fault is None and pl.posture == "INCHWORM_STANCE"
     assert out.telemetry["joint_error_rad"] < JOINT_TOLERANCE_RAD
-    assert out.energy_j == pytest.approx(out.telemetry["positive_work_j"]
-                                         + out.telemetry["copper_loss_j"], rel=0.05)
+    assert out.energy_j == pytest.approx(
+        out.telemetry["positive_work_j"] + out.telemetry["copper_loss_j"], rel=0.05
+    )
 
 
 def test_wrong_start_posture_is_a_fault_and_moves_nothing() -> None:
@@ -190,8 +193,11 @@ def test_rope_pull_drags_a_driving_robot_back_and_rstar_switches() -> None:
     assert out.telemetry["true_distance_m"] < 0.0  # dragged back, as in seed 002's Fig. 5
     k = load_dictionary().constants
     bounds = {m: UNITS[m].lower_bound_j_per_m for m in GRAPH.modes}
-    agent = RStar(lower_bounds=bounds, reference="DRIVE",
-                  config=RStarConfig(alpha=k.alpha, delta=k.delta, lam=k.lam, rho=k.rho))
+    agent = RStar(
+        lower_bounds=bounds,
+        reference="DRIVE",
+        config=RStarConfig(alpha=k.alpha, delta=k.delta, lam=k.lam, rho=k.rho),
+    )
     cost = out.energy_j / max(out.distance_m, k.xi_min_m)
     # the pulled drive step costs more than every limb mode's best case but walking's ...
     assert bounds["INCHWORM"] < cost and bounds["SCULL"] < cost
@@ -202,8 +208,9 @@ def test_rope_pull_drags_a_driving_robot_back_and_rstar_switches() -> None:
 
 def test_locked_wheel_is_reported() -> None:
     sc = load_scenario("locked-wheel")
-    faults = tuple(f.model_copy(update={"at_m": 0.0}) for f in sc.faults
-                   if f.kind == "locked-wheel")
+    faults = tuple(
+        f.model_copy(update={"at_m": 0.0}) for f in sc.faults if f.kind == "locked-wheel"
+    )
     pl = _plant("DRIVE_STANCE", scenario=sc.model_copy(update={"faults": faults}))
     out = pl.execute(UNITS["DRIVE"])
     assert out.fault == "locked-wheel"
@@ -269,14 +276,16 @@ def test_snapshot_restore_resumes_where_it_was() -> None:
 
 def test_world_takes_friction_and_slope_from_the_scenario() -> None:
     mixed = load_scenario("mixed-terrain")
-    ice = mixed.model_copy(update={"segments": (mixed.segments[0].model_copy(
-        update={"surface": "ice"}),)})
+    ice = mixed.model_copy(
+        update={"segments": (mixed.segments[0].model_copy(update={"surface": "ice"}),)}
+    )
     pl = _plant("DRIVE_STANCE", scenario=ice)
     w = pl.world
     assert p.getDynamicsInfo(w.robot, 7, physicsClientId=w.cid)[1] == pytest.approx(0.1)
     flat_energy = _plant("DRIVE_STANCE").execute(UNITS["DRIVE"]).energy_j
-    uphill = FLAT.model_copy(update={"segments": (FLAT.segments[0].model_copy(
-        update={"slope_deg": 5.0}),)})
+    uphill = FLAT.model_copy(
+        update={"segments": (FLAT.segments[0].model_copy(update={"slope_deg": 5.0}),)}
+    )
     climb = _plant("DRIVE_STANCE", scenario=uphill).execute(UNITS["DRIVE"])
     # lifting 124 kg by 0.1 m x sin 5 deg is ~10.6 J of positive work on top of the flat step
     assert climb.energy_j > flat_energy + 8.0

@@ -17,9 +17,23 @@ RSTAR = [sys.executable, "-c", "from rstar_exec.cli import main; raise SystemExi
 @pytest.mark.slow
 def test_rope_pull_makes_rstar_leave_driving_inchworm_and_come_back(tmp_path: Path) -> None:
     out = tmp_path / "out"
-    r = subprocess.run([*RSTAR, "uplink", str(SEQUENCE), "--plant", "pybullet", "--scenario",
-                        "slip-rope", "--out", str(out), "--no-plot"], capture_output=True,
-                       text=True, timeout=600)
+    r = subprocess.run(
+        [
+            *RSTAR,
+            "uplink",
+            str(SEQUENCE),
+            "--plant",
+            "pybullet",
+            "--scenario",
+            "slip-rope",
+            "--out",
+            str(out),
+            "--no-plot",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
     assert r.returncode == 0, r.stdout + r.stderr
     events = [json.loads(line) for line in (out / "events.jsonl").open()]
     switches = [e["args"] for e in events if e["event"] == "MODE_SWITCH"]

@@ -97,12 +97,14 @@ def test_console_script_on_the_shipped_sequences() -> None:
     if not exe.exists():
         pytest.skip("console script not installed")
     seqs = sorted(str(p) for p in (root / "sequences").glob("*.yaml"))
-    proc = subprocess.run([str(exe), "validate", *seqs], capture_output=True, text=True,
-                          timeout=60, cwd=root)
+    proc = subprocess.run(
+        [str(exe), "validate", *seqs], capture_output=True, text=True, timeout=60, cwd=root
+    )
     assert (proc.returncode, proc.stdout) == (0, "")
     bad = [str(BAD / "unknown-command.yaml"), *seqs]
-    proc = subprocess.run([str(exe), "validate", *bad], capture_output=True, text=True,
-                          timeout=60, cwd=root)
+    proc = subprocess.run(
+        [str(exe), "validate", *bad], capture_output=True, text=True, timeout=60, cwd=root
+    )
     assert proc.returncode == 1 and "error[unknown-command]" in proc.stdout
 
 

@@ -21,7 +21,9 @@ from rstar_exec.yamlio import load_text
 
 PARKED = Path(__file__).parent / "bad_sequences" / "graphs" / "parked.yaml"
 HEAD = "sequence: t\nsol: 5\ndictionary: {name: robosimian, version: 1}\n"
-GOLDEN = HEAD + """commands:
+GOLDEN = (
+    HEAD
+    + """commands:
   - cmd: TRAVERSE
     args: {distance_m: 1.0, mode: DRIVE}
   - cmd: TRAVERSE
@@ -31,6 +33,7 @@ GOLDEN = HEAD + """commands:
   - cmd: WAIT
     args: {duration_s: 100.0}
 """
+)
 
 
 @pytest.fixture(scope="module")
@@ -39,7 +42,8 @@ def dictionary():
     d = load_dictionary()
     goto = d.commands["GOTO_POSTURE"]
     posture = goto.args["posture"].model_copy(
-        update={"values": (*goto.args["posture"].values, "PARKED")})
+        update={"values": (*goto.args["posture"].values, "PARKED")}
+    )
     new_goto = goto.model_copy(update={"args": {"posture": posture}})
     return d.model_copy(update={"commands": {**d.commands, "GOTO_POSTURE": new_goto}})
 
@@ -100,17 +104,21 @@ def test_start_posture_changes_the_estimate(dictionary, parked) -> None:
 def test_shipped_graph_figures_come_from_the_graph() -> None:
     # One home for the nominal figures: the estimate equals the graph's own numbers.
     d, g = load_dictionary(), load_graph()
-    text = HEAD + "commands:\n  - {cmd: TRAVERSE, args: {distance_m: 3.0, mode: WALK}}\n" \
+    text = (
+        HEAD + "commands:\n  - {cmd: TRAVERSE, args: {distance_m: 3.0, mode: WALK}}\n"
         "  - {cmd: IMU_CALIBRATE, args: {duration_s: 60.0}}\n"
+    )
     plan = _check(text, d, g).plan
     walk = g.mobility_primitive("WALK")
     steps = round(3.0 / walk.distance_m)
     to_walk = g.path_to_mode(g.safe_posture, "WALK")
     back = g.shortest_path(g.mode_posture("WALK"), "STOWED")  # IMU_CALIBRATE needs STOWED
     assert plan.estimated_energy_j == pytest.approx(
-        to_walk.energy_j + steps * walk.energy_j + back.energy_j)
+        to_walk.energy_j + steps * walk.energy_j + back.energy_j
+    )
     assert plan.estimated_duration_s == pytest.approx(
-        to_walk.duration_s + steps * walk.duration_s + back.duration_s + 60.0)
+        to_walk.duration_s + steps * walk.duration_s + back.duration_s + 60.0
+    )
 
 
 def test_precondition_already_met_costs_nothing() -> None:
@@ -123,16 +131,22 @@ def test_precondition_already_met_costs_nothing() -> None:
 def test_posture_is_tracked_through_the_sequence(dictionary, parked) -> None:
     # WALK_STANCE is unknown to the parked graph: the GOTO fails, the robot stays put,
     # and the next command is checked from where it really is (no cascade).
-    text = HEAD + """commands:
+    text = (
+        HEAD
+        + """commands:
   - {cmd: GOTO_POSTURE, args: {posture: INCHWORM_STANCE}}
   - {cmd: GOTO_POSTURE, args: {posture: WALK_STANCE}}
   - {cmd: TRAVERSE, args: {distance_m: 0.2, mode: WALK}}
   - {cmd: TRAVERSE, args: {distance_m: 0.2, mode: INCHWORM}}
   - {cmd: IMU_CALIBRATE, args: {duration_s: 5.0}}
 """
+    )
     diags = _check(text, dictionary, parked).diagnostics
     assert [(x.rule, x.line) for x in diags] == [
-        ("posture-unreachable", 6), ("mode-unreachable", 7), ("precondition-unreachable", 9)]
+        ("posture-unreachable", 6),
+        ("mode-unreachable", 7),
+        ("precondition-unreachable", 9),
+    ]
     assert "WALK_STANCE is not a posture of the graph" in diags[0].message
 
 
@@ -140,30 +154,67 @@ def _one_way_graph() -> FeasibilityGraph:
     # Built directly, skipping load_graph's rule that every posture returns to safe: the
     # checker must still refuse to end a sequence in a posture with no way back.
     z = (0.0,) * 32
-    postures = [Posture(name="STOWED", safe=True, joints=z),
-                Posture(name="DRIVE_STANCE", mode="DRIVE", joints=z),
-                Posture(name="LEDGE", joints=z)]
-    prims = [Primitive(name="DRIVE_STEP", kind="mobility", mode="DRIVE",
-                       from_posture="DRIVE_STANCE", to_posture="DRIVE_STANCE",
-                       distance_m=0.1, duration_s=2.0, energy_j=1.2, lower_bound_j_per_m=12.0),
-             Primitive(name="UP", kind="transition", from_posture="STOWED",
-                       to_posture="DRIVE_STANCE", duration_s=1.0, energy_j=1.0),
-             Primitive(name="DOWN", kind="transition", from_posture="DRIVE_STANCE",
-                       to_posture="STOWED", duration_s=1.0, energy_j=1.0),
-             Primitive(name="JUMP", kind="transition", from_posture="DRIVE_STANCE",
-                       to_posture="LEDGE", duration_s=1.0, energy_j=1.0)]
+    postures = [
+        Posture(name="STOWED", safe=True, joints=z),
+        Posture(name="DRIVE_STANCE", mode="DRIVE", joints=z),
+        Posture(name="LEDGE", joints=z),
+    ]
+    prims = [
+        Primitive(
+            name="DRIVE_STEP",
+            kind="mobility",
+            mode="DRIVE",
+            from_posture="DRIVE_STANCE",
+            to_posture="DRIVE_STANCE",
+            distance_m=0.1,
+            duration_s=2.0,
+            energy_j=1.2,
+            lower_bound_j_per_m=12.0,
+        ),
+        Primitive(
+            name="UP",
+            kind="transition",
+            from_posture="STOWED",
+            to_posture="DRIVE_STANCE",
+            duration_s=1.0,
+            energy_j=1.0,
+        ),
+        Primitive(
+            name="DOWN",
+            kind="transition",
+            from_posture="DRIVE_STANCE",
+            to_posture="STOWED",
+            duration_s=1.0,
+            energy_j=1.0,
+        ),
+        Primitive(
+            name="JUMP",
+            kind="transition",
+            from_posture="DRIVE_STANCE",
+            to_posture="LEDGE",
+            duration_s=1.0,
+            energy_j=1.0,
+        ),
+    ]
     return FeasibilityGraph("oneway", 1, ("DRIVE",), postures, prims)
 
 
 def test_unsafe_end() -> None:
     d = load_dictionary()
     goto = d.commands["GOTO_POSTURE"]
-    arg = goto.args["posture"].model_copy(update={"values": ("STOWED", "DRIVE_STANCE",
-                                                             "LEDGE")})
-    d = d.model_copy(update={"commands": {**d.commands, "GOTO_POSTURE": goto.model_copy(
-        update={"args": {"posture": arg}})}})
-    text = HEAD + "commands:\n  - {cmd: TRAVERSE, args: {distance_m: 1.0, mode: DRIVE}}\n" \
+    arg = goto.args["posture"].model_copy(update={"values": ("STOWED", "DRIVE_STANCE", "LEDGE")})
+    d = d.model_copy(
+        update={
+            "commands": {
+                **d.commands,
+                "GOTO_POSTURE": goto.model_copy(update={"args": {"posture": arg}}),
+            }
+        }
+    )
+    text = (
+        HEAD + "commands:\n  - {cmd: TRAVERSE, args: {distance_m: 1.0, mode: DRIVE}}\n"
         "  - {cmd: GOTO_POSTURE, args: {posture: LEDGE}}\n"
+    )
     (diag,) = _check(text, d, _one_way_graph()).diagnostics
     assert (diag.rule, diag.line) == ("unsafe-end", 6)
     text_ok = text + "  - {cmd: DOWNLINK}\n"
@@ -173,7 +224,9 @@ def test_unsafe_end() -> None:
 def test_plan_is_frozen_and_typed(tmp_path: Path) -> None:
     d, g = load_dictionary(), load_graph()
     path = tmp_path / "p.yaml"
-    path.write_text(HEAD + """budgets: {energy_j: 50000.0}
+    path.write_text(
+        HEAD
+        + """budgets: {energy_j: 50000.0}
 commands:
   - cmd: DOWNLINK
   - cmd: RSTAR_SET_PARAMS
@@ -182,18 +235,23 @@ commands:
     ack_hazard: "bounds from sol 4 were on ice"
   - cmd: TRAVERSE
     args: {distance_m: 2, mode: SCULL}
-""")
+"""
+    )
     seq = load_sequence(path, d)
     assert validate(seq, d, g) == []
     plan = make_plan(seq, d, g)
     assert (plan.sequence, plan.sol, plan.source) == ("t", 5, str(path))
     assert (plan.dictionary_name, plan.dictionary_version, plan.dictionary_sha256) == (
-        "robosimian", 1, d.sha256)
+        "robosimian",
+        1,
+        d.sha256,
+    )
     assert (plan.energy_budget_j, plan.duration_budget_s) == (
-        50000.0, d.constants.sol_duration_budget_s)
+        50000.0,
+        d.constants.sol_duration_budget_s,
+    )
     c = plan.commands
-    assert [x.name for x in c] == ["DOWNLINK", "RSTAR_SET_PARAMS", "RSTAR_RESET_BOUNDS",
-                                   "TRAVERSE"]
+    assert [x.name for x in c] == ["DOWNLINK", "RSTAR_SET_PARAMS", "RSTAR_RESET_BOUNDS", "TRAVERSE"]
     assert [x.line for x in c] == [6, 7, 9, 11]
     assert dict(c[0].args) == {"product": "SUMMARY", "priority": 5, "label": ""}
     assert dict(c[1].args) == {"alpha": None, "delta": None, "lambda": 2.5, "rho": None}
@@ -205,8 +263,12 @@ commands:
         plan.sol = 6  # type: ignore[misc]
     with pytest.raises(TypeError):
         c[3].args["distance_m"] = 50.0  # type: ignore[index]
-    assert plan.to_dict()["commands"][3] == {"index": 3, "line": 11, "cmd": "TRAVERSE",
-                                             "args": {"distance_m": 2.0, "mode": "SCULL"}}
+    assert plan.to_dict()["commands"][3] == {
+        "index": 3,
+        "line": 11,
+        "cmd": "TRAVERSE",
+        "args": {"distance_m": 2.0, "mode": "SCULL"},
+    }
 
 
 def test_make_plan_refuses_an_invalid_sequence(tmp_path: Path) -> None:
@@ -229,8 +291,10 @@ def test_load_sequence_raises_every_type_problem(tmp_path: Path) -> None:
 
 def test_graph_rules_skipped_when_commands_failed(dictionary, parked) -> None:
     # a broken entry would make the walk's figures wrong: only the type error is reported
-    text = GOLDEN.replace("commands:", "budgets: {energy_j: 1.0}\ncommands:", 1) + \
-        "  - {cmd: WAIT, args: {duration_s: -1.0}}\n"
+    text = (
+        GOLDEN.replace("commands:", "budgets: {energy_j: 1.0}\ncommands:", 1)
+        + "  - {cmd: WAIT, args: {duration_s: -1.0}}\n"
+    )
     assert [x.rule for x in _check(text, dictionary, parked).diagnostics] == ["out-of-range"]
 
 
@@ -240,8 +304,9 @@ def test_custom_dictionary_reusing_a_mnemonic_does_not_crash() -> None:
 
     text = DEFAULT_DICTIONARY_PATH.read_text().replace(
         "      duration_s: {type: float, min: 0.0, max: 86400.0, units: s}",
-        "      seconds: {type: float, min: 0.0, max: 86400.0, units: s}", 1)
+        "      seconds: {type: float, min: 0.0, max: 86400.0, units: s}",
+        1,
+    )
     d = load_dictionary_text(text)
-    plan = _check(HEAD + "commands:\n  - {cmd: WAIT, args: {seconds: 5.0}}\n", d,
-                  load_graph()).plan
+    plan = _check(HEAD + "commands:\n  - {cmd: WAIT, args: {seconds: 5.0}}\n", d, load_graph()).plan
     assert plan is not None and plan.estimated_duration_s == 0.0

@@ -20,9 +20,13 @@ import pytest
 from rstar_exec.cli import main
 
 HEAD = "sequence: hostile\nsol: 1\ndictionary: {name: robosimian, version: 1}\n"
-LAUGHS = "\n".join(["a0: &a0 [lol, lol, lol, lol, lol, lol, lol, lol, lol]"]
-                   + [f"a{i}: &a{i} [" + ", ".join([f"*a{i - 1}"] * 9) + "]"
-                      for i in range(1, 10)]) + "\n"
+LAUGHS = (
+    "\n".join(
+        ["a0: &a0 [lol, lol, lol, lol, lol, lol, lol, lol, lol]"]
+        + [f"a{i}: &a{i} [" + ", ".join([f"*a{i - 1}"] * 9) + "]" for i in range(1, 10)]
+    )
+    + "\n"
+)
 
 CASES: dict[str, tuple[str | bytes, str]] = {
     "not-yaml": ("sequence: [1, 2\ncommands: {\n", "yaml-syntax"),
@@ -31,33 +35,50 @@ CASES: dict[str, tuple[str | bytes, str]] = {
     "only-comments": ("# nothing here\n", "yaml-empty"),
     "list-top-level": ("- cmd: STOP\n- cmd: DOWNLINK\n", "yaml-not-mapping"),
     "scalar-top-level": ("just a string\n", "yaml-not-mapping"),
-    "python-tag": (HEAD + "commands: !!python/object/apply:os.system ['touch PWNED']\n",
-                   "yaml-tag"),
+    "python-tag": (
+        HEAD + "commands: !!python/object/apply:os.system ['touch PWNED']\n",
+        "yaml-tag",
+    ),
     "local-tag": (HEAD + "commands:\n  - !cmd STOP\n", "yaml-tag"),
     "billion-laughs": (LAUGHS, "yaml-alias"),
     "merge-key": (HEAD + "base: &b {cmd: STOP}\ncommands:\n  - <<: *b\n", "yaml-alias"),
     "duplicate-key": (HEAD + "sol: 2\ncommands:\n  - cmd: STOP\n", "yaml-duplicate-key"),
     "nan": (HEAD + "commands:\n  - {cmd: WAIT, args: {duration_s: .NaN}}\n", "yaml-non-finite"),
-    "inf": (HEAD + "commands:\n  - {cmd: WAIT, args: {duration_s: -.inf}}\n",
-            "yaml-non-finite"),
-    "overflow": (HEAD + "commands:\n  - {cmd: WAIT, args: {duration_s: 1.0e+999}}\n",
-                 "yaml-non-finite"),
+    "inf": (HEAD + "commands:\n  - {cmd: WAIT, args: {duration_s: -.inf}}\n", "yaml-non-finite"),
+    "overflow": (
+        HEAD + "commands:\n  - {cmd: WAIT, args: {duration_s: 1.0e+999}}\n",
+        "yaml-non-finite",
+    ),
     # YAML 1.1 needs a signed exponent: 1.5e3 would be the string '1.5e3', not a number
-    "unsigned-exponent": (HEAD + "commands:\n  - {cmd: WAIT, args: {duration_s: 1.5e3}}\n",
-                          "yaml-ambiguous"),
-    "bool-for-number": (HEAD + "commands:\n  - {cmd: WAIT, args: {duration_s: true}}\n",
-                        "argument-type"),
-    "yes-for-bool": (HEAD + "commands:\n  - {cmd: SET_ARTICULATION, args: {enabled: on}}\n",
-                     "yaml-ambiguous"),
-    "string-for-number": (HEAD + "commands:\n  - {cmd: WAIT, args: {duration_s: '30'}}\n",
-                          "argument-type"),
-    "huge-int": (HEAD + "commands:\n  - {cmd: DOWNLINK, args: {priority: "
-                 + "9" * 40 + "}}\n", "out-of-range"),
+    "unsigned-exponent": (
+        HEAD + "commands:\n  - {cmd: WAIT, args: {duration_s: 1.5e3}}\n",
+        "yaml-ambiguous",
+    ),
+    "bool-for-number": (
+        HEAD + "commands:\n  - {cmd: WAIT, args: {duration_s: true}}\n",
+        "argument-type",
+    ),
+    "yes-for-bool": (
+        HEAD + "commands:\n  - {cmd: SET_ARTICULATION, args: {enabled: on}}\n",
+        "yaml-ambiguous",
+    ),
+    "string-for-number": (
+        HEAD + "commands:\n  - {cmd: WAIT, args: {duration_s: '30'}}\n",
+        "argument-type",
+    ),
+    "huge-int": (
+        HEAD + "commands:\n  - {cmd: DOWNLINK, args: {priority: " + "9" * 40 + "}}\n",
+        "out-of-range",
+    ),
     "deep": (HEAD + "commands: " + "[" * 5000 + "]" * 5000 + "\n", "yaml-too-deep"),
-    "string-of-10MB": (HEAD + "description: '" + "x" * (10 * 1024 * 1024) + "'\n"
-                       "commands:\n  - cmd: STOP\n", "yaml-too-large"),
-    "string-of-1MB": (HEAD + "description: '" + "x" * (1024 * 1024) + "'\n"
-                      "commands:\n  - cmd: STOP\n", "yaml-scalar-too-long"),
+    "string-of-10MB": (
+        HEAD + "description: '" + "x" * (10 * 1024 * 1024) + "'\ncommands:\n  - cmd: STOP\n",
+        "yaml-too-large",
+    ),
+    "string-of-1MB": (
+        HEAD + "description: '" + "x" * (1024 * 1024) + "'\ncommands:\n  - cmd: STOP\n",
+        "yaml-scalar-too-long",
+    ),
     "over-the-cap": (HEAD + "commands:\n" + "  - cmd: STOP\n" * 400_000, "yaml-too-large"),
 }
 
@@ -80,8 +101,8 @@ def _run(args: list[str], capsys: pytest.CaptureFixture[str]) -> tuple[int, str,
 
 @pytest.mark.parametrize("name", sorted(CASES))
 def test_hostile_input_gives_one_located_diagnostic(
-        name: str, tmp_path: Path, capsys: pytest.CaptureFixture[str],
-        monkeypatch: pytest.MonkeyPatch) -> None:
+    name: str, tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
+) -> None:
     body, rule = CASES[name]
     path = _write(tmp_path, name, body)
     monkeypatch.chdir(tmp_path)
@@ -97,24 +118,34 @@ def test_hostile_input_gives_one_located_diagnostic(
     assert elapsed < 30  # generous: "no hang", not a speed claim
 
 
-def test_located_where_the_problem_is(tmp_path: Path,
-                                      capsys: pytest.CaptureFixture[str]) -> None:
-    path = _write(tmp_path, "dup", HEAD + "commands:\n  - cmd: WAIT\n"
-                  "    args: {duration_s: 1.0, duration_s: 2.0}\n")
+def test_located_where_the_problem_is(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    path = _write(
+        tmp_path,
+        "dup",
+        HEAD + "commands:\n  - cmd: WAIT\n    args: {duration_s: 1.0, duration_s: 2.0}\n",
+    )
     _, out, _ = _run(["validate", str(path)], capsys)
     assert out.startswith(f"{path}:6:29: error[yaml-duplicate-key]: duplicate key 'duration_s'")
 
 
-@pytest.mark.skipif(shutil.which("rstar") is None and not Path(sys.executable).with_name(
-    "rstar").exists(), reason="console script not installed")
+@pytest.mark.skipif(
+    shutil.which("rstar") is None and not Path(sys.executable).with_name("rstar").exists(),
+    reason="console script not installed",
+)
 @pytest.mark.parametrize("name", ["python-tag", "billion-laughs", "string-of-10MB", "binary"])
 def test_installed_console_script(name: str, tmp_path: Path) -> None:
     body, rule = CASES[name]
     path = _write(tmp_path, name, body)
     script = Path(sys.executable).with_name("rstar")
     exe = str(script) if script.exists() else "rstar"
-    proc = subprocess.run([exe, "validate", str(path)], capture_output=True, text=True,
-                          timeout=60, cwd=tmp_path, env={**os.environ, "PYTHONWARNINGS": ""})
+    proc = subprocess.run(
+        [exe, "validate", str(path)],
+        capture_output=True,
+        text=True,
+        timeout=60,
+        cwd=tmp_path,
+        env={**os.environ, "PYTHONWARNINGS": ""},
+    )
     assert proc.returncode == 1
     assert "Traceback" not in proc.stdout + proc.stderr
     lines = proc.stdout.strip().splitlines()
@@ -136,8 +167,7 @@ def test_directory_and_missing_file(tmp_path: Path, capsys: pytest.CaptureFixtur
     assert out.count("error[file-unreadable]") == 2
 
 
-def test_bad_dictionary_or_graph_option(tmp_path: Path,
-                                        capsys: pytest.CaptureFixture[str]) -> None:
+def test_bad_dictionary_or_graph_option(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     seq = Path(__file__).parent.parent / "sequences" / "sol-0001-drive.yaml"
     bad = _write(tmp_path, "d", "name: robosimian\n")
     code, out, err = _run(["validate", str(seq), "--dictionary", str(bad)], capsys)

@@ -1,5 +1,8 @@
-"""Property tests: random valid sequences from the dictionary pass; each mutation fails
-with exactly the rule it breaks, at the mutated command."""
+"""Property tests: valid sequences pass; each mutation fails with exactly its rule.
+
+Random valid sequences from the dictionary pass; each mutation fails with exactly the
+rule it breaks, at the mutated command.
+"""
 
 from __future__ import annotations
 
@@ -56,11 +59,14 @@ def sequence(draw: st.DrawFn) -> dict[str, Any]:
     commands = draw(st.lists(command(), min_size=1, max_size=12))
     if draw(st.booleans()):
         commands.append({"cmd": "STOP"})
-    return {"sequence": "gen", "sol": draw(st.integers(0, 100_000)),
-            "dictionary": {"name": DICT.name, "version": DICT.version},
-            # budgets at the cap: only the type and posture rules are under test here
-            "budgets": {"energy_j": 1e9, "duration_s": 1e9},
-            "commands": commands}
+    return {
+        "sequence": "gen",
+        "sol": draw(st.integers(0, 100_000)),
+        "dictionary": {"name": DICT.name, "version": DICT.version},
+        # budgets at the cap: only the type and posture rules are under test here
+        "budgets": {"energy_j": 1e9, "duration_s": 1e9},
+        "commands": commands,
+    }
 
 
 def dump(data: dict[str, Any]) -> str:
@@ -85,12 +91,21 @@ def test_valid_sequences_pass_and_round_trip(data: dict[str, Any]) -> None:
 
 
 def _numeric(entry: dict[str, Any]) -> list[ArgDef]:
-    return [a for a in DICT.commands[entry["cmd"]].args.values()
-            if a.type in ("int", "float") and a.name in entry.get("args", {})]
+    return [
+        a
+        for a in DICT.commands[entry["cmd"]].args.values()
+        if a.type in ("int", "float") and a.name in entry.get("args", {})
+    ]
 
 
-MUTATIONS = ["unknown-command", "out-of-range", "argument-type", "not-in-enum",
-             "missing-argument", "unknown-argument"]
+MUTATIONS = [
+    "unknown-command",
+    "out-of-range",
+    "argument-type",
+    "not-in-enum",
+    "missing-argument",
+    "unknown-argument",
+]
 
 
 @st.composite
@@ -103,10 +118,12 @@ def mutated(draw: st.DrawFn) -> tuple[dict[str, Any], int, str]:
         "unknown-command": lambda e: True,
         "out-of-range": lambda e: bool(_numeric(e)),
         "argument-type": lambda e: bool(e.get("args")),
-        "not-in-enum": lambda e: any(DICT.commands[e["cmd"]].args[k].type == "enum"
-                                     for k in e.get("args", {})),
-        "missing-argument": lambda e: any(a.required for a in
-                                          DICT.commands[e["cmd"]].args.values()),
+        "not-in-enum": lambda e: any(
+            DICT.commands[e["cmd"]].args[k].type == "enum" for k in e.get("args", {})
+        ),
+        "missing-argument": lambda e: any(
+            a.required for a in DICT.commands[e["cmd"]].args.values()
+        ),
         "unknown-argument": lambda e: e["cmd"] != "STOP",
     }[rule]
     candidates = [i for i, e in enumerate(data["commands"]) if fits(e)]
@@ -118,29 +135,39 @@ def mutated(draw: st.DrawFn) -> tuple[dict[str, Any], int, str]:
     args = entry.setdefault("args", {})
     cmd = DICT.commands[entry["cmd"]]
     if rule == "unknown-command":
-        entry["cmd"] = draw(st.from_regex(r"\A[A-Z][A-Z_]{2,15}\Z").filter(
-            lambda n: n not in DICT.commands))
+        entry["cmd"] = draw(
+            st.from_regex(r"\A[A-Z][A-Z_]{2,15}\Z").filter(lambda n: n not in DICT.commands)
+        )
     elif rule == "out-of-range":
         arg = draw(st.sampled_from(_numeric(entry)))
         if draw(st.booleans()):
-            args[arg.name] = (int(arg.max) + draw(st.integers(1, 10**6)) if arg.type == "int"
-                              else arg.max + draw(st.floats(1e-3, 1e6)))
+            args[arg.name] = (
+                int(arg.max) + draw(st.integers(1, 10**6))
+                if arg.type == "int"
+                else arg.max + draw(st.floats(1e-3, 1e6))
+            )
         else:
-            args[arg.name] = (int(arg.min) - draw(st.integers(1, 10**6)) if arg.type == "int"
-                              else arg.min - draw(st.floats(1e-3, 1e6)))
+            args[arg.name] = (
+                int(arg.min) - draw(st.integers(1, 10**6))
+                if arg.type == "int"
+                else arg.min - draw(st.floats(1e-3, 1e6))
+            )
     elif rule == "argument-type":
         name = draw(st.sampled_from(sorted(args)))
         kind = cmd.args[name].type
-        wrong = {"float": st.sampled_from([True, False, "1.0", [1.0], {"v": 1}]),
-                 "int": st.sampled_from([True, 1.5, "3", [3]]),
-                 "bool": st.sampled_from([1, 0, "true", 1.0]),
-                 "enum": st.sampled_from([1, 2.5, True, ["DRIVE"]]),
-                 "string": st.sampled_from([1, 2.5, False, ["a"]])}[kind]
+        wrong = {
+            "float": st.sampled_from([True, False, "1.0", [1.0], {"v": 1}]),
+            "int": st.sampled_from([True, 1.5, "3", [3]]),
+            "bool": st.sampled_from([1, 0, "true", 1.0]),
+            "enum": st.sampled_from([1, 2.5, True, ["DRIVE"]]),
+            "string": st.sampled_from([1, 2.5, False, ["a"]]),
+        }[kind]
         args[name] = draw(wrong)
     elif rule == "not-in-enum":
         name = draw(st.sampled_from([k for k in args if cmd.args[k].type == "enum"]))
-        args[name] = draw(st.from_regex(r"\A[A-Z]{1,12}\Z").filter(
-            lambda v: v not in cmd.args[name].values))
+        args[name] = draw(
+            st.from_regex(r"\A[A-Z]{1,12}\Z").filter(lambda v: v not in cmd.args[name].values)
+        )
     elif rule == "missing-argument":
         name = draw(st.sampled_from([a.name for a in cmd.args.values() if a.required]))
         args.pop(name, None)
@@ -160,8 +187,7 @@ def test_each_mutation_fails_with_its_rule(case: tuple[dict[str, Any], int, str]
     # located at the mutated command: between its '- cmd' line and the next command's
     doc = load_text(dump(data), "gen.yaml")
     first = doc.locate(("commands", index))[0]
-    nxt = (doc.locate(("commands", index + 1))[0] if index + 1 < len(data["commands"])
-           else math.inf)
+    nxt = doc.locate(("commands", index + 1))[0] if index + 1 < len(data["commands"]) else math.inf
     assert all(first <= d.line < nxt for d in result.diagnostics)
 
 
@@ -173,30 +199,45 @@ def test_every_command_rejects_an_unknown_argument(name: str) -> None:
         entry["ack_hazard"] = "reviewed and safe today"
     for arg in DICT.commands[name].args.values():
         if arg.required:
-            entry["args"][arg.name] = {"float": arg.min, "int": int(arg.min or 0),
-                                       "bool": True, "enum": arg.values[0] if arg.values
-                                       else "", "string": ""}[arg.type]
-    data = {"sequence": "m", "sol": 1, "dictionary": {"name": "robosimian", "version": 1},
-            "commands": [entry]}
+            entry["args"][arg.name] = {
+                "float": arg.min,
+                "int": int(arg.min or 0),
+                "bool": True,
+                "enum": arg.values[0] if arg.values else "",
+                "string": "",
+            }[arg.type]
+    data = {
+        "sequence": "m",
+        "sol": 1,
+        "dictionary": {"name": "robosimian", "version": 1},
+        "commands": [entry],
+    }
     assert [d.rule for d in check(data).diagnostics] == ["unknown-argument"]
 
 
 MOVES = st.one_of(
-    st.builds(lambda p: {"cmd": "GOTO_POSTURE", "args": {"posture": p}},
-              st.sampled_from(DICT.postures)),
-    st.builds(lambda m, k: {"cmd": "TRAVERSE", "args": {"distance_m": round(0.1 * k, 1),
-                                                         "mode": m}},
-              st.sampled_from(DICT.modes), st.integers(1, 30)),
-    st.builds(lambda t: {"cmd": "WAIT", "args": {"duration_s": float(t)}},
-              st.integers(0, 600)),
+    st.builds(
+        lambda p: {"cmd": "GOTO_POSTURE", "args": {"posture": p}}, st.sampled_from(DICT.postures)
+    ),
+    st.builds(
+        lambda m, k: {"cmd": "TRAVERSE", "args": {"distance_m": round(0.1 * k, 1), "mode": m}},
+        st.sampled_from(DICT.modes),
+        st.integers(1, 30),
+    ),
+    st.builds(lambda t: {"cmd": "WAIT", "args": {"duration_s": float(t)}}, st.integers(0, 600)),
     # builds, not just: a shared dict would be dumped as a YAML alias (refused, rightly)
     st.builds(lambda: {"cmd": "IMU_CALIBRATE", "args": {"duration_s": 10.0}}),
 )
 
 
 def _plan(commands: list[dict[str, Any]], start: str | None = None):
-    data = {"sequence": "add", "sol": 1, "dictionary": {"name": "robosimian", "version": 1},
-            "budgets": {"energy_j": 1e9, "duration_s": 1e9}, "commands": commands}
+    data = {
+        "sequence": "add",
+        "sol": 1,
+        "dictionary": {"name": "robosimian", "version": 1},
+        "budgets": {"energy_j": 1e9, "duration_s": 1e9},
+        "commands": commands,
+    }
     if start is not None:
         data["start_posture"] = start
     result = check(data)
@@ -211,10 +252,12 @@ def test_estimate_is_additive_over_concatenation(a: list, b: list) -> None:
     whole, first = _plan(a + b), _plan(a)
     second = _plan(b, start=first.end_posture)
     assert whole.end_posture == second.end_posture
-    assert whole.estimated_energy_j == pytest.approx(first.estimated_energy_j
-                                                     + second.estimated_energy_j)
-    assert whole.estimated_duration_s == pytest.approx(first.estimated_duration_s
-                                                       + second.estimated_duration_s)
+    assert whole.estimated_energy_j == pytest.approx(
+        first.estimated_energy_j + second.estimated_energy_j
+    )
+    assert whole.estimated_duration_s == pytest.approx(
+        first.estimated_duration_s + second.estimated_duration_s
+    )
 
 
 @settings(max_examples=50)
@@ -222,9 +265,13 @@ def test_estimate_is_additive_over_concatenation(a: list, b: list) -> None:
 def test_budget_edge(commands: list) -> None:
     plan = _plan(commands)
     energy, duration = plan.estimated_energy_j, plan.estimated_duration_s
-    data = {"sequence": "edge", "sol": 1, "dictionary": {"name": "robosimian", "version": 1},
-            "budgets": {"energy_j": max(energy, 1e-3), "duration_s": max(duration, 1e-3)},
-            "commands": commands}
+    data = {
+        "sequence": "edge",
+        "sol": 1,
+        "dictionary": {"name": "robosimian", "version": 1},
+        "budgets": {"energy_j": max(energy, 1e-3), "duration_s": max(duration, 1e-3)},
+        "commands": commands,
+    }
     assert check(data).ok  # a budget equal to the estimate is met
     if energy > 1e-3:
         data["budgets"]["energy_j"] = energy * (1 - 1e-9)
@@ -233,8 +280,7 @@ def test_budget_edge(commands: list) -> None:
 
 @settings(max_examples=100)
 @given(sequence(), st.booleans(), st.booleans(), st.booleans())
-def test_pin_reports_each_mismatched_part(data: dict, name: bool, version: bool,
-                                          sha: bool) -> None:
+def test_pin_reports_each_mismatched_part(data: dict, name: bool, version: bool, sha: bool) -> None:
     pin = data["dictionary"]
     if name:
         pin["name"] = "other"

@@ -23,7 +23,9 @@ def _diags(text: str, d):
 
 
 def test_every_problem_is_reported_with_its_position(d) -> None:
-    text = HEAD + """commands:
+    text = (
+        HEAD
+        + """commands:
   - cmd: TRAVRSE
   - cmd: TRAVERSE
     args: {distance_m: 300.0, mode: drive, speed: 1}
@@ -34,24 +36,28 @@ def test_every_problem_is_reported_with_its_position(d) -> None:
   - cmd: FAULT_PROTECTION
     args: {enabled: false}
 """
+    )
     got = [(x.line, x.column, x.rule) for x in _diags(text, d)]
     assert got == [
-        (5, 10, "unknown-command"),      # 'TRAVRSE' value
-        (7, 24, "out-of-range"),         # 300.0
-        (7, 37, "not-in-enum"),          # drive
-        (7, 44, "unknown-argument"),     # the key 'speed'
-        (9, 24, "argument-type"),        # false
-        (11, 11, "missing-argument"),    # the args mapping of SET_DISTANCE_GOAL
+        (5, 10, "unknown-command"),  # 'TRAVRSE' value
+        (7, 24, "out-of-range"),  # 300.0
+        (7, 37, "not-in-enum"),  # drive
+        (7, 44, "unknown-argument"),  # the key 'speed'
+        (9, 24, "argument-type"),  # false
+        (11, 11, "missing-argument"),  # the args mapping of SET_DISTANCE_GOAL
         (12, 10, "hazard-unacknowledged"),
     ]
 
 
 def test_messages_help(d) -> None:
-    text = HEAD + """commands:
+    text = (
+        HEAD
+        + """commands:
   - {cmd: traverse, args: {distance_m: 1.0, mode: DRIVE}}
   - {cmd: TRAVERSE, args: {distance: 1.0, mode: DRVE}}
   - {cmd: GOTO_POSTURE, args: {posture: 3}}
 """
+    )
     msgs = {x.rule: x.message for x in _diags(text, d)}
     assert msgs["unknown-command"] == "unknown command 'traverse'; did you mean 'TRAVERSE'?"
     assert "did you mean 'distance_m'?" in msgs["unknown-argument"]
@@ -68,14 +74,22 @@ budgets: {energy_j: -4.0}
 comands: []
 """
     got = sorted((x.rule, x.line) for x in _diags(text, d))
-    assert got == [("field-invalid", 1), ("field-invalid", 2), ("field-invalid", 4),
-                   ("missing-field", 1), ("unknown-field", 3), ("unknown-field", 5)]
+    assert got == [
+        ("field-invalid", 1),
+        ("field-invalid", 2),
+        ("field-invalid", 4),
+        ("missing-field", 1),
+        ("unknown-field", 3),
+        ("unknown-field", 5),
+    ]
     unknown = [x for x in _diags(text, d) if x.line == 5][0]
     assert "did you mean 'commands'?" in unknown.message
 
 
 def test_entry_shapes(d) -> None:
-    text = HEAD + """commands:
+    text = (
+        HEAD
+        + """commands:
   - STOP
   - {args: {}}
   - {cmd: TRAVERSE, args: [1.0, DRIVE]}
@@ -83,20 +97,35 @@ def test_entry_shapes(d) -> None:
   - {cmd: STOP, ack_hazard: "not hazardous at all"}
   - {cmd: FAULT_PROTECTION, args: {enabled: true}, ack_hazard: ok}
 """
+    )
     got = [(x.line, x.rule) for x in _diags(text, d)]
-    assert got == [(5, "command-shape"), (6, "missing-field"), (7, "command-shape"),
-                   (8, "unknown-field"), (9, "unknown-field"), (10, "hazard-unacknowledged")]
+    assert got == [
+        (5, "command-shape"),
+        (6, "missing-field"),
+        (7, "command-shape"),
+        (8, "unknown-field"),
+        (9, "unknown-field"),
+        (10, "hazard-unacknowledged"),
+    ]
 
 
 def test_int_bounds_and_strings(d) -> None:
-    text = HEAD + """commands:
+    text = (
+        HEAD
+        + """commands:
   - {cmd: DOWNLINK, args: {priority: 10}}
   - {cmd: DOWNLINK, args: {priority: 2.0}}
   - {cmd: DOWNLINK, args: {label: "%s"}}
   - {cmd: DOWNLINK, args: {label: 12}}
-""" % ("x" * 81)
+"""
+        % ("x" * 81)
+    )
     assert [(x.line, x.rule) for x in _diags(text, d)] == [
-        (5, "out-of-range"), (6, "argument-type"), (7, "out-of-range"), (8, "argument-type")]
+        (5, "out-of-range"),
+        (6, "argument-type"),
+        (7, "out-of-range"),
+        (8, "argument-type"),
+    ]
 
 
 def test_too_many_commands(d) -> None:
@@ -108,12 +137,18 @@ def test_too_many_commands(d) -> None:
 
 
 def test_pin(d) -> None:
-    text = ("sequence: t\nsol: 1\ndictionary: {name: other, version: 2, sha256: '"
-            + "a" * 64 + "'}\ncommands:\n  - cmd: STOP\n")
+    text = (
+        "sequence: t\nsol: 1\ndictionary: {name: other, version: 2, sha256: '"
+        + "a" * 64
+        + "'}\ncommands:\n  - cmd: STOP\n"
+    )
     got = [(x.rule, x.column) for x in _diags(text, d)]
     assert got == [("dictionary-pin", 20), ("dictionary-pin", 36), ("dictionary-pin", 47)]
-    good = text.replace("other", "robosimian").replace("version: 2", "version: 1") \
+    good = (
+        text.replace("other", "robosimian")
+        .replace("version: 2", "version: 1")
         .replace("a" * 64, d.sha256)
+    )
     assert _diags(good, d) == ()
 
 

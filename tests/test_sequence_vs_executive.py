@@ -1,4 +1,6 @@
-"""Differential: the checker's nominal estimate equals what the executive spends on flat
+"""Differential: the checker's nominal estimate equals what the executive spends.
+
+On flat
 ground (the ``flat`` scenario runs every mode at the graph's nominal figures, no noise).
 
 Two independent walks of the same sequence through the same graph: the checker's
@@ -22,15 +24,30 @@ SEQUENCES = sorted((Path(__file__).parent.parent / "sequences").glob("*.yaml"))
 
 
 @pytest.mark.parametrize("path", SEQUENCES, ids=[p.stem for p in SEQUENCES])
-def test_estimate_matches_flat_ground_run(path: Path, tmp_path: Path,
-                                          capsys: pytest.CaptureFixture[str]) -> None:
+def test_estimate_matches_flat_ground_run(
+    path: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
     plan = check_file(path, load_dictionary(), load_graph()).plan
     assert plan is not None
     out = tmp_path / "run"
     with pytest.raises(SystemExit) as exc:
-        main(["uplink", str(path), "--plant", "surrogate", "--scenario", "flat",
-              "--seed", "1", "--out", str(out), "--state", str(tmp_path / "state.json"),
-              "--no-plot"])
+        main(
+            [
+                "uplink",
+                str(path),
+                "--plant",
+                "surrogate",
+                "--scenario",
+                "flat",
+                "--seed",
+                "1",
+                "--out",
+                str(out),
+                "--state",
+                str(tmp_path / "state.json"),
+                "--no-plot",
+            ]
+        )
     capsys.readouterr()
     assert exc.value.code == 0
     summary = json.loads((out / "summary.json").read_text())

@@ -47,7 +47,15 @@ def test_firm_ground_costs_equal_the_graph_lower_bounds() -> None:
 def test_mixed_terrain_lookups_by_hand() -> None:
     sc = load_scenario("mixed-terrain")
     assert [sc.segment_at(x).surface for x in (0.0, 1.99, 2.0, 3.5, 6.0, 7.0, 9.9, 50.0)] == [
-        "firm", "firm", "ice", "loose-regolith", "rubble", "firm-slope", "firm", "firm"]
+        "firm",
+        "firm",
+        "ice",
+        "loose-regolith",
+        "rubble",
+        "firm-slope",
+        "firm",
+        "firm",
+    ]
     assert sc.surface_at(2.5).friction == 0.1
     # regolith: driving 150 x 29.6 = 4440 J/m is dearer than inch-worming 1.2 x 2640 = 3168 J/m
     assert sc.mode_cost_j_per_m(GRAPH, "DRIVE", 4.0) == pytest.approx(4440.0)
@@ -68,10 +76,13 @@ def test_slip_rope_has_pulls_in_newtons_mid_drive() -> None:
 
 
 def test_patch_slip_is_active_inside_its_length_only(tmp_path: Path) -> None:
-    text = (Path(load_scenario.__code__.co_filename).with_name("scenarios") / "flat.yaml"
-            ).read_text()
-    text += ("slips:\n  - {kind: patch, at_m: 1.0, length_m: 0.5, progress: "
-             "{DRIVE: 0.2, INCHWORM: 0.9, SCULL: 0.5, WALK: 1.0}}\n")
+    text = (
+        Path(load_scenario.__code__.co_filename).with_name("scenarios") / "flat.yaml"
+    ).read_text()
+    text += (
+        "slips:\n  - {kind: patch, at_m: 1.0, length_m: 0.5, progress: "
+        "{DRIVE: 0.2, INCHWORM: 0.9, SCULL: 0.5, WALK: 1.0}}\n"
+    )
     p = tmp_path / "patch.yaml"
     p.write_text(text)
     sc = load_scenario(p)
@@ -90,22 +101,40 @@ def test_segment_at_is_the_last_segment_starting_at_or_before_x(x: float) -> Non
 
 
 BAD = {
-    "unknown-surface": ("segments:\n  - {from_m: 0.0, surface: mud}\n", "scenario-unknown-surface",
-                        "surface: mud"),
-    "not-from-zero": ("segments:\n  - {from_m: 0.5, surface: firm}\n", "scenario-segments-start",
-                      "{from_m: 0.5"),
-    "unordered": ("segments:\n  - {from_m: 0.0, surface: firm}\n  - {from_m: 2.0, surface: firm}"
-                  "\n  - {from_m: 1.0, surface: firm}\n", "scenario-segments-order",
-                  "{from_m: 1.0"),
-    "extra-key": ("segments:\n  - {from_m: 0.0, surface: firm, slope: 3}\n", "scenario-schema",
-                  "slope: 3"),
-    "negative-force": ("segments:\n  - {from_m: 0.0, surface: firm}\nslips:\n  - {kind: pull, "
-                       "at_m: 1.0, force_n: -5.0, duration_s: 2.0, progress: {DRIVE: 0.1, "
-                       "INCHWORM: 1.0, SCULL: 1.0, WALK: 1.0}}\n", "scenario-schema",
-                       "- {kind: pull"),
-    "slip-missing-mode": ("segments:\n  - {from_m: 0.0, surface: firm}\nslips:\n  - {kind: pull, "
-                          "at_m: 1.0, force_n: 5.0, duration_s: 2.0, progress: {DRIVE: 0.1}}\n",
-                          "scenario-slip-modes", "- {kind: pull"),
+    "unknown-surface": (
+        "segments:\n  - {from_m: 0.0, surface: mud}\n",
+        "scenario-unknown-surface",
+        "surface: mud",
+    ),
+    "not-from-zero": (
+        "segments:\n  - {from_m: 0.5, surface: firm}\n",
+        "scenario-segments-start",
+        "{from_m: 0.5",
+    ),
+    "unordered": (
+        "segments:\n  - {from_m: 0.0, surface: firm}\n  - {from_m: 2.0, surface: firm}"
+        "\n  - {from_m: 1.0, surface: firm}\n",
+        "scenario-segments-order",
+        "{from_m: 1.0",
+    ),
+    "extra-key": (
+        "segments:\n  - {from_m: 0.0, surface: firm, slope: 3}\n",
+        "scenario-schema",
+        "slope: 3",
+    ),
+    "negative-force": (
+        "segments:\n  - {from_m: 0.0, surface: firm}\nslips:\n  - {kind: pull, "
+        "at_m: 1.0, force_n: -5.0, duration_s: 2.0, progress: {DRIVE: 0.1, "
+        "INCHWORM: 1.0, SCULL: 1.0, WALK: 1.0}}\n",
+        "scenario-schema",
+        "- {kind: pull",
+    ),
+    "slip-missing-mode": (
+        "segments:\n  - {from_m: 0.0, surface: firm}\nslips:\n  - {kind: pull, "
+        "at_m: 1.0, force_n: 5.0, duration_s: 2.0, progress: {DRIVE: 0.1}}\n",
+        "scenario-slip-modes",
+        "- {kind: pull",
+    ),
     "nan": ("segments:\n  - {from_m: .nan, surface: firm}\n", "yaml-non-finite", "{from_m: .nan"),
 }
 
@@ -154,14 +183,32 @@ def test_unknown_shipped_name_is_refused() -> None:
     assert "flat" in info.value.diagnostics[0].message
 
 
-TOKENS = ["-1", "0", "1e400", ".nan", "[]", "{}", "null", "yes", "'x'", "3.5", "2", "DRIVE",
-          "&a x", "*a", "!!python/object x", "1:30", "999999999999999999999", "-0.0", "firm"]
+TOKENS = [
+    "-1",
+    "0",
+    "1e400",
+    ".nan",
+    "[]",
+    "{}",
+    "null",
+    "yes",
+    "'x'",
+    "3.5",
+    "2",
+    "DRIVE",
+    "&a x",
+    "*a",
+    "!!python/object x",
+    "1:30",
+    "999999999999999999999",
+    "-0.0",
+    "firm",
+]
 
 
 @settings(max_examples=60, deadline=None)
 @given(st.sampled_from(["slip-rope", "mixed-terrain", "locked-wheel"]), st.data())
-def test_mutated_scenarios_are_refused_cleanly_or_load(tmp_path_factory, name: str,
-                                                       data) -> None:
+def test_mutated_scenarios_are_refused_cleanly_or_load(tmp_path_factory, name: str, data) -> None:
     lines = (SCEN_DIR / f"{name}.yaml").read_text().splitlines()
     for _ in range(data.draw(st.integers(1, 3))):
         i = data.draw(st.integers(0, len(lines) - 1))

@@ -24,8 +24,9 @@ SCEN_DIR = Path(load_scenario.__code__.co_filename).with_name("scenarios")
 
 
 def _plant(scenario=FLAT, mode: str = "DRIVE", seed: int = 0) -> SurrogatePlant:
-    return SurrogatePlant(scenario, GRAPH, np.random.default_rng(seed),
-                          posture=GRAPH.mode_posture(mode))
+    return SurrogatePlant(
+        scenario, GRAPH, np.random.default_rng(seed), posture=GRAPH.mode_posture(mode)
+    )
 
 
 def test_drive_step_on_flat_is_the_graph_primitive() -> None:
@@ -56,8 +57,10 @@ def test_wrong_start_posture_is_a_fault_and_changes_nothing() -> None:
 
 def _pull_scenario(tmp_path: Path) -> Path:
     text = (SCEN_DIR / "flat.yaml").read_text()
-    text += ("slips:\n  - {kind: pull, at_m: 0.05, force_n: 300.0, duration_s: 3.0, progress: "
-             "{DRIVE: -0.6, INCHWORM: 0.7, SCULL: 0.4, WALK: 0.8}}\n")
+    text += (
+        "slips:\n  - {kind: pull, at_m: 0.05, force_n: 300.0, duration_s: 3.0, progress: "
+        "{DRIVE: -0.6, INCHWORM: 0.7, SCULL: 0.4, WALK: 0.8}}\n"
+    )
     path = tmp_path / "pull.yaml"
     path.write_text(text)
     return path
@@ -66,11 +69,11 @@ def _pull_scenario(tmp_path: Path) -> Path:
 def test_a_pull_drags_driving_back_over_the_overlapping_time(tmp_path: Path) -> None:
     p = _plant(load_scenario(_pull_scenario(tmp_path)))
     drive = GRAPH.mobility_primitive("DRIVE")
-    first = p.execute(drive)          # starts at x = 0 < 0.05: no pull yet
+    first = p.execute(drive)  # starts at x = 0 < 0.05: no pull yet
     assert first.distance_m == 0.1
-    second = p.execute(drive)         # armed at t = 2.083, lasts 3 s: whole step pulled
+    second = p.execute(drive)  # armed at t = 2.083, lasts 3 s: whole step pulled
     assert second.distance_m == pytest.approx(0.1 * -0.6)
-    third = p.execute(drive)          # [4.166, 6.249] overlaps the pull until 5.083
+    third = p.execute(drive)  # [4.166, 6.249] overlaps the pull until 5.083
     f = (5.083 - 4.166) / 2.083
     assert third.distance_m == pytest.approx(0.1 * (1 + f * (-0.6 - 1)))
     # no energy_factor stated: power stays nominal, the slip shows only in the distance
@@ -78,16 +81,22 @@ def test_a_pull_drags_driving_back_over_the_overlapping_time(tmp_path: Path) -> 
 
 
 def test_a_pull_with_an_energy_factor_raises_the_energy_over_the_overlapping_time(
-        tmp_path: Path) -> None:
-    text = _pull_scenario(tmp_path).read_text().replace(
-        "WALK: 0.8}}", "WALK: 0.8}, energy_factor: {DRIVE: 16.5, INCHWORM: 1.05, SCULL: 0.7, "
-        "WALK: 3.88}}")
+    tmp_path: Path,
+) -> None:
+    text = (
+        _pull_scenario(tmp_path)
+        .read_text()
+        .replace(
+            "WALK: 0.8}}",
+            "WALK: 0.8}, energy_factor: {DRIVE: 16.5, INCHWORM: 1.05, SCULL: 0.7, WALK: 3.88}}",
+        )
+    )
     path = tmp_path / "pull-energy.yaml"
     path.write_text(text)
     p = _plant(load_scenario(path))
     drive = GRAPH.mobility_primitive("DRIVE")
     first, second, third = (p.execute(drive) for _ in range(3))
-    assert first.energy_j == pytest.approx(2.96)          # not pulled yet
+    assert first.energy_j == pytest.approx(2.96)  # not pulled yet
     assert second.energy_j == pytest.approx(2.96 * 16.5)  # the whole step pulled
     f = (5.083 - 4.166) / 2.083
     assert third.energy_j == pytest.approx(2.96 * (1 + f * (16.5 - 1)))
@@ -110,7 +119,7 @@ def test_faults_from_the_scenario() -> None:
     drive = GRAPH.mobility_primitive("DRIVE")
     outs = [p.execute(drive) for _ in range(12)]
     nan_steps = [i for i, o in enumerate(outs) if math.isnan(o.distance_m)]
-    assert nan_steps == [5]           # once, on the step starting at 0.5 m
+    assert nan_steps == [5]  # once, on the step starting at 0.5 m
     locked = [i for i, o in enumerate(outs) if o.fault == "locked-wheel"]
     # ten 0.1 m steps sum to 0.9999999999999999 m in floats: the 12th step is the first at >= 1 m
     assert locked == [11]
@@ -133,15 +142,18 @@ def test_plant_noise_is_seeded_and_sized_as_stated() -> None:
 
 
 @settings(max_examples=25, deadline=None)
-@given(st.sampled_from(["flat", "slip-rope", "slip-rope-noisy", "mixed-terrain",
-                        "locked-wheel"]),
-       st.integers(0, 2**32 - 1), st.integers(1, 6), st.integers(1, 9))
-def test_batch_equals_scalar_replica_by_replica(name: str, seed: int, n: int,
-                                                block: int) -> None:
+@given(
+    st.sampled_from(["flat", "slip-rope", "slip-rope-noisy", "mixed-terrain", "locked-wheel"]),
+    st.integers(0, 2**32 - 1),
+    st.integers(1, 6),
+    st.integers(1, 9),
+)
+def test_batch_equals_scalar_replica_by_replica(name: str, seed: int, n: int, block: int) -> None:
     sc = load_scenario(name)
     ctl = np.random.default_rng(seed)
-    batch = BatchSurrogate(sc, GRAPH, [np.random.default_rng([seed, i]) for i in range(n)],
-                           block=block)
+    batch = BatchSurrogate(
+        sc, GRAPH, [np.random.default_rng([seed, i]) for i in range(n)], block=block
+    )
     plants = [SurrogatePlant(sc, GRAPH, np.random.default_rng([seed, i])) for i in range(n)]
     for _ in range(40):
         modes = ctl.integers(0, len(MODES), n)
@@ -157,9 +169,11 @@ def test_batch_equals_scalar_replica_by_replica(name: str, seed: int, n: int,
             prim = GRAPH.mobility_primitive(MODES[modes[i]])
             plants[i].posture = prim.from_posture
             o = plants[i].execute(prim)
-            assert np.array_equal([o.distance_m, o.energy_j, o.duration_s],
-                                  [out.distance_m[i], out.energy_j[i], out.duration_s[i]],
-                                  equal_nan=True)
+            assert np.array_equal(
+                [o.distance_m, o.energy_j, o.duration_s],
+                [out.distance_m[i], out.energy_j[i], out.duration_s[i]],
+                equal_nan=True,
+            )
             assert o.fault == FAULT_CODES[out.fault[i]]
     assert np.array_equal(batch.position_m, [p.position_m for p in plants])
     assert np.array_equal(batch.time_s, [p.time_s for p in plants])
@@ -187,7 +201,8 @@ def test_snapshot_restore_resumes_mid_pull(tmp_path: Path) -> None:
     a.reseed(np.random.default_rng(1))
     b.reseed(np.random.default_rng(1))
     assert [a.execute(drive).distance_m for _ in range(3)] == [
-        b.execute(drive).distance_m for _ in range(3)]
+        b.execute(drive).distance_m for _ in range(3)
+    ]
     with pytest.raises(ValueError):
         b.restore({**snap, "armed": []})
     with pytest.raises(ValueError):

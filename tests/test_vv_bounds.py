@@ -17,21 +17,36 @@ NAN = np.nan
 def _metrics(final_e, completed, leave, ret, final_d) -> RunMetrics:
     n = len(final_e)
     z = np.zeros(n)
-    return RunMetrics(runs=np.arange(n), final_energy_j=np.array(final_e, dtype=float),
-                      mobility_energy_j=np.array(final_e, dtype=float),
-                      final_distance_m=np.array(final_d, dtype=float), duration_s=z,
-                      steps=np.zeros(n, dtype=np.int64), switches=np.zeros(n, dtype=np.int64),
-                      completed=np.array(completed), stalled=~np.array(completed),
-                      fault=np.zeros(n, dtype=np.int64), leave_m=np.array(leave, dtype=float),
-                      return_m=np.array(ret, dtype=float), mode_distance_m=np.zeros((n, 4)))
+    return RunMetrics(
+        runs=np.arange(n),
+        final_energy_j=np.array(final_e, dtype=float),
+        mobility_energy_j=np.array(final_e, dtype=float),
+        final_distance_m=np.array(final_d, dtype=float),
+        duration_s=z,
+        steps=np.zeros(n, dtype=np.int64),
+        switches=np.zeros(n, dtype=np.int64),
+        completed=np.array(completed),
+        stalled=~np.array(completed),
+        fault=np.zeros(n, dtype=np.int64),
+        leave_m=np.array(leave, dtype=float),
+        return_m=np.array(ret, dtype=float),
+        mode_distance_m=np.zeros((n, 4)),
+    )
 
 
 def _campaign(bounds: list[Bound]) -> Campaign:
-    return Campaign(campaign="t", reference=[Leg(mode="DRIVE", distance_m=1.0)],
-                    policies=[PolicyEntry(label="a", policy=PolicySpec(name="mab", epsilon=0.1)),
-                              PolicyEntry(label="b", policy=PolicySpec(name="mab", epsilon=0.1))],
-                    noise_levels=[NoiseLevel(name="none"), NoiseLevel(name="loud")],
-                    runs=3, master_seed=1, bounds=bounds)
+    return Campaign(
+        campaign="t",
+        reference=[Leg(mode="DRIVE", distance_m=1.0)],
+        policies=[
+            PolicyEntry(label="a", policy=PolicySpec(name="mab", epsilon=0.1)),
+            PolicyEntry(label="b", policy=PolicySpec(name="mab", epsilon=0.1)),
+        ],
+        noise_levels=[NoiseLevel(name="none"), NoiseLevel(name="loud")],
+        runs=3,
+        master_seed=1,
+        bounds=bounds,
+    )
 
 
 def _summary(cell: int, m: RunMetrics, excess=None) -> ChunkSummary:
@@ -51,8 +66,9 @@ def test_envelope_lines_by_hand() -> None:
 def test_verdicts_of_every_kind() -> None:
     bounds = [
         Bound(name="env", kind="envelope", policies=["a"]),
-        Bound(name="env-fail", kind="envelope", policies=["b"], noise_levels=["loud"],
-              expect="fail"),
+        Bound(
+            name="env-fail", kind="envelope", policies=["b"], noise_levels=["loud"], expect="fail"
+        ),
         Bound(name="energy", kind="final-energy", policies=["a", "b"], max_j=100.0),
         Bound(name="done", kind="completes", policies=["a"]),
         Bound(name="back", kind="return", policies=["b"], noise_levels=["none"], max_m=1.0),
@@ -64,8 +80,12 @@ def test_verdicts_of_every_kind() -> None:
     ok = _metrics([10, 20, 30], [True] * 3, [NAN] * 3, [NAN] * 3, [1, 1, 1])
     # b/none: run 0 returned after 0.5 m, run 1 after 1.5 m (late), run 2 never left
     b_none = _metrics([10, 20, 150], [True] * 3, [0.2, 0.3, NAN], [0.7, 1.8, NAN], [1, 2, 1])
-    summaries = [_summary(0, ok), _summary(1, ok), _summary(2, b_none),
-                 _summary(3, ok, excess=[-1.0, 3.5, -2.0])]
+    summaries = [
+        _summary(0, ok),
+        _summary(1, ok),
+        _summary(2, b_none),
+        _summary(3, ok, excess=[-1.0, 3.5, -2.0]),
+    ]
     for i, s in enumerate(summaries):
         s.excess["env-fail"] = s.excess["env"]
         s.deficit["env-fail"] = s.deficit["env"]
@@ -76,8 +96,11 @@ def test_verdicts_of_every_kind() -> None:
     assert verdict["env"].status == "holds" and len(verdict["env"].cells) == 2
     env_fail = verdict["env-fail"]
     assert env_fail.status == "demonstrated" and env_fail.ok
-    assert (env_fail.cells[0].violating_runs, env_fail.cells[0].worst,
-            env_fail.cells[0].worst_run) == (1, 3.5, 1)
+    assert (
+        env_fail.cells[0].violating_runs,
+        env_fail.cells[0].worst,
+        env_fail.cells[0].worst_run,
+    ) == (1, 3.5, 1)
     energy = verdict["energy"]
     assert energy.status == "violated" and not energy.ok
     assert [v.violating_runs for v in energy.cells] == [0, 0, 1, 0]
@@ -94,14 +117,20 @@ def test_summarise_checks_the_stated_energy_and_samples_the_grid_by_hand() -> No
     from vv.summary import summarise
 
     m = _metrics([50.0, 20.0], [True, True], [NAN, NAN], [NAN, NAN], [1.0, 0.5])
-    d = np.array([[0.0, 0.0], [0.5, 0.25], [1.0, 0.5], [1.0, 0.5]])   # (T, n); last row idle
+    d = np.array([[0.0, 0.0], [0.5, 0.25], [1.0, 0.5], [1.0, 0.5]])  # (T, n); last row idle
     e = np.array([[0.0, 0.0], [30.0, 5.0], [50.0, 20.0], [50.0, 20.0]])
     mob = np.array([[0.0, 0.0], [6.0, 5.0], [40.0, 20.0], [40.0, 20.0]])
     total = Bound(name="tot", kind="envelope", policies=["a"], energy="total")
-    mobility = Bound(name="mob", kind="envelope", policies=["a"], energy="mobility",
-                     margin_j=1.0)
-    s = summarise(0, BatchResult(m, d, e, mob), [total, mobility], 12.0, 45.0,
-                  np.array([0.0, 0.5, 1.0]), trace_runs=1)
+    mobility = Bound(name="mob", kind="envelope", policies=["a"], energy="mobility", margin_j=1.0)
+    s = summarise(
+        0,
+        BatchResult(m, d, e, mob),
+        [total, mobility],
+        12.0,
+        45.0,
+        np.array([0.0, 0.5, 1.0]),
+        trace_runs=1,
+    )
     # total: at d = 0.5, 30 J against 45 x 0.5 = 22.5 J: 7.5 J out; mobility, margin 1 J:
     # run 0 at d = 1 has 40 J against 46 J; run 1 at d = 0.5 has 20 J against 23.5 J
     assert s.excess["tot"].tolist() == [7.5, 0.0]

@@ -23,8 +23,10 @@ def test_shipped_campaigns_load() -> None:
         lc = load_campaign(name)
         assert lc.campaign.campaign == name and len(lc.sha256) == 64
     fig8 = load_campaign("fig8-noise").campaign
-    assert [(leg.mode, leg.distance_m) for leg in fig8.reference[:2]] == [("DRIVE", 0.7),
-                                                                          ("INCHWORM", 0.5)]
+    assert [(leg.mode, leg.distance_m) for leg in fig8.reference[:2]] == [
+        ("DRIVE", 0.7),
+        ("INCHWORM", 0.5),
+    ]
     assert fig8.runs == 10_000
 
 
@@ -35,26 +37,55 @@ def _write(tmp_path: Path, text: str) -> Path:
 
 
 CASES = {
-    "unknown-policy-label": (GOOD.replace("policies: [rstar]\n    energy", "policies: [rstr]\n"
-                                          "    energy", 1), "campaign-unknown-name", "[rstr]"),
-    "unknown-noise-level": (GOOD.replace("noise_levels: [none]", "noise_levels: [quiet]"),
-                            "campaign-unknown-name", "[quiet]"),
-    "duplicate-label": (GOOD.replace("label: mab", "label: rstar"), "campaign-duplicate",
-                        "- label: rstar\n    policy: {name: mab"),
-    "unknown-policy-name": (GOOD.replace("{name: mab,", "{name: greedy,"), "campaign-schema",
-                            "{name: greedy"),
+    "unknown-policy-label": (
+        GOOD.replace("policies: [rstar]\n    energy", "policies: [rstr]\n    energy", 1),
+        "campaign-unknown-name",
+        "[rstr]",
+    ),
+    "unknown-noise-level": (
+        GOOD.replace("noise_levels: [none]", "noise_levels: [quiet]"),
+        "campaign-unknown-name",
+        "[quiet]",
+    ),
+    "duplicate-label": (
+        GOOD.replace("label: mab", "label: rstar"),
+        "campaign-duplicate",
+        "- label: rstar\n    policy: {name: mab",
+    ),
+    "unknown-policy-name": (
+        GOOD.replace("{name: mab,", "{name: greedy,"),
+        "campaign-schema",
+        "{name: greedy",
+    ),
     "negative-runs": (GOOD.replace("runs: 200", "runs: -1"), "campaign-schema", "runs: -1"),
     "extra-key": (GOOD.replace("runs: 200", "runs: 200\nwarp: 9"), "campaign-schema", "warp: 9"),
-    "bad-mode": (GOOD.replace("{mode: DRIVE, distance_m: 0.7}", "{mode: FLY, distance_m: 0.7}", 1),
-                 "campaign-schema", "FLY"),
-    "missing-rstar-param": (GOOD.replace("alpha: 0.1, ", ""), "campaign-policy-params",
-                            "policy: {name: rstar"),
-    "unknown-scenario": (GOOD.replace("scenario: flat", "scenario: mars"), "campaign-scenario",
-                         "scenario: mars"),
-    "too-large": (GOOD.replace("loop: {chunk_runs: 50,", "loop: {chunk_runs: 20000, "
-                               "max_steps_per_leg: 2000,"), "campaign-too-large", "loop:"),
-    "too-many-runs": (GOOD.replace("runs: 200", "runs: 9000000"), "campaign-too-large",
-                      "runs: 9000000"),
+    "bad-mode": (
+        GOOD.replace("{mode: DRIVE, distance_m: 0.7}", "{mode: FLY, distance_m: 0.7}", 1),
+        "campaign-schema",
+        "FLY",
+    ),
+    "missing-rstar-param": (
+        GOOD.replace("alpha: 0.1, ", ""),
+        "campaign-policy-params",
+        "policy: {name: rstar",
+    ),
+    "unknown-scenario": (
+        GOOD.replace("scenario: flat", "scenario: mars"),
+        "campaign-scenario",
+        "scenario: mars",
+    ),
+    "too-large": (
+        GOOD.replace(
+            "loop: {chunk_runs: 50,", "loop: {chunk_runs: 20000, max_steps_per_leg: 2000,"
+        ),
+        "campaign-too-large",
+        "loop:",
+    ),
+    "too-many-runs": (
+        GOOD.replace("runs: 200", "runs: 9000000"),
+        "campaign-too-large",
+        "runs: 9000000",
+    ),
     "alias": (GOOD.replace("scenario: flat", "scenario: &s flat"), "yaml-alias", "&s"),
 }
 
@@ -66,11 +97,12 @@ def test_malformed_campaign_is_refused_at_its_line(tmp_path: Path, case: str) ->
     p = _write(tmp_path, text)
     with pytest.raises(InputError) as info:
         load_campaign(p)
-    first_marker_line = text[:text.index(marker)].count("\n") + 1
+    first_marker_line = text[: text.index(marker)].count("\n") + 1
     hits = [d for d in info.value.diagnostics if d.rule == rule]
     assert hits, info.value.diagnostics
-    assert any(d.line in (first_marker_line, first_marker_line + marker.count("\n"))
-               for d in hits), hits
+    assert any(
+        d.line in (first_marker_line, first_marker_line + marker.count("\n")) for d in hits
+    ), hits
 
 
 def test_campaign_with_a_bad_scenario_file_points_into_the_scenario(tmp_path: Path) -> None:
@@ -85,8 +117,9 @@ def test_campaign_with_a_bad_scenario_file_points_into_the_scenario(tmp_path: Pa
 def test_cli_refuses_a_malformed_campaign_and_writes_nothing(tmp_path: Path, case: str) -> None:
     p = _write(tmp_path, CASES[case][0])
     out = tmp_path / "out"
-    proc = subprocess.run([RSTAR, "vv", "run", str(p), "--out", str(out)], capture_output=True,
-                          text=True, timeout=120)
+    proc = subprocess.run(
+        [RSTAR, "vv", "run", str(p), "--out", str(out)], capture_output=True, text=True, timeout=120
+    )
     assert proc.returncode == 1
     assert f"{p}:" in proc.stderr and CASES[case][1] in proc.stderr
     assert "Traceback" not in proc.stderr + proc.stdout
@@ -94,8 +127,12 @@ def test_cli_refuses_a_malformed_campaign_and_writes_nothing(tmp_path: Path, cas
 
 
 def test_cli_refuses_an_unknown_campaign_name(tmp_path: Path) -> None:
-    proc = subprocess.run([RSTAR, "vv", "run", "no-such-campaign", "--out", str(tmp_path / "o")],
-                          capture_output=True, text=True, timeout=120)
+    proc = subprocess.run(
+        [RSTAR, "vv", "run", "no-such-campaign", "--out", str(tmp_path / "o")],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert proc.returncode == 1 and "campaign-unknown" in proc.stderr
     assert "Traceback" not in proc.stderr and not (tmp_path / "o").exists()
 
@@ -104,15 +141,38 @@ def test_cli_refuses_a_campaign_whose_scenario_is_malformed(tmp_path: Path) -> N
     scen = tmp_path / "mine.yaml"
     scen.write_text("scenario: mine\nlength_m: 5.0\nsurfaces: {}\nsegments: []\nwind: 3\n")
     p = _write(tmp_path, GOOD.replace("scenario: flat", "scenario: mine.yaml"))
-    proc = subprocess.run([RSTAR, "vv", "run", str(p), "--out", str(tmp_path / "out")],
-                          capture_output=True, text=True, timeout=120)
+    proc = subprocess.run(
+        [RSTAR, "vv", "run", str(p), "--out", str(tmp_path / "out")],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert proc.returncode == 1
     assert f"{scen}:5:1: error[scenario-schema]" in proc.stderr  # the extra key, located
     assert "Traceback" not in proc.stderr and not (tmp_path / "out").exists()
 
 
-TOKENS = ["-1", "0", "1e400", ".nan", "[]", "{}", "null", "yes", "'x'", "3.5", "2", "DRIVE",
-          "FLY", "&a x", "*a", "!!python/object x", "1:30", "999999999999999999999", "-0.0"]
+TOKENS = [
+    "-1",
+    "0",
+    "1e400",
+    ".nan",
+    "[]",
+    "{}",
+    "null",
+    "yes",
+    "'x'",
+    "3.5",
+    "2",
+    "DRIVE",
+    "FLY",
+    "&a x",
+    "*a",
+    "!!python/object x",
+    "1:30",
+    "999999999999999999999",
+    "-0.0",
+]
 
 
 @settings(max_examples=60, deadline=None)
@@ -134,8 +194,9 @@ def test_mutated_campaigns_are_refused_cleanly_or_load(tmp_path_factory, data) -
 
 
 def test_partial_lower_bounds_are_refused(tmp_path: Path) -> None:
-    p = _write(tmp_path, GOOD.replace("scenario: flat", "scenario: flat\nlower_bounds: "
-                                      "{DRIVE: 30.0}"))
+    p = _write(
+        tmp_path, GOOD.replace("scenario: flat", "scenario: flat\nlower_bounds: {DRIVE: 30.0}")
+    )
     with pytest.raises(InputError) as info:
         load_campaign(p)
     (d,) = info.value.diagnostics

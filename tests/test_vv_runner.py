@@ -33,11 +33,16 @@ POLICIES = [
 ]
 LEVELS = [
     NoiseLevel(name="none"),
-    NoiseLevel(name="mix", components=[{"kind": "additive", "magnitude": 20.0},
-                                       {"kind": "multiplicative", "magnitude": 0.2},
-                                       {"kind": "outliers", "magnitude": 30.0, "rate": 0.1},
-                                       {"kind": "dropout", "magnitude": 0.2},
-                                       {"kind": "drift", "magnitude": 1.5}]),
+    NoiseLevel(
+        name="mix",
+        components=[
+            {"kind": "additive", "magnitude": 20.0},
+            {"kind": "multiplicative", "magnitude": 0.2},
+            {"kind": "outliers", "magnitude": 30.0, "rate": 0.1},
+            {"kind": "dropout", "magnitude": 0.2},
+            {"kind": "drift", "magnitude": 1.5},
+        ],
+    ),
 ]
 
 
@@ -51,9 +56,15 @@ def _same(a: RunMetrics, b: RunMetrics) -> None:
 def test_batched_loop_equals_the_plain_scalar_loop(scenario: str, spec: PolicySpec) -> None:
     campaign = SMOKE.campaign
     if scenario != "flat":
-        campaign = campaign.model_copy(update={"reference": (
-            Leg(mode="DRIVE", distance_m=2.5), Leg(mode="INCHWORM", distance_m=1.0),
-            Leg(mode="DRIVE", distance_m=4.0))})
+        campaign = campaign.model_copy(
+            update={
+                "reference": (
+                    Leg(mode="DRIVE", distance_m=2.5),
+                    Leg(mode="INCHWORM", distance_m=1.0),
+                    Leg(mode="DRIVE", distance_m=4.0),
+                )
+            }
+        )
     sc = load_scenario(scenario)
     entry = PolicyEntry(label="p", policy=spec)
     for level in LEVELS:
@@ -65,8 +76,13 @@ def test_batched_loop_equals_the_plain_scalar_loop(scenario: str, spec: PolicySp
 
 def test_dropout_everywhere_leaves_the_policy_untouched() -> None:
     # no measurement ever: R* is never updated, so it keeps every reference mode
-    level = NoiseLevel(name="blind", components=[{"kind": "additive", "magnitude": 500.0},
-                                                 {"kind": "dropout", "magnitude": 1.0}])
+    level = NoiseLevel(
+        name="blind",
+        components=[
+            {"kind": "additive", "magnitude": 500.0},
+            {"kind": "dropout", "magnitude": 1.0},
+        ],
+    )
     entry = PolicyEntry(label="r", policy=POLICIES[0])
     m = traverse_batch(SMOKE.campaign, SMOKE.scenario, GRAPH, entry, level, range(20)).metrics
     assert m.completed.all() and (m.switches == 0).all() and np.isnan(m.leave_m).all()
@@ -75,12 +91,14 @@ def test_dropout_everywhere_leaves_the_policy_untouched() -> None:
 
 def test_r_star_without_noise_follows_its_reference_exactly() -> None:
     entry = PolicyEntry(label="r", policy=POLICIES[0])
-    m = traverse_batch(SMOKE.campaign, SMOKE.scenario, GRAPH, entry, NoiseLevel(name="none"),
-                       range(5)).metrics
+    m = traverse_batch(
+        SMOKE.campaign, SMOKE.scenario, GRAPH, entry, NoiseLevel(name="none"), range(5)
+    ).metrics
     # only the reference's own 9 transitions (5 to inch-worm at 1620 J, 4 back at 1740 J),
     # the rest at the graph's cost levels: 29.6 J/m driving, 2640 J/m inch-worming, nothing else
     assert m.final_energy_j - m.mobility_energy_j == pytest.approx(
-        np.full(5, 5 * 1620.0 + 4 * 1740.0))
+        np.full(5, 5 * 1620.0 + 4 * 1740.0)
+    )
     drive, inch = m.mode_distance_m[:, 0], m.mode_distance_m[:, 1]
     assert m.mobility_energy_j == pytest.approx(29.6 * drive + 2640 * inch)
     assert (m.mode_distance_m[:, 2:] == 0).all() and (m.switches == 0).all()
@@ -90,8 +108,13 @@ def test_r_star_without_noise_follows_its_reference_exactly() -> None:
 
 def test_results_do_not_depend_on_chunking_or_workers() -> None:
     a = run_campaign(SMOKE, runs=40, workers=1)
-    other = SMOKE.model_copy(update={"campaign": SMOKE.campaign.model_copy(
-        update={"loop": SMOKE.campaign.loop.model_copy(update={"chunk_runs": 7})})})
+    other = SMOKE.model_copy(
+        update={
+            "campaign": SMOKE.campaign.model_copy(
+                update={"loop": SMOKE.campaign.loop.model_copy(update={"chunk_runs": 7})}
+            )
+        }
+    )
     b = run_campaign(other, runs=40, workers=2)
     ra, rb = build_report(a), build_report(b)
     ra.pop("loop"), rb.pop("loop")
@@ -103,14 +126,34 @@ def test_dask_cluster_gives_the_local_results_bit_for_bit(tmp_path: Path) -> Non
 
     local = build_report(run_campaign(SMOKE, runs=24, workers=1))
     # a real scheduler on loopback TCP; its worker shares this process (2 shared cores)
-    with LocalCluster(n_workers=1, threads_per_worker=1, processes=False, protocol="tcp",
-                      host="127.0.0.1", dashboard_address=None) as cluster:
+    with LocalCluster(
+        n_workers=1,
+        threads_per_worker=1,
+        processes=False,
+        protocol="tcp",
+        host="127.0.0.1",
+        dashboard_address=None,
+    ) as cluster:
         address = cluster.scheduler_address
         assert address.startswith("tcp://127.0.0.1:")
         remote = build_report(run_campaign(SMOKE, runs=24, scheduler=address))
-        proc = subprocess.run([RSTAR, "vv", "run", "ci-smoke", "--runs", "24", "--scheduler",
-                               address, "--out", str(tmp_path / "dask")], capture_output=True,
-                              text=True, timeout=300)
+        proc = subprocess.run(
+            [
+                RSTAR,
+                "vv",
+                "run",
+                "ci-smoke",
+                "--runs",
+                "24",
+                "--scheduler",
+                address,
+                "--out",
+                str(tmp_path / "dask"),
+            ],
+            capture_output=True,
+            text=True,
+            timeout=300,
+        )
     assert json.dumps(local) == json.dumps(remote)
     assert proc.returncode == 0, proc.stderr
     assert "vv: [" in proc.stderr  # the progress bar
@@ -119,16 +162,39 @@ def test_dask_cluster_gives_the_local_results_bit_for_bit(tmp_path: Path) -> Non
 
 def test_seeded_campaign_writes_the_same_report_twice(tmp_path: Path) -> None:
     for out in ("a", "b"):
-        proc = subprocess.run([RSTAR, "vv", "run", "ci-smoke", "--runs", "60", "--workers", "1",
-                               "--quiet", "--out", str(tmp_path / out)], capture_output=True,
-                              text=True, timeout=300)
+        proc = subprocess.run(
+            [
+                RSTAR,
+                "vv",
+                "run",
+                "ci-smoke",
+                "--runs",
+                "60",
+                "--workers",
+                "1",
+                "--quiet",
+                "--out",
+                str(tmp_path / out),
+            ],
+            capture_output=True,
+            text=True,
+            timeout=300,
+        )
         assert proc.returncode == 0, proc.stderr
-    one, two = (tmp_path / "a" / "report.json").read_bytes(), (tmp_path / "b" / "report.json"
-                                                               ).read_bytes()
+    one, two = (
+        (tmp_path / "a" / "report.json").read_bytes(),
+        (tmp_path / "b" / "report.json").read_bytes(),
+    )
     assert one == two
     names = {p.name for p in (tmp_path / "a").iterdir()}
-    assert {"report.json", "report.html", "energy_vs_distance_mobility.png", "final_energy.png",
-            "mode_switches.png", "bounds.png"} <= names
+    assert {
+        "report.json",
+        "report.html",
+        "energy_vs_distance_mobility.png",
+        "final_energy.png",
+        "mode_switches.png",
+        "bounds.png",
+    } <= names
     page = (tmp_path / "a" / "report.html").read_text()
     assert page.count("data:image/png;base64,") == len([n for n in names if n.endswith(".png")])
     assert "src='http" not in page and 'src="http' not in page
@@ -137,9 +203,12 @@ def test_seeded_campaign_writes_the_same_report_twice(tmp_path: Path) -> None:
 def test_ci_smoke_bounds_hold_for_r_star_and_are_shown_to_fail_for_mab(tmp_path: Path) -> None:
     result = run_campaign(SMOKE, workers=1)
     status = {b.bound.name: b.status for b in result.bounds}
-    assert status == {"rstar-inside-envelope": "holds", "rstar-completes": "holds",
-                      "mab-inside-envelope-without-noise": "holds",
-                      "mab-leaves-envelope-under-noise": "demonstrated"}
+    assert status == {
+        "rstar-inside-envelope": "holds",
+        "rstar-completes": "holds",
+        "mab-inside-envelope-without-noise": "holds",
+        "mab-leaves-envelope-under-noise": "demonstrated",
+    }
     assert result.passed
     rep = build_report(result)
     mab_noisy = next(c for c in rep["cells"] if c["policy"] == "mab" and c["noise"] != "none")
@@ -153,9 +222,24 @@ def test_a_violated_bound_exits_1(tmp_path: Path) -> None:
     text = (Path(SMOKE.path)).read_text().replace("expect: fail", "expect: hold")
     p = tmp_path / "strict.yaml"
     p.write_text(text)
-    proc = subprocess.run([RSTAR, "vv", "run", str(p), "--runs", "60", "--workers", "1",
-                           "--quiet", "--out", str(tmp_path / "out")], capture_output=True,
-                          text=True, timeout=300)
+    proc = subprocess.run(
+        [
+            RSTAR,
+            "vv",
+            "run",
+            str(p),
+            "--runs",
+            "60",
+            "--workers",
+            "1",
+            "--quiet",
+            "--out",
+            str(tmp_path / "out"),
+        ],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
     assert proc.returncode == 1, proc.stderr
     assert "violated  mab-leaves-envelope-under-noise" in proc.stdout
     assert json.loads((tmp_path / "out" / "report.json").read_text())["passed"] is False
@@ -164,24 +248,38 @@ def test_a_violated_bound_exits_1(tmp_path: Path) -> None:
 NOISE_COMPONENT = st.one_of(
     st.builds(lambda m: {"kind": "additive", "magnitude": m}, st.floats(0.0, 60.0)),
     st.builds(lambda m: {"kind": "multiplicative", "magnitude": m}, st.floats(0.0, 1.0)),
-    st.builds(lambda m, r: {"kind": "outliers", "magnitude": m, "rate": r},
-              st.floats(0.0, 100.0), st.floats(0.0, 0.5)),
+    st.builds(
+        lambda m, r: {"kind": "outliers", "magnitude": m, "rate": r},
+        st.floats(0.0, 100.0),
+        st.floats(0.0, 0.5),
+    ),
     st.builds(lambda m: {"kind": "dropout", "magnitude": m}, st.floats(0.0, 0.9)),
     st.builds(lambda m: {"kind": "drift", "magnitude": m}, st.floats(-5.0, 5.0)),
 )
 
 
 @settings(max_examples=12, deadline=None)
-@given(st.sampled_from(POLICIES), st.lists(NOISE_COMPONENT, max_size=3),
-       st.lists(st.tuples(st.sampled_from(["DRIVE", "INCHWORM", "SCULL", "WALK"]),
-                          st.floats(0.1, 1.5)), min_size=1, max_size=3),
-       st.sampled_from(["flat", "slip-rope", "mixed-terrain"]), st.integers(0, 2**31))
-def test_property_batched_equals_scalar_on_random_campaigns(spec, comps, legs, scenario,
-                                                            seed) -> None:
-    campaign = SMOKE.campaign.model_copy(update={
-        "master_seed": seed,
-        "reference": tuple(Leg(mode=m, distance_m=d) for m, d in legs),
-        "loop": SMOKE.campaign.loop.model_copy(update={"max_steps_per_leg": 60})})
+@given(
+    st.sampled_from(POLICIES),
+    st.lists(NOISE_COMPONENT, max_size=3),
+    st.lists(
+        st.tuples(st.sampled_from(["DRIVE", "INCHWORM", "SCULL", "WALK"]), st.floats(0.1, 1.5)),
+        min_size=1,
+        max_size=3,
+    ),
+    st.sampled_from(["flat", "slip-rope", "mixed-terrain"]),
+    st.integers(0, 2**31),
+)
+def test_property_batched_equals_scalar_on_random_campaigns(
+    spec, comps, legs, scenario, seed
+) -> None:
+    campaign = SMOKE.campaign.model_copy(
+        update={
+            "master_seed": seed,
+            "reference": tuple(Leg(mode=m, distance_m=d) for m, d in legs),
+            "loop": SMOKE.campaign.loop.model_copy(update={"max_steps_per_leg": 60}),
+        }
+    )
     level = NoiseLevel(name="n", components=comps)
     entry = PolicyEntry(label="p", policy=spec)
     sc = load_scenario(scenario)
@@ -215,15 +313,19 @@ def test_campaign_lower_bounds_replace_the_graph_ones() -> None:
     # 250, which releases the latch within the 0.5 m leg: (1 - 0.1)^1 < 2630 / (2630 + 250).)
     lb = {"DRIVE": 29.6, "INCHWORM": 10.0, "SCULL": 1150.0, "WALK": 9230.0}
     first = SMOKE.campaign.policies[0]
-    tight = first.model_copy(update={"policy": first.policy.model_copy(update={"delta": 1000.0,
-                                                                               "lam": 250.0})})
+    tight = first.model_copy(
+        update={"policy": first.policy.model_copy(update={"delta": 1000.0, "lam": 250.0})}
+    )
     base = SMOKE.campaign.model_copy(update={"policies": (tight, *SMOKE.campaign.policies[1:])})
     c = base.model_copy(update={"lower_bounds": lb})
     loaded = SMOKE.model_copy(update={"campaign": c})
     result = run_campaign(loaded, runs=8, workers=1)
     assert (result.c_lo, result.c_hi) == (10.0, 29.6)
     rstar = result.summaries[0].metrics  # rstar, no noise
-    default = run_campaign(SMOKE.model_copy(update={"campaign": base}), runs=8,
-                           workers=1).summaries[0].metrics
+    default = (
+        run_campaign(SMOKE.model_copy(update={"campaign": base}), runs=8, workers=1)
+        .summaries[0]
+        .metrics
+    )
     assert not np.array_equal(rstar.final_energy_j, default.final_energy_j)
     assert build_report(result)["lower_bounds"] == lb

@@ -21,36 +21,39 @@ def refusal(text: str | bytes, **kw) -> tuple[str, int, int]:
     return d.rule, d.line, d.column
 
 
-@pytest.mark.parametrize(("text", "expected"), [
-    ("a: [1, 2\n", ("yaml-syntax", 2, 1)),
-    ("", ("yaml-empty", 1, 1)),
-    ("---\n", ("yaml-empty", 1, 1)),
-    ("- 1\n", ("yaml-not-mapping", 1, 1)),
-    ("a: !!str 3\n", ("yaml-tag", 1, 4)),
-    ("a: !custom {x: 1}\n", ("yaml-tag", 1, 4)),
-    ("a: &x 1\nb: *x\n", ("yaml-alias", 1, 4)),
-    ("a: {<<: {b: 1}}\n", ("yaml-merge-key", 1, 5)),
-    ("a: 1\nb: 2\na: 3\n", ("yaml-duplicate-key", 3, 1)),
-    ("a: {b: 1, b: 2}\n", ("yaml-duplicate-key", 1, 11)),
-    ("1: x\n", ("yaml-key-type", 1, 1)),
-    ("~: x\n", ("yaml-key-type", 1, 1)),
-    ("? [a]\n: x\n", ("yaml-key-type", 1, 3)),
-    ("a: .nan\n", ("yaml-non-finite", 1, 4)),
-    ("a: -.Inf\n", ("yaml-non-finite", 1, 4)),
-    ("a: 1.0e+400\n", ("yaml-non-finite", 1, 4)),
-    ("a: no\n", ("yaml-ambiguous", 1, 4)),
-    ("a: On\n", ("yaml-ambiguous", 1, 4)),
-    ("a: 1:30\n", ("yaml-ambiguous", 1, 4)),
-    ("a: 017\n", ("yaml-ambiguous", 1, 4)),
-    ("a: 2.5e3\n", ("yaml-ambiguous", 1, 4)),
-    ("a: -.5\n", ("yaml-ambiguous", 1, 4)),
-    ("a: 1e999\n", ("yaml-non-finite", 1, 4)),
-    ("a: 1\n---\nb: 2\n", ("yaml-multi-document", 2, 1)),
-    ("a: " + "[" * 33 + "]" * 33 + "\n", ("yaml-too-deep", 1, 35)),
-    ("a: " + "[" * 2000 + "]" * 2000 + "\n", ("yaml-too-deep", 1, 1003)),
-    ("a: '" + "x" * 4097 + "'\n", ("yaml-scalar-too-long", 1, 4)),
-    (b"a: \xff\xfe\n", ("yaml-encoding", 1, 1)),
-])
+@pytest.mark.parametrize(
+    ("text", "expected"),
+    [
+        ("a: [1, 2\n", ("yaml-syntax", 2, 1)),
+        ("", ("yaml-empty", 1, 1)),
+        ("---\n", ("yaml-empty", 1, 1)),
+        ("- 1\n", ("yaml-not-mapping", 1, 1)),
+        ("a: !!str 3\n", ("yaml-tag", 1, 4)),
+        ("a: !custom {x: 1}\n", ("yaml-tag", 1, 4)),
+        ("a: &x 1\nb: *x\n", ("yaml-alias", 1, 4)),
+        ("a: {<<: {b: 1}}\n", ("yaml-merge-key", 1, 5)),
+        ("a: 1\nb: 2\na: 3\n", ("yaml-duplicate-key", 3, 1)),
+        ("a: {b: 1, b: 2}\n", ("yaml-duplicate-key", 1, 11)),
+        ("1: x\n", ("yaml-key-type", 1, 1)),
+        ("~: x\n", ("yaml-key-type", 1, 1)),
+        ("? [a]\n: x\n", ("yaml-key-type", 1, 3)),
+        ("a: .nan\n", ("yaml-non-finite", 1, 4)),
+        ("a: -.Inf\n", ("yaml-non-finite", 1, 4)),
+        ("a: 1.0e+400\n", ("yaml-non-finite", 1, 4)),
+        ("a: no\n", ("yaml-ambiguous", 1, 4)),
+        ("a: On\n", ("yaml-ambiguous", 1, 4)),
+        ("a: 1:30\n", ("yaml-ambiguous", 1, 4)),
+        ("a: 017\n", ("yaml-ambiguous", 1, 4)),
+        ("a: 2.5e3\n", ("yaml-ambiguous", 1, 4)),
+        ("a: -.5\n", ("yaml-ambiguous", 1, 4)),
+        ("a: 1e999\n", ("yaml-non-finite", 1, 4)),
+        ("a: 1\n---\nb: 2\n", ("yaml-multi-document", 2, 1)),
+        ("a: " + "[" * 33 + "]" * 33 + "\n", ("yaml-too-deep", 1, 35)),
+        ("a: " + "[" * 2000 + "]" * 2000 + "\n", ("yaml-too-deep", 1, 1003)),
+        ("a: '" + "x" * 4097 + "'\n", ("yaml-scalar-too-long", 1, 4)),
+        (b"a: \xff\xfe\n", ("yaml-encoding", 1, 1)),
+    ],
+)
 def test_refusals(text: str | bytes, expected: tuple[str, int, int]) -> None:
     assert refusal(text) == expected
 
@@ -79,13 +82,34 @@ def test_file_errors(tmp_path: Path) -> None:
         assert exc.value.diagnostics[0].rule == "file-unreadable"
 
 
-@pytest.mark.parametrize(("scalar", "value"), [
-    ("12", 12), ("+12", 12), ("-0", 0), ("1_000", 1000), ("0x1F", 31), ("0b101", 5),
-    ("1.5", 1.5), (".5", 0.5), ("3.", 3.0), ("6.02e+23", 6.02e23), ("1.0e-5", 1e-5),
-    ("true", True), ("False", False), ("null", None), ("~", None), ("", None),
-    ("'no'", "no"), ('"1:30"', "1:30"), ("'1.5e3'", "1.5e3"), ("2024-01-01", "2024-01-01"),
-    ("DRIVE", "DRIVE"), ("e5", "e5"), ("|\n  block\n", "block\n"),
-])
+@pytest.mark.parametrize(
+    ("scalar", "value"),
+    [
+        ("12", 12),
+        ("+12", 12),
+        ("-0", 0),
+        ("1_000", 1000),
+        ("0x1F", 31),
+        ("0b101", 5),
+        ("1.5", 1.5),
+        (".5", 0.5),
+        ("3.", 3.0),
+        ("6.02e+23", 6.02e23),
+        ("1.0e-5", 1e-5),
+        ("true", True),
+        ("False", False),
+        ("null", None),
+        ("~", None),
+        ("", None),
+        ("'no'", "no"),
+        ('"1:30"', "1:30"),
+        ("'1.5e3'", "1.5e3"),
+        ("2024-01-01", "2024-01-01"),
+        ("DRIVE", "DRIVE"),
+        ("e5", "e5"),
+        ("|\n  block\n", "block\n"),
+    ],
+)
 def test_scalar_typing(scalar: str, value: object) -> None:
     got = load_text(f"a: {scalar}\n").data["a"]
     assert got == value and type(got) is type(value)
@@ -116,17 +140,27 @@ def test_non_mapping_allowed_when_asked() -> None:
 
 # strings PyYAML dumps plain but the door refuses as number-like (1e5, -.5): quote-worthy
 _NUMBER_LIKE = re.compile(r"^[-+]?(?=\.?[0-9])([0-9][0-9_]*)?(\.[0-9_]*)?([eE][-+]?[0-9]+)?$")
-keys = st.text(st.characters(codec="utf-8", exclude_categories=("Cs", "Cc")), min_size=1,
-               max_size=12).filter(lambda s: not _NUMBER_LIKE.match(s.strip()))
+keys = st.text(
+    st.characters(codec="utf-8", exclude_categories=("Cs", "Cc")), min_size=1, max_size=12
+).filter(lambda s: not _NUMBER_LIKE.match(s.strip()))
 leaves = st.one_of(
-    st.none(), st.booleans(), st.integers(-(2**70), 2**70),
+    st.none(),
+    st.booleans(),
+    st.integers(-(2**70), 2**70),
     st.floats(allow_nan=False, allow_infinity=False),
     # NEL and the Unicode line/paragraph separators are line breaks to YAML: left out
-    st.text(st.characters(codec="utf-8", exclude_categories=("Cs", "Zl", "Zp"),
-                          exclude_characters="\x85"), max_size=40)
-    .filter(lambda s: not _NUMBER_LIKE.match(s.strip())))
-data = st.recursive(leaves, lambda inner: st.one_of(
-    st.lists(inner, max_size=4), st.dictionaries(keys, inner, max_size=4)), max_leaves=20)
+    st.text(
+        st.characters(
+            codec="utf-8", exclude_categories=("Cs", "Zl", "Zp"), exclude_characters="\x85"
+        ),
+        max_size=40,
+    ).filter(lambda s: not _NUMBER_LIKE.match(s.strip())),
+)
+data = st.recursive(
+    leaves,
+    lambda inner: st.one_of(st.lists(inner, max_size=4), st.dictionaries(keys, inner, max_size=4)),
+    max_leaves=20,
+)
 
 
 @settings(max_examples=200)

@@ -29,7 +29,7 @@ class CellVerdict:
     noise: str
     runs: int
     violating_runs: int
-    worst: float | None   # the worst figure the bound looks at (J, m, or runs not done)
+    worst: float | None  # the worst figure the bound looks at (J, m, or runs not done)
     worst_run: int | None
 
     @property
@@ -74,8 +74,11 @@ def _violations(bound: Bound, s: ChunkSummary) -> tuple[np.ndarray, np.ndarray]:
     return late, span
 
 
-def evaluate_bounds(campaign: Campaign, cells: Sequence[tuple[PolicyEntry, NoiseLevel]],
-                    summaries: Sequence[ChunkSummary]) -> tuple[BoundResult, ...]:
+def evaluate_bounds(
+    campaign: Campaign,
+    cells: Sequence[tuple[PolicyEntry, NoiseLevel]],
+    summaries: Sequence[ChunkSummary],
+) -> tuple[BoundResult, ...]:
     """Return the verdict of every bound of the campaign, in the campaign's order."""
     out = []
     for bound in campaign.bounds:
@@ -87,15 +90,23 @@ def evaluate_bounds(campaign: Campaign, cells: Sequence[tuple[PolicyEntry, Noise
                 continue
             bad, figure = _violations(bound, s)
             k = int(np.argmax(figure)) if len(figure) else None
-            verdicts.append(CellVerdict(
-                policy=entry.label, noise=level.name, runs=len(figure),
-                violating_runs=int(bad.sum()),
-                worst=float(figure[k]) if k is not None else None,
-                worst_run=int(s.metrics.runs[k]) if k is not None else None))
+            verdicts.append(
+                CellVerdict(
+                    policy=entry.label,
+                    noise=level.name,
+                    runs=len(figure),
+                    violating_runs=int(bad.sum()),
+                    worst=float(figure[k]) if k is not None else None,
+                    worst_run=int(s.metrics.runs[k]) if k is not None else None,
+                )
+            )
         if bound.expect == "hold":
             status = "holds" if all(v.holds for v in verdicts) else "violated"
         else:
-            status = ("demonstrated" if verdicts and not any(v.holds for v in verdicts)
-                      else "not-demonstrated")
+            status = (
+                "demonstrated"
+                if verdicts and not any(v.holds for v in verdicts)
+                else "not-demonstrated"
+            )
         out.append(BoundResult(bound, status, tuple(verdicts)))
     return tuple(out)

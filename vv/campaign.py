@@ -127,13 +127,20 @@ def _pydantic_diagnostics(exc: ValidationError, doc: Document) -> list[Diagnosti
     for err in exc.errors(include_url=False):
         loc = tuple(err["loc"])
         where = ".".join(str(p) for p in loc) or "(top level)"
-        out.append(doc.diagnostic(loc, "campaign-schema", f"{where}: {err['msg']}",
-                                  key=err["type"] == "extra_forbidden"))
+        out.append(
+            doc.diagnostic(
+                loc,
+                "campaign-schema",
+                f"{where}: {err['msg']}",
+                key=err["type"] == "extra_forbidden",
+            )
+        )
     return out
 
 
-def _unique(doc: Document, names: list[str], attr: str, section: str,
-            rule: str) -> list[Diagnostic]:
+def _unique(
+    doc: Document, names: list[str], attr: str, section: str, rule: str
+) -> list[Diagnostic]:
     seen: set[str] = set()
     out = []
     for i, name in enumerate(names):
@@ -144,68 +151,116 @@ def _unique(doc: Document, names: list[str], attr: str, section: str,
 
 
 MAX_CHUNK_STEPS = 20_000_000  # runs x steps held in memory by one task (traces, draws)
-MAX_TRAVERSES = 20_000_000    # runs x cells of one campaign (~1000 s here)
-MAX_SAMPLE_TRACES = 5_000     # sample traces kept in the report, over all cells
+MAX_TRAVERSES = 20_000_000  # runs x cells of one campaign (~1000 s here)
+MAX_SAMPLE_TRACES = 5_000  # sample traces kept in the report, over all cells
 
 
 def _semantic_checks(c: Campaign, doc: Document) -> list[Diagnostic]:
-    diags = _unique(doc, [p.label for p in c.policies], "label", "policies",
-                    "campaign-duplicate")
-    diags += _unique(doc, [n.name for n in c.noise_levels], "name", "noise_levels",
-                     "campaign-duplicate")
+    diags = _unique(doc, [p.label for p in c.policies], "label", "policies", "campaign-duplicate")
+    diags += _unique(
+        doc, [n.name for n in c.noise_levels], "name", "noise_levels", "campaign-duplicate"
+    )
     diags += _unique(doc, [b.name for b in c.bounds], "name", "bounds", "campaign-duplicate")
     labels = {p.label for p in c.policies}
     levels = {n.name for n in c.noise_levels}
     for i, b in enumerate(c.bounds):
         for j, lab in enumerate(b.policies):
             if lab not in labels:
-                diags.append(doc.diagnostic(("bounds", i, "policies", j), "campaign-unknown-name",
-                                            f"no policy labelled '{lab}' (labels: "
-                                            f"{', '.join(sorted(labels))})"))
+                diags.append(
+                    doc.diagnostic(
+                        ("bounds", i, "policies", j),
+                        "campaign-unknown-name",
+                        f"no policy labelled '{lab}' (labels: {', '.join(sorted(labels))})",
+                    )
+                )
         for j, lev in enumerate(b.noise_levels or ()):
             if lev not in levels:
-                diags.append(doc.diagnostic(("bounds", i, "noise_levels", j),
-                                            "campaign-unknown-name",
-                                            f"no noise level '{lev}' (levels: "
-                                            f"{', '.join(sorted(levels))})"))
+                diags.append(
+                    doc.diagnostic(
+                        ("bounds", i, "noise_levels", j),
+                        "campaign-unknown-name",
+                        f"no noise level '{lev}' (levels: {', '.join(sorted(levels))})",
+                    )
+                )
         needs = {"final-energy": ("max_j", b.max_j), "return": ("max_m", b.max_m)}
         if b.kind in needs and needs[b.kind][1] is None:
-            diags.append(doc.diagnostic(("bounds", i, "kind"), "campaign-bound-field",
-                                        f"a {b.kind} bound needs {needs[b.kind][0]}"))
+            diags.append(
+                doc.diagnostic(
+                    ("bounds", i, "kind"),
+                    "campaign-bound-field",
+                    f"a {b.kind} bound needs {needs[b.kind][0]}",
+                )
+            )
     if c.lower_bounds is not None and set(c.lower_bounds) != set(MODES):
         missing = ", ".join(m for m in MODES if m not in c.lower_bounds)
-        diags.append(doc.diagnostic(("lower_bounds",), "campaign-lower-bounds",
-                                    f"lower_bounds must give every mode; missing {missing}",
-                                    key=True))
+        diags.append(
+            doc.diagnostic(
+                ("lower_bounds",),
+                "campaign-lower-bounds",
+                f"lower_bounds must give every mode; missing {missing}",
+                key=True,
+            )
+        )
     worst_steps = c.loop.chunk_runs * c.loop.max_steps_per_leg * len(c.reference)
     if worst_steps > MAX_CHUNK_STEPS:
-        diags.append(doc.diagnostic(("loop",), "campaign-too-large",
-                                    f"chunk_runs x max_steps_per_leg x legs = {worst_steps:,} "
-                                    f"run-steps per task exceeds {MAX_CHUNK_STEPS:,}; lower "
-                                    f"chunk_runs or max_steps_per_leg"))
+        diags.append(
+            doc.diagnostic(
+                ("loop",),
+                "campaign-too-large",
+                f"chunk_runs x max_steps_per_leg x legs = {worst_steps:,} "
+                f"run-steps per task exceeds {MAX_CHUNK_STEPS:,}; lower "
+                f"chunk_runs or max_steps_per_leg",
+            )
+        )
     cells = len(c.policies) * len(c.noise_levels)
     if c.runs * cells > MAX_TRAVERSES:
-        diags.append(doc.diagnostic(("runs",), "campaign-too-large",
-                                    f"runs x cells = {c.runs * cells:,} traverses exceeds "
-                                    f"{MAX_TRAVERSES:,}"))
+        diags.append(
+            doc.diagnostic(
+                ("runs",),
+                "campaign-too-large",
+                f"runs x cells = {c.runs * cells:,} traverses exceeds {MAX_TRAVERSES:,}",
+            )
+        )
     if min(c.loop.trace_runs, c.runs) * cells > MAX_SAMPLE_TRACES:
-        diags.append(doc.diagnostic(("loop",), "campaign-too-large",
-                                    f"trace_runs x cells = {c.loop.trace_runs * cells:,} sample "
-                                    f"traces exceeds {MAX_SAMPLE_TRACES:,}"))
+        diags.append(
+            doc.diagnostic(
+                ("loop",),
+                "campaign-too-large",
+                f"trace_runs x cells = {c.loop.trace_runs * cells:,} sample "
+                f"traces exceeds {MAX_SAMPLE_TRACES:,}",
+            )
+        )
     for i, p in enumerate(c.policies):
         if p.policy.name in ("rstar", "epsilon-rstar"):
             given = p.policy.params()
             missing = [k for k in ("alpha", "delta", "lam", "rho") if k not in given]
             if missing:
-                diags.append(doc.diagnostic(("policies", i, "policy"), "campaign-policy-params",
-                                            f"policy {p.policy.name} needs {', '.join(missing)}"))
-        if p.policy.name in ("epsilon-rstar", "mab", "mab-nonstationary") and \
-                p.policy.epsilon is None:
-            diags.append(doc.diagnostic(("policies", i, "policy"), "campaign-policy-params",
-                                        f"policy {p.policy.name} needs epsilon"))
+                diags.append(
+                    doc.diagnostic(
+                        ("policies", i, "policy"),
+                        "campaign-policy-params",
+                        f"policy {p.policy.name} needs {', '.join(missing)}",
+                    )
+                )
+        if (
+            p.policy.name in ("epsilon-rstar", "mab", "mab-nonstationary")
+            and p.policy.epsilon is None
+        ):
+            diags.append(
+                doc.diagnostic(
+                    ("policies", i, "policy"),
+                    "campaign-policy-params",
+                    f"policy {p.policy.name} needs epsilon",
+                )
+            )
         if p.policy.name == "mab-nonstationary" and p.policy.alpha is None:
-            diags.append(doc.diagnostic(("policies", i, "policy"), "campaign-policy-params",
-                                        "policy mab-nonstationary needs alpha"))
+            diags.append(
+                doc.diagnostic(
+                    ("policies", i, "policy"),
+                    "campaign-policy-params",
+                    "policy mab-nonstationary needs alpha",
+                )
+            )
     return diags
 
 
@@ -218,9 +273,18 @@ def _campaign_path(name_or_path: str | Path) -> Path:
     text = str(name_or_path)
     if isinstance(name_or_path, str) and "/" not in text and not text.endswith((".yaml", ".yml")):
         if text not in shipped_campaigns():
-            raise InputError([Diagnostic(text, 1, 1, "campaign-unknown",
-                                         f"no shipped campaign '{text}' (shipped: "
-                                         f"{', '.join(shipped_campaigns())}); or give a path")])
+            raise InputError(
+                [
+                    Diagnostic(
+                        text,
+                        1,
+                        1,
+                        "campaign-unknown",
+                        f"no shipped campaign '{text}' (shipped: "
+                        f"{', '.join(shipped_campaigns())}); or give a path",
+                    )
+                ]
+            )
         return CAMPAIGN_DIR / f"{text}.yaml"
     return Path(name_or_path)
 
@@ -248,15 +312,32 @@ def load_campaign(name_or_path: str | Path) -> LoadedCampaign:
         if not scen_path.is_absolute():
             scen_path = path.parent / scen_path
         if not scen_path.is_file():
-            raise InputError([doc.diagnostic(("scenario",), "campaign-scenario",
-                                             f"scenario '{c.scenario}' is neither shipped "
-                                             f"({', '.join(shipped_scenarios())}) nor a file")])
+            raise InputError(
+                [
+                    doc.diagnostic(
+                        ("scenario",),
+                        "campaign-scenario",
+                        f"scenario '{c.scenario}' is neither shipped "
+                        f"({', '.join(shipped_scenarios())}) nor a file",
+                    )
+                ]
+            )
         scen_ref = scen_path
     scenario = load_scenario(scen_ref)
     raw = path.read_bytes()
-    return LoadedCampaign(campaign=c, scenario=scenario, path=str(path),
-                          sha256=hashlib.sha256(raw).hexdigest())
+    return LoadedCampaign(
+        campaign=c, scenario=scenario, path=str(path), sha256=hashlib.sha256(raw).hexdigest()
+    )
 
 
-__all__ = ["MODES", "Bound", "Campaign", "Leg", "LoadedCampaign", "Loop", "PolicyEntry",
-           "load_campaign", "shipped_campaigns"]
+__all__ = [
+    "MODES",
+    "Bound",
+    "Campaign",
+    "Leg",
+    "LoadedCampaign",
+    "Loop",
+    "PolicyEntry",
+    "load_campaign",
+    "shipped_campaigns",
+]

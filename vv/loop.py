@@ -32,8 +32,8 @@ from rstar_exec.sim.noise import (
     perturb,
     perturb_scalar,
 )
-from rstar_exec.sim.scenario import MODES, Scenario
 from rstar_exec.sim.plants import make_plant
+from rstar_exec.sim.scenario import MODES, Scenario
 from rstar_exec.sim.surrogate import BatchSurrogate
 from rstar_exec.sim.terrain import FAULT_CODES
 from vv.campaign import Campaign, PolicyEntry
@@ -67,15 +67,17 @@ class RunMetrics:
     completed: np.ndarray
     stalled: np.ndarray
     fault: np.ndarray
-    leave_m: np.ndarray        # distance of the first switch away from a leg's reference
-    return_m: np.ndarray       # distance of the first return to it after that
+    leave_m: np.ndarray  # distance of the first switch away from a leg's reference
+    return_m: np.ndarray  # distance of the first return to it after that
     mode_distance_m: np.ndarray  # (n, M) distance made in each mode
 
 
 @dataclass(frozen=True, slots=True)
 class BatchResult:
-    """Metrics plus the raw traces ``(T, n)`` after every phase: distance, energy (total and
-    mobility only)."""
+    """Metrics plus the raw traces ``(T, n)`` after every phase.
+
+    The traces are distance and energy (total and mobility only).
+    """
 
     metrics: RunMetrics
     trace_d: np.ndarray
@@ -89,9 +91,15 @@ def initial_lower_bounds(campaign: Campaign, graph: FeasibilityGraph) -> dict[st
     return {m: float(lb[m]) for m in MODES}
 
 
-def traverse_batch(campaign: Campaign, scenario: Scenario, graph: FeasibilityGraph,
-                   entry: PolicyEntry, level: NoiseLevel, runs: Sequence[int],
-                   worlds: ChunkWorlds | None = None) -> BatchResult:
+def traverse_batch(
+    campaign: Campaign,
+    scenario: Scenario,
+    graph: FeasibilityGraph,
+    entry: PolicyEntry,
+    level: NoiseLevel,
+    runs: Sequence[int],
+    worlds: ChunkWorlds | None = None,
+) -> BatchResult:
     """Run the runs ``runs`` of one cell in lockstep and return their metrics and traces.
 
     ``worlds``: the runs' shared world streams (built here when not given).
@@ -111,8 +119,8 @@ def traverse_batch(campaign: Campaign, scenario: Scenario, graph: FeasibilityGra
     policy = None
     if not family:
         policy = batched_policies.make_batched_policy(
-            spec, n, actions=MODES,
-            rngs=[stream_rng(seed, int(i), POLICY_STREAM, 0) for i in runs])
+            spec, n, actions=MODES, rngs=[stream_rng(seed, int(i), POLICY_STREAM, 0) for i in runs]
+        )
     start = campaign.start_mode or campaign.reference[0].mode
     cur = np.full(n, _MODE_INDEX[start], dtype=np.int64)
     d = np.zeros(n)
@@ -143,9 +151,17 @@ def traverse_batch(campaign: Campaign, scenario: Scenario, graph: FeasibilityGra
         ref = _MODE_INDEX[leg.mode]
         if family:
             policy = batched_policies.make_batched_policy(
-                spec, n, lower_bounds=bounds, reference=leg.mode, actions=MODES,
-                rngs=([stream_rng(seed, int(i), POLICY_STREAM, leg_no) for i in runs]
-                      if spec.name == "epsilon-rstar" else None))
+                spec,
+                n,
+                lower_bounds=bounds,
+                reference=leg.mode,
+                actions=MODES,
+                rngs=(
+                    [stream_rng(seed, int(i), POLICY_STREAM, leg_no) for i in runs]
+                    if spec.name == "epsilon-rstar"
+                    else None
+                ),
+            )
         assert policy is not None
         want = np.asarray(policy.actions, dtype=np.int64)
         move = alive & (want != cur)
@@ -187,70 +203,110 @@ def traverse_batch(campaign: Campaign, scenario: Scenario, graph: FeasibilityGra
         if family:
             lb = policy.lower_bounds
             bounds = {m: np.array(lb[:, j]) for j, m in enumerate(MODES)}
-    metrics = RunMetrics(runs=runs, final_energy_j=energy, mobility_energy_j=mob,
-                         final_distance_m=d,
-                         duration_s=plant.time_s.copy(), steps=steps, switches=switches,
-                         completed=alive.copy(), stalled=stalled, fault=fault, leave_m=leave,
-                         return_m=back, mode_distance_m=mode_dist)
+    metrics = RunMetrics(
+        runs=runs,
+        final_energy_j=energy,
+        mobility_energy_j=mob,
+        final_distance_m=d,
+        duration_s=plant.time_s.copy(),
+        steps=steps,
+        switches=switches,
+        completed=alive.copy(),
+        stalled=stalled,
+        fault=fault,
+        leave_m=leave,
+        return_m=back,
+        mode_distance_m=mode_dist,
+    )
     return BatchResult(metrics, np.array(tr_d), np.array(tr_e), np.array(tr_m))
 
 
-def traverse_scalar(campaign: Campaign, scenario: Scenario, graph: FeasibilityGraph,
-                    entry: PolicyEntry, level: NoiseLevel, runs: Sequence[int],
-                    plant: str = "surrogate") -> RunMetrics:
+def traverse_scalar(
+    campaign: Campaign,
+    scenario: Scenario,
+    graph: FeasibilityGraph,
+    entry: PolicyEntry,
+    level: NoiseLevel,
+    runs: Sequence[int],
+    plant: str = "surrogate",
+) -> RunMetrics:
     """Run the same runs one by one: scalar policy, scalar plant, plain Python loop."""
-    return traverse_scalar_traced(campaign, scenario, graph, entry, level, runs,
-                                  plant).metrics
+    return traverse_scalar_traced(campaign, scenario, graph, entry, level, runs, plant).metrics
 
 
-def traverse_scalar_traced(campaign: Campaign, scenario: Scenario, graph: FeasibilityGraph,
-                           entry: PolicyEntry, level: NoiseLevel, runs: Sequence[int],
-                           plant: str = "surrogate") -> BatchResult:
+def traverse_scalar_traced(
+    campaign: Campaign,
+    scenario: Scenario,
+    graph: FeasibilityGraph,
+    entry: PolicyEntry,
+    level: NoiseLevel,
+    runs: Sequence[int],
+    plant: str = "surrogate",
+) -> BatchResult:
     """As :func:`traverse_scalar`, with the traces, on any plant of ``make_plant``.
 
     Traces are padded to a common length with each run's last point (repeated points
     change no maximum, minimum or first crossing), like the batched loop's idle rows.
     """
     matrix = graph.transition_matrix(MODES)
-    cols: list[tuple] = [_scalar_run(campaign, scenario, graph, matrix, entry, level, int(i),
-                                     plant) for i in runs]
+    cols: list[tuple] = [
+        _scalar_run(campaign, scenario, graph, matrix, entry, level, int(i), plant) for i in runs
+    ]
     arr = list(zip(*cols, strict=True)) if cols else [()] * 13
-    metrics = RunMetrics(runs=np.asarray(runs, dtype=np.int64),
-                         final_energy_j=np.array(arr[0], dtype=float),
-                         mobility_energy_j=np.array(arr[1], dtype=float),
-                         final_distance_m=np.array(arr[2], dtype=float),
-                         duration_s=np.array(arr[3], dtype=float),
-                         steps=np.array(arr[4], dtype=np.int64),
-                         switches=np.array(arr[5], dtype=np.int64),
-                         completed=np.array(arr[6], dtype=bool),
-                         stalled=np.array(arr[7], dtype=bool),
-                         fault=np.array(arr[8], dtype=np.int64),
-                         leave_m=np.array(arr[9], dtype=float),
-                         return_m=np.array(arr[10], dtype=float),
-                         mode_distance_m=np.array(arr[11], dtype=float).reshape(-1, len(MODES)))
+    metrics = RunMetrics(
+        runs=np.asarray(runs, dtype=np.int64),
+        final_energy_j=np.array(arr[0], dtype=float),
+        mobility_energy_j=np.array(arr[1], dtype=float),
+        final_distance_m=np.array(arr[2], dtype=float),
+        duration_s=np.array(arr[3], dtype=float),
+        steps=np.array(arr[4], dtype=np.int64),
+        switches=np.array(arr[5], dtype=np.int64),
+        completed=np.array(arr[6], dtype=bool),
+        stalled=np.array(arr[7], dtype=bool),
+        fault=np.array(arr[8], dtype=np.int64),
+        leave_m=np.array(arr[9], dtype=float),
+        return_m=np.array(arr[10], dtype=float),
+        mode_distance_m=np.array(arr[11], dtype=float).reshape(-1, len(MODES)),
+    )
     traces = list(arr[12])
     length = max((len(t) for t in traces), default=1)
     padded = np.array([t + [t[-1]] * (length - len(t)) for t in traces]).reshape(
-        len(traces), length, 3)
-    return BatchResult(metrics, padded[:, :, 0].T.copy(), padded[:, :, 1].T.copy(),
-                       padded[:, :, 2].T.copy())
+        len(traces), length, 3
+    )
+    return BatchResult(
+        metrics, padded[:, :, 0].T.copy(), padded[:, :, 1].T.copy(), padded[:, :, 2].T.copy()
+    )
 
 
-def _scalar_run(campaign: Campaign, scenario: Scenario, graph: FeasibilityGraph,
-                matrix: Mapping, entry: PolicyEntry, level: NoiseLevel, run: int,
-                plant_name: str) -> tuple:
+def _scalar_run(
+    campaign: Campaign,
+    scenario: Scenario,
+    graph: FeasibilityGraph,
+    matrix: Mapping,
+    entry: PolicyEntry,
+    level: NoiseLevel,
+    run: int,
+    plant_name: str,
+) -> tuple:
     seed = campaign.master_seed
     loop = campaign.loop
     spec = entry.policy
     family = spec.name in RSTAR_FAMILY
     start = campaign.start_mode or campaign.reference[0].mode
-    plant = make_plant(plant_name, scenario, graph,
-                       np.random.SeedSequence(seed, spawn_key=(run, PLANT_STREAM)),
-                       posture=graph.mode_posture(start))
+    plant = make_plant(
+        plant_name,
+        scenario,
+        graph,
+        np.random.SeedSequence(seed, spawn_key=(run, PLANT_STREAM)),
+        posture=graph.mode_posture(start),
+    )
     noise = ScalarNoiseStream(stream_rng(seed, run, NOISE_STREAM))
     bounds = initial_lower_bounds(campaign, graph)
-    policy = None if family else make_policy(spec, actions=MODES,
-                                             rng=stream_rng(seed, run, POLICY_STREAM, 0))
+    policy = (
+        None
+        if family
+        else make_policy(spec, actions=MODES, rng=stream_rng(seed, run, POLICY_STREAM, 0))
+    )
     cur = start
     d = energy = mob = clock = 0.0
     steps = switches = 0
@@ -272,8 +328,9 @@ def _scalar_run(campaign: Campaign, scenario: Scenario, graph: FeasibilityGraph,
     for leg_no, leg in enumerate(campaign.reference):
         if family:
             rng = stream_rng(seed, run, POLICY_STREAM, leg_no) if spec.name != "rstar" else None
-            policy = make_policy(spec, lower_bounds=bounds, reference=leg.mode,
-                                 actions=MODES, rng=rng)
+            policy = make_policy(
+                spec, lower_bounds=bounds, reference=leg.mode, actions=MODES, rng=rng
+            )
         assert policy is not None
         if alive and policy.action != cur:
             go(policy.action)
@@ -308,5 +365,18 @@ def _scalar_run(campaign: Campaign, scenario: Scenario, graph: FeasibilityGraph,
                 go(nxt)
         if family:
             bounds = dict(policy.lower_bounds)
-    return (energy, mob, d, clock, steps, switches, alive, stalled, fault, leave, back,
-            [mode_dist[m] for m in MODES], trace)
+    return (
+        energy,
+        mob,
+        d,
+        clock,
+        steps,
+        switches,
+        alive,
+        stalled,
+        fault,
+        leave,
+        back,
+        [mode_dist[m] for m in MODES],
+        trace,
+    )

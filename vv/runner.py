@@ -72,13 +72,17 @@ def plan(campaign: Campaign, scenario: Scenario, scalar: bool = False) -> list[T
     """Cut the campaign into tasks, in the order their results are merged."""
     size = campaign.loop.chunk_runs
     scalar = scalar or campaign.plant != "surrogate"  # only the surrogate is vectorised
-    return [Task(campaign, scenario, s, min(s + size, campaign.runs), scalar)
-            for s in range(0, campaign.runs, size)]
+    return [
+        Task(campaign, scenario, s, min(s + size, campaign.runs), scalar)
+        for s in range(0, campaign.runs, size)
+    ]
 
 
 def run_task(task: Task) -> list[ChunkSummary]:
-    """Run one chunk of every cell (any process: it reads only its arguments and package
-    data) and return one summary per cell, in cell order."""
+    """Run one chunk of every cell and return one summary per cell, in cell order.
+
+    Any process can run it: it reads only its arguments and package data.
+    """
     graph = shipped_graph()
     campaign = task.campaign
     runs = range(task.start, task.stop)
@@ -88,19 +92,24 @@ def run_task(task: Task) -> list[ChunkSummary]:
     out = []
     for cell, (entry, level) in enumerate(cells_of(campaign)):
         if worlds is None:
-            result = traverse_scalar_traced(campaign, task.scenario, graph, entry, level, runs,
-                                            campaign.plant)
+            result = traverse_scalar_traced(
+                campaign, task.scenario, graph, entry, level, runs, campaign.plant
+            )
         else:
-            result = traverse_batch(campaign, task.scenario, graph, entry, level, worlds.runs,
-                                    worlds)
-        mine = [b for b in campaign.bounds if entry.label in b.policies
-                and (b.noise_levels is None or level.name in b.noise_levels)]
+            result = traverse_batch(
+                campaign, task.scenario, graph, entry, level, worlds.runs, worlds
+            )
+        mine = [
+            b
+            for b in campaign.bounds
+            if entry.label in b.policies
+            and (b.noise_levels is None or level.name in b.noise_levels)
+        ]
         out.append(summarise(cell, result, mine, c_lo, c_hi, grid, campaign.loop.trace_runs))
     return out
 
 
-def _run_local(tasks: Sequence[Task], workers: int,
-               progress: Progress) -> list[list[ChunkSummary]]:
+def _run_local(tasks: Sequence[Task], workers: int, progress: Progress) -> list[list[ChunkSummary]]:
     out: list[list[ChunkSummary] | None] = [None] * len(tasks)
     if workers <= 1:
         for i, t in enumerate(tasks):
@@ -115,8 +124,7 @@ def _run_local(tasks: Sequence[Task], workers: int,
     return [o for o in out if o is not None]
 
 
-def _run_dask(tasks: Sequence[Task], address: str,
-              progress: Progress) -> list[list[ChunkSummary]]:
+def _run_dask(tasks: Sequence[Task], address: str, progress: Progress) -> list[list[ChunkSummary]]:
     from distributed import Client
 
     with Client(address, set_as_default=False, timeout="10s") as client:
@@ -139,9 +147,16 @@ def stderr_progress(done: int, total: int) -> None:
         sys.stderr.flush()
 
 
-def run_campaign(loaded: LoadedCampaign, *, runs: int | None = None, workers: int | None = None,
-                 scheduler: str | None = None, plant: str | None = None, scalar: bool = False,
-                 progress: Progress | None = None) -> CampaignResult:
+def run_campaign(
+    loaded: LoadedCampaign,
+    *,
+    runs: int | None = None,
+    workers: int | None = None,
+    scheduler: str | None = None,
+    plant: str | None = None,
+    scalar: bool = False,
+    progress: Progress | None = None,
+) -> CampaignResult:
     """Run every cell of a loaded campaign and check its bounds.
 
     Args:
@@ -163,13 +178,13 @@ def run_campaign(loaded: LoadedCampaign, *, runs: int | None = None, workers: in
     if scheduler is not None:
         parts = _run_dask(tasks, scheduler, report)
     else:
-        parts = _run_local(tasks, workers if workers is not None else (os.cpu_count() or 1),
-                           report)
+        parts = _run_local(tasks, workers if workers is not None else (os.cpu_count() or 1), report)
     cells = cells_of(campaign)
     flat = [summary for chunk in parts for summary in chunk]  # chunks in run order
     merged = tuple(merge([p for p in flat if p.cell == c]) for c in range(len(cells)))
     graph = shipped_graph()
     c_lo, c_hi = envelope_levels(campaign, initial_lower_bounds(campaign, graph))
     verdicts = evaluate_bounds(campaign, cells, merged)
-    return CampaignResult(loaded, campaign, cells, merged, verdicts, c_lo, c_hi,
-                          distance_grid(campaign))
+    return CampaignResult(
+        loaded, campaign, cells, merged, verdicts, c_lo, c_hi, distance_grid(campaign)
+    )

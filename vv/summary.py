@@ -23,8 +23,9 @@ def envelope_levels(campaign: Campaign, lower_bounds: dict[str, float]) -> tuple
     return min(levels), max(levels)
 
 
-def envelope_lines(bound: Bound, c_lo: float, c_hi: float,
-                   d: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def envelope_lines(
+    bound: Bound, c_lo: float, c_hi: float, d: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
     """Return the (lower, upper) envelope energies at distances ``d``."""
     upper = (1.0 + bound.margin_rel) * c_hi * np.maximum(d, 0.0) + bound.margin_j
     lower = (1.0 - bound.margin_rel) * c_lo * d - bound.margin_j
@@ -59,16 +60,23 @@ class ChunkSummary:
 
     cell: int
     metrics: RunMetrics
-    excess: dict[str, np.ndarray]          # bound name -> (n,) max over the trace of E - upper
-    deficit: dict[str, np.ndarray]         # bound name -> (n,) max of lower - E
-    grid_total: tuple[np.ndarray, np.ndarray]     # (max, min) over runs, (G,)
+    excess: dict[str, np.ndarray]  # bound name -> (n,) max over the trace of E - upper
+    deficit: dict[str, np.ndarray]  # bound name -> (n,) max of lower - E
+    grid_total: tuple[np.ndarray, np.ndarray]  # (max, min) over runs, (G,)
     grid_mobility: tuple[np.ndarray, np.ndarray]
     samples: list[dict] = field(default_factory=list)
     worst: dict[str, dict] = field(default_factory=dict)  # "total"/"mobility" -> trace
 
 
-def summarise(cell: int, result: BatchResult, bounds: Sequence[Bound], c_lo: float,
-              c_hi: float, grid: np.ndarray, trace_runs: int) -> ChunkSummary:
+def summarise(
+    cell: int,
+    result: BatchResult,
+    bounds: Sequence[Bound],
+    c_lo: float,
+    c_hi: float,
+    grid: np.ndarray,
+    trace_runs: int,
+) -> ChunkSummary:
     """Reduce one chunk's :class:`BatchResult`."""
     m = result.metrics
     d, e, mob = result.trace_d, result.trace_e, result.trace_m
@@ -82,33 +90,51 @@ def summarise(cell: int, result: BatchResult, bounds: Sequence[Bound], c_lo: flo
         deficit[b.name] = (lower - energy).max(axis=0)
     cum = np.maximum.accumulate(d, axis=0)
     gt, gm = _grid_energy(cum, e, grid), _grid_energy(cum, mob, grid)
-    samples = [{"run": int(r), **_dedup(d[:, k], e[:, k], mob[:, k])}
-               for k, r in enumerate(m.runs) if r < trace_runs]
+    samples = [
+        {"run": int(r), **_dedup(d[:, k], e[:, k], mob[:, k])}
+        for k, r in enumerate(m.runs)
+        if r < trace_runs
+    ]
     worst = {}
     for key, final in (("total", m.final_energy_j), ("mobility", m.mobility_energy_j)):
         k = int(np.argmax(final))  # first maximum: the lowest run index on ties
-        worst[key] = {"run": int(m.runs[k]), "value": float(final[k]),
-                      **_dedup(d[:, k], e[:, k], mob[:, k])}
+        worst[key] = {
+            "run": int(m.runs[k]),
+            "value": float(final[k]),
+            **_dedup(d[:, k], e[:, k], mob[:, k]),
+        }
     with np.errstate(all="ignore"):
-        return ChunkSummary(cell, m, excess, deficit,
-                            (np.nanmax(gt, axis=1, initial=-np.inf),
-                             np.nanmin(gt, axis=1, initial=np.inf)),
-                            (np.nanmax(gm, axis=1, initial=-np.inf),
-                             np.nanmin(gm, axis=1, initial=np.inf)),
-                            samples, worst)
+        return ChunkSummary(
+            cell,
+            m,
+            excess,
+            deficit,
+            (np.nanmax(gt, axis=1, initial=-np.inf), np.nanmin(gt, axis=1, initial=np.inf)),
+            (np.nanmax(gm, axis=1, initial=-np.inf), np.nanmin(gm, axis=1, initial=np.inf)),
+            samples,
+            worst,
+        )
 
 
 def merge(parts: Sequence[ChunkSummary]) -> ChunkSummary:
     """Merge the chunks of one cell, given in run order."""
     first = parts[0]
-    metrics = RunMetrics(**{f.name: np.concatenate([getattr(p.metrics, f.name) for p in parts])
-                            for f in fields(RunMetrics)})
+    metrics = RunMetrics(
+        **{
+            f.name: np.concatenate([getattr(p.metrics, f.name) for p in parts])
+            for f in fields(RunMetrics)
+        }
+    )
     excess = {k: np.concatenate([p.excess[k] for p in parts]) for k in first.excess}
     deficit = {k: np.concatenate([p.deficit[k] for p in parts]) for k in first.deficit}
-    gt = (np.max([p.grid_total[0] for p in parts], axis=0),
-          np.min([p.grid_total[1] for p in parts], axis=0))
-    gm = (np.max([p.grid_mobility[0] for p in parts], axis=0),
-          np.min([p.grid_mobility[1] for p in parts], axis=0))
+    gt = (
+        np.max([p.grid_total[0] for p in parts], axis=0),
+        np.min([p.grid_total[1] for p in parts], axis=0),
+    )
+    gm = (
+        np.max([p.grid_mobility[0] for p in parts], axis=0),
+        np.min([p.grid_mobility[1] for p in parts], axis=0),
+    )
     samples = [s for p in parts for s in p.samples]
     worst = {}
     for key in first.worst:

@@ -23,14 +23,17 @@ PLANT_STREAM, NOISE_STREAM, POLICY_STREAM = 0, 1, 2
 
 def stream_rng(master_seed: int, run: int, stream: int, *more: int) -> np.random.Generator:
     """Return the generator of one stream of run ``run`` (``more``: e.g. the leg)."""
-    return np.random.default_rng(np.random.SeedSequence(master_seed,
-                                                        spawn_key=(run, stream, *more)))
+    return np.random.default_rng(
+        np.random.SeedSequence(master_seed, spawn_key=(run, stream, *more))
+    )
 
 
 @dataclass(frozen=True, slots=True)
 class ChunkWorlds:
-    """The world streams of a chunk of runs (plant noise, cost noise), drawn once and read
-    by every (policy, noise level) cell: each cell sees the same worlds."""
+    """The world streams of a chunk of runs (plant noise, cost noise), drawn once.
+
+    Every (policy, noise level) cell reads them: each cell sees the same worlds.
+    """
 
     runs: tuple[int, ...]
     plant: BlockDraws
@@ -43,7 +46,8 @@ def chunk_worlds(master_seed: int, runs: Sequence[int]) -> ChunkWorlds:
     return ChunkWorlds(
         runs,
         BlockDraws([stream_rng(master_seed, i, PLANT_STREAM) for i in runs], 2, normal_pairs),
-        BlockDraws([stream_rng(master_seed, i, NOISE_STREAM) for i in runs], 5, uniform_rows))
+        BlockDraws([stream_rng(master_seed, i, NOISE_STREAM) for i in runs], 5, uniform_rows),
+    )
 
 
 @lru_cache(maxsize=1)

@@ -17,8 +17,9 @@ from pydantic import BaseModel
 def canonical_json(model: BaseModel | dict[str, Any]) -> str:
     """Return the canonical JSON text of a model (its JSON-mode dump) or of plain data."""
     data = model.model_dump(mode="json") if isinstance(model, BaseModel) else model
-    return json.dumps(data, sort_keys=True, separators=(",", ":"), ensure_ascii=False,
-                      allow_nan=False)
+    return json.dumps(
+        data, sort_keys=True, separators=(",", ":"), ensure_ascii=False, allow_nan=False
+    )
 
 
 def sha256_of(model: BaseModel | dict[str, Any]) -> str:

@@ -7,15 +7,23 @@ from rstar_exec.dictionary.model import Dictionary
 
 def render_text(dictionary: Dictionary) -> str:
     """Return the dictionary as aligned text: id, commands with arguments, events, channels."""
-    lines = [f"dictionary {dictionary.name} version {dictionary.version}",
-             f"sha256 {dictionary.sha256}", ""]
+    lines = [
+        f"dictionary {dictionary.name} version {dictionary.version}",
+        f"sha256 {dictionary.sha256}",
+        "",
+    ]
     lines.append(f"commands ({len(dictionary.commands)}):")
     for cmd in dictionary.commands.values():
         flags = " HAZARDOUS: " + cmd.hazard_reason if cmd.hazardous else ""
         lines.append(f"  {cmd.opcode:#06x} {cmd.name:<22} [{cmd.category}]{flags}")
         for arg in cmd.args.values():
-            opt = ("" if arg.required else " (optional)" if arg.default is None
-                   else f" (optional, default {arg.default!r})")
+            opt = (
+                ""
+                if arg.required
+                else " (optional)"
+                if arg.default is None
+                else f" (optional, default {arg.default!r})"
+            )
             lines.append(f"      {arg.name:<16} {arg.describe()}{opt}")
         for pre in cmd.preconditions:
             lines.append(f"      needs posture {pre.posture}")

@@ -36,9 +36,16 @@ def dictionary_from_document(doc: Document) -> Dictionary:
         InputError: with every located problem pydantic found.
     """
     if isinstance(doc.data, dict) and "sha256" in doc.data:
-        raise InputError([doc.diagnostic(("sha256",), "dictionary-schema",
-                                         "sha256 is computed from the content, not written",
-                                         key=True)])
+        raise InputError(
+            [
+                doc.diagnostic(
+                    ("sha256",),
+                    "dictionary-schema",
+                    "sha256 is computed from the content, not written",
+                    key=True,
+                )
+            ]
+        )
     try:
         model = Dictionary.model_validate(doc.data)
     except ValidationError as exc:

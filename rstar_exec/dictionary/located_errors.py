@@ -32,8 +32,13 @@ def _message(err: ErrorDict) -> str:
     return f"{where}{err['msg']}"
 
 
-def located(doc: Document, exc: ValidationError, *, prefix: Sequence[Hashable] = (),
-            rule_for: RuleFor = _default_rule) -> list[Diagnostic]:
+def located(
+    doc: Document,
+    exc: ValidationError,
+    *,
+    prefix: Sequence[Hashable] = (),
+    rule_for: RuleFor = _default_rule,
+) -> list[Diagnostic]:
     """Return one diagnostic per pydantic error, located in ``doc``.
 
     Args:

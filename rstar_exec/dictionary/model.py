@@ -16,16 +16,18 @@ from pydantic_core import PydanticCustomError
 
 Name = Annotated[str, Field(min_length=1, max_length=64, pattern=r"^[A-Z][A-Z0-9_]*$")]
 ArgName = Annotated[str, Field(min_length=1, max_length=64, pattern=r"^[a-z][a-z0-9_]*$")]
-ChannelName = Annotated[str, Field(min_length=1, max_length=64,
-                                   pattern=r"^[a-z][a-z0-9_]*(_[A-Z][A-Z0-9_]*)?$")]
+ChannelName = Annotated[
+    str, Field(min_length=1, max_length=64, pattern=r"^[a-z][a-z0-9_]*(_[A-Z][A-Z0-9_]*)?$")
+]
 Text = Annotated[str, Field(max_length=500)]
 Bound = Annotated[float, Field(ge=-1e12, le=1e12, allow_inf_nan=False)]
 Units = Annotated[str, Field(max_length=16)]
 
 ArgType = Literal["int", "float", "bool", "enum", "string"]
 Category = Literal["mobility", "posture", "rstar", "system", "manual"]
-Severity = Literal["DIAGNOSTIC", "ACTIVITY_LO", "ACTIVITY_HI", "WARNING_LO", "WARNING_HI",
-                   "COMMAND", "FATAL"]
+Severity = Literal[
+    "DIAGNOSTIC", "ACTIVITY_LO", "ACTIVITY_HI", "WARNING_LO", "WARNING_HI", "COMMAND", "FATAL"
+]
 
 
 class _Strict(BaseModel):
@@ -62,8 +64,11 @@ class ArgDef(_Strict):
     @classmethod
     def _float_default(cls, data: Any) -> Any:
         # "default: 5" for a float argument: the plan must carry 5.0, a typed value
-        if (isinstance(data, dict) and data.get("type") == "float"
-                and type(data.get("default")) is int):
+        if (
+            isinstance(data, dict)
+            and data.get("type") == "float"
+            and type(data.get("default")) is int
+        ):
             data = {**data, "default": float(data["default"])}
         return data
 
@@ -93,8 +98,9 @@ class ArgDef(_Strict):
         if self.required and self.default is not None:
             raise ValueError(f"argument '{self.name}' is required and has a default")
         if self.default is not None and not self.accepts(self.default):
-            raise ValueError(f"argument '{self.name}': default {self.default!r} "
-                             f"is not a valid {self.type}")
+            raise ValueError(
+                f"argument '{self.name}': default {self.default!r} is not a valid {self.type}"
+            )
         return self
 
     def accepts(self, value: Any) -> bool:
@@ -102,11 +108,17 @@ class ArgDef(_Strict):
         if self.type == "bool":
             return isinstance(value, bool)
         if self.type == "int":
-            return (isinstance(value, int) and not isinstance(value, bool)
-                    and self.min <= value <= self.max)  # type: ignore[operator]
+            return (
+                isinstance(value, int)
+                and not isinstance(value, bool)
+                and self.min <= value <= self.max
+            )  # type: ignore[operator]
         if self.type == "float":
-            return (isinstance(value, int | float) and not isinstance(value, bool)
-                    and self.min <= value <= self.max)  # type: ignore[operator]
+            return (
+                isinstance(value, int | float)
+                and not isinstance(value, bool)
+                and self.min <= value <= self.max
+            )  # type: ignore[operator]
         if self.type == "enum":
             return isinstance(value, str) and value in self.values
         return isinstance(value, str) and len(value) <= (self.max_length or 0)
@@ -189,8 +201,7 @@ class EventDef(_Strict):
             if not field.isidentifier():
                 raise ValueError(f"format field '{{{field}}}' must be a plain name")
             if conv is not None or (spec and not _SAFE_SPEC.issuperset(spec)):
-                raise ValueError(f"format field '{{{field}}}' may only use a simple "
-                                 f"numeric spec")
+                raise ValueError(f"format field '{{{field}}}' may only use a simple numeric spec")
         return text
 
     @property
@@ -257,8 +268,7 @@ class Dictionary(_Strict):
     constants: Constants
     commands: dict[Name, Command] = Field(min_length=1, max_length=4096)
     events: dict[Name, EventDef] = Field(default_factory=dict, max_length=4096)
-    telemetry: dict[ChannelName, TelemetryChannel] = Field(default_factory=dict,
-                                                           max_length=4096)
+    telemetry: dict[ChannelName, TelemetryChannel] = Field(default_factory=dict, max_length=4096)
 
     @model_validator(mode="before")
     @classmethod
@@ -314,7 +324,14 @@ def _no_repeats(what: str, section: str, values: dict[str, int]) -> None:
     for name, value in values.items():
         if value in seen:
             raise PydanticCustomError(
-                "dictionary_duplicate", "{what} {value} used by both {first} and {second}",
-                {"what": what, "value": f"{value:#06x}", "first": seen[value], "second": name,
-                 "where": (section, name, what)})
+                "dictionary_duplicate",
+                "{what} {value} used by both {first} and {second}",
+                {
+                    "what": what,
+                    "value": f"{value:#06x}",
+                    "first": seen[value],
+                    "second": name,
+                    "where": (section, name, what),
+                },
+            )
         seen[value] = name

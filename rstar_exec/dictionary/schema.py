@@ -30,17 +30,22 @@ def sequence_schema(dictionary: Dictionary) -> dict[str, Any]:
     from rstar_exec.sequence.model import SequenceHeader
 
     models = tuple(models_for(dictionary).by_name.values())
-    item: Any = (models[0] if len(models) == 1
-                 else Annotated[_union(models), Field(discriminator="cmd")])
+    item: Any = (
+        models[0] if len(models) == 1 else Annotated[_union(models), Field(discriminator="cmd")]
+    )
     cap = dictionary.constants.max_sequence_commands
     model = create_model(
-        "SequenceFile", __base__=SequenceHeader,
-        commands=(list[item], Field(min_length=1, max_length=cap)))  # type: ignore[valid-type]
+        "SequenceFile",
+        __base__=SequenceHeader,
+        commands=(list[item], Field(min_length=1, max_length=cap)),
+    )  # type: ignore[valid-type]
     schema = model.model_json_schema(mode="validation")
     schema["title"] = f"rstar-exec sequence for dictionary {dictionary.name} v{dictionary.version}"
-    return {"$schema": SCHEMA_DRAFT,
-            "$id": f"rstar-exec/sequence.{dictionary.name}-v{dictionary.version}.schema.json",
-            **schema}
+    return {
+        "$schema": SCHEMA_DRAFT,
+        "$id": f"rstar-exec/sequence.{dictionary.name}-v{dictionary.version}.schema.json",
+        **schema,
+    }
 
 
 def _union(models: tuple[Any, ...]) -> Any:

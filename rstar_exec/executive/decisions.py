@@ -42,8 +42,9 @@ def unit_cost(energy_j: float, distance_m: float, xi_min_m: float) -> float:
     return energy_j / max(distance_m, xi_min_m)
 
 
-def policy_effects(before: PolicyView, after: PolicyView, *, reference: str, cost: float,
-                   distance_m: float) -> tuple[Emit, ...]:
+def policy_effects(
+    before: PolicyView, after: PolicyView, *, reference: str, cost: float, distance_m: float
+) -> tuple[Emit, ...]:
     """Return the events one R* update caused.
 
     Args:
@@ -62,22 +63,58 @@ def policy_effects(before: PolicyView, after: PolicyView, *, reference: str, cos
     taken, nxt = before.action, after.action
     old_lb, new_lb = before.lower_bounds[taken], after.lower_bounds[taken]
     if new_lb < old_lb:
-        out.append(Emit(Event.LOWER_BOUND_UPDATE, {
-            "mode": taken, "old": old_lb, "new": new_lb,
-            "cost_j_per_m": cost, "distance_m": distance_m}))
+        out.append(
+            Emit(
+                Event.LOWER_BOUND_UPDATE,
+                {
+                    "mode": taken,
+                    "old": old_lb,
+                    "new": new_lb,
+                    "cost_j_per_m": cost,
+                    "distance_m": distance_m,
+                },
+            )
+        )
     if nxt != taken:
-        out.append(Emit(Event.MODE_SWITCH, {
-            "from_mode": taken, "to_mode": nxt, "reference": reference,
-            "cost_j_per_m": cost, "distance_m": distance_m,
-            "q": dict(after.q), "lower_bounds": dict(after.lower_bounds)}))
+        out.append(
+            Emit(
+                Event.MODE_SWITCH,
+                {
+                    "from_mode": taken,
+                    "to_mode": nxt,
+                    "reference": reference,
+                    "cost_j_per_m": cost,
+                    "distance_m": distance_m,
+                    "q": dict(after.q),
+                    "lower_bounds": dict(after.lower_bounds),
+                },
+            )
+        )
         if taken == reference:
-            out.append(Emit(Event.LATCH_RELEASE, {
-                "mode": reference, "to_mode": nxt, "q_reference": after.q[reference],
-                "q_to": after.q[nxt], "distance_m": distance_m}))
+            out.append(
+                Emit(
+                    Event.LATCH_RELEASE,
+                    {
+                        "mode": reference,
+                        "to_mode": nxt,
+                        "q_reference": after.q[reference],
+                        "q_to": after.q[nxt],
+                        "distance_m": distance_m,
+                    },
+                )
+            )
         elif nxt == reference:
-            out.append(Emit(Event.RETURN_TO_REFERENCE, {
-                "mode": reference, "from_mode": taken, "q_reference": after.q[reference],
-                "distance_m": distance_m}))
+            out.append(
+                Emit(
+                    Event.RETURN_TO_REFERENCE,
+                    {
+                        "mode": reference,
+                        "from_mode": taken,
+                        "q_reference": after.q[reference],
+                        "distance_m": distance_m,
+                    },
+                )
+            )
     return tuple(out)
 
 
@@ -90,8 +127,9 @@ def traverse_done(distance_m: float, goal_m: float) -> bool:
     return distance_m >= goal_m - GOAL_TOLERANCE_M
 
 
-def max_unit_steps(goal_m: float, unit_m: float, no_progress_time_s: float,
-                   unit_duration_s: float) -> int:
+def max_unit_steps(
+    goal_m: float, unit_m: float, no_progress_time_s: float, unit_duration_s: float
+) -> int:
     """Return a hard cap on the unit steps of one TRAVERSE (a backstop, never the rule).
 
     The no-progress rule stops a stuck robot first; this cap only guarantees that the

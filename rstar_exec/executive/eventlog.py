@@ -57,6 +57,7 @@ def render(fmt: str, args: Mapping[str, Any]) -> str:
     ``str.format``), so a format string from a file cannot reach into objects; a field
     that is missing or does not take the spec is left as written.
     """
+
     def one(m: re.Match[str]) -> str:
         if m.group(1) not in args:
             return m.group(0)
@@ -65,6 +66,7 @@ def render(fmt: str, args: Mapping[str, Any]) -> str:
             return format(value, m.group(2) or "")
         except (TypeError, ValueError):
             return str(value)
+
     return _FIELD.sub(one, fmt)
 
 
@@ -98,8 +100,9 @@ def _complete_lines(path: Path) -> int:
 class EventLog:
     """Append-only ``events.jsonl`` writer (or, without a path, a list ``records``)."""
 
-    def __init__(self, path: Path | None, definitions: Mapping[str, EventDefLike],
-                 *, sol: int = 0) -> None:
+    def __init__(
+        self, path: Path | None, definitions: Mapping[str, EventDefLike], *, sol: int = 0
+    ) -> None:
         """Open (append) the log at ``path``; ``None`` keeps records in memory only."""
         self._defs = definitions
         self.sol = sol
@@ -110,8 +113,9 @@ class EventLog:
             self.seq = _complete_lines(path)
             self._fh = path.open("a", encoding="utf-8")
 
-    def emit(self, event: Event, args: Mapping[str, Any], *, time_s: float,
-             cmd_index: int | None) -> dict[str, Any]:
+    def emit(
+        self, event: Event, args: Mapping[str, Any], *, time_s: float, cmd_index: int | None
+    ) -> dict[str, Any]:
         """Write one event record and flush it.
 
         Raises:
@@ -119,13 +123,20 @@ class EventLog:
         """
         definition = self._defs[event.value]
         clean = _jsonable(args)
-        record = {"seq": self.seq, "event": event.value, "id": definition.id,
-                  "severity": definition.severity, "sol": self.sol, "cmd_index": cmd_index,
-                  "time_s": round(float(time_s), 6), "args": clean,
-                  "message": render(definition.format, clean)}
+        record = {
+            "seq": self.seq,
+            "event": event.value,
+            "id": definition.id,
+            "severity": definition.severity,
+            "sol": self.sol,
+            "cmd_index": cmd_index,
+            "time_s": round(float(time_s), 6),
+            "args": clean,
+            "message": render(definition.format, clean),
+        }
         self.seq += 1
         if self._fh is None:
-            self.records.append(record)   # in-memory mode only
+            self.records.append(record)  # in-memory mode only
         else:
             self._fh.write(json.dumps(record, sort_keys=False, allow_nan=False) + "\n")
             self._fh.flush()

@@ -11,8 +11,16 @@ import math
 from dataclasses import dataclass, field
 from typing import Any, Literal
 
-FaultKind = Literal["bad-measurement", "primitive-fault", "no-progress", "energy-budget",
-                    "time-budget", "plant-error", "no-path", "internal-error"]
+FaultKind = Literal[
+    "bad-measurement",
+    "primitive-fault",
+    "no-progress",
+    "energy-budget",
+    "time-budget",
+    "plant-error",
+    "no-path",
+    "internal-error",
+]
 
 
 @dataclass(frozen=True, slots=True)
@@ -45,8 +53,11 @@ def check_outcome(outcome: Any, primitive: str) -> Fault | None:
     """
     code = getattr(outcome, "fault", None)
     if code is not None:
-        return Fault("primitive-fault", f"{primitive} reported fault '{code}'",
-                     {"code": str(code), "primitive": primitive})
+        return Fault(
+            "primitive-fault",
+            f"{primitive} reported fault '{code}'",
+            {"code": str(code), "primitive": primitive},
+        )
     bad = {}
     for name in ("distance_m", "energy_j", "duration_s"):
         value = getattr(outcome, name, None)
@@ -59,13 +70,17 @@ def check_outcome(outcome: Any, primitive: str) -> Fault | None:
             bad["duration_s"] = outcome.duration_s
     if bad:
         names = ", ".join(sorted(bad))
-        return Fault("bad-measurement", f"{primitive} returned an unusable {names}",
-                     {"primitive": primitive, "values": bad})
+        return Fault(
+            "bad-measurement",
+            f"{primitive} returned an unusable {names}",
+            {"primitive": primitive, "values": bad},
+        )
     return None
 
 
-def check_progress(mark: ProgressMark, time_s: float, distance_m: float,
-                   need_m: float, within_s: float) -> tuple[ProgressMark, Fault | None]:
+def check_progress(
+    mark: ProgressMark, time_s: float, distance_m: float, need_m: float, within_s: float
+) -> tuple[ProgressMark, Fault | None]:
     """Apply the no-progress rule: gain ``need_m`` within every ``within_s`` of moving.
 
     Args:
@@ -81,22 +96,34 @@ def check_progress(mark: ProgressMark, time_s: float, distance_m: float,
     if distance_m >= mark.distance_m + need_m:
         return ProgressMark(time_s, distance_m), None
     if time_s - mark.time_s > within_s:
-        return mark, Fault("no-progress",
-                           f"gained {distance_m - mark.distance_m:.3f} m in "
-                           f"{time_s - mark.time_s:.1f} s (need {need_m} m within {within_s} s)",
-                           {"since_s": mark.time_s, "at_distance_m": mark.distance_m,
-                            "distance_m": distance_m, "time_s": time_s})
+        return mark, Fault(
+            "no-progress",
+            f"gained {distance_m - mark.distance_m:.3f} m in "
+            f"{time_s - mark.time_s:.1f} s (need {need_m} m within {within_s} s)",
+            {
+                "since_s": mark.time_s,
+                "at_distance_m": mark.distance_m,
+                "distance_m": distance_m,
+                "time_s": time_s,
+            },
+        )
     return mark, None
 
 
-def check_budgets(energy_j: float, time_s: float, energy_budget_j: float,
-                  time_budget_s: float) -> Fault | None:
+def check_budgets(
+    energy_j: float, time_s: float, energy_budget_j: float, time_budget_s: float
+) -> Fault | None:
     """Apply the sol's energy and time budgets (cumulative over the sol)."""
     if energy_j > energy_budget_j:
-        return Fault("energy-budget", f"sol energy {energy_j:.1f} J exceeds the budget "
-                     f"{energy_budget_j:.1f} J", {"energy_j": energy_j,
-                                                  "budget_j": energy_budget_j})
+        return Fault(
+            "energy-budget",
+            f"sol energy {energy_j:.1f} J exceeds the budget {energy_budget_j:.1f} J",
+            {"energy_j": energy_j, "budget_j": energy_budget_j},
+        )
     if time_s > time_budget_s:
-        return Fault("time-budget", f"sol time {time_s:.1f} s exceeds the budget "
-                     f"{time_budget_s:.1f} s", {"time_s": time_s, "budget_s": time_budget_s})
+        return Fault(
+            "time-budget",
+            f"sol time {time_s:.1f} s exceeds the budget {time_budget_s:.1f} s",
+            {"time_s": time_s, "budget_s": time_budget_s},
+        )
     return None

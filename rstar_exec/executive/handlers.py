@@ -68,22 +68,37 @@ def _move(ex: Executive, goal_m: float, mode: str, agent: Any | None) -> Fault |
             after = _view(agent)
             ob.lower_bounds.update(after.lower_bounds)
             ex.record(prim, outcome, cost=cost, q=after.q)
-            ex.apply(policy_effects(before, after, reference=agent.reference, cost=cost,
-                                    distance_m=d))
+            ex.apply(
+                policy_effects(before, after, reference=agent.reference, cost=cost, distance_m=d)
+            )
             if after.action != before.action:
-                ob.switches.append({"cmd_index": ex.cmd_index, "at_m": ob.distance_m,
-                                    "from_mode": before.action, "to_mode": after.action})
+                ob.switches.append(
+                    {
+                        "cmd_index": ex.cmd_index,
+                        "at_m": ob.distance_m,
+                        "from_mode": before.action,
+                        "to_mode": after.action,
+                    }
+                )
                 # Transitions: energy and time count, but are not fed to update.
                 fault = ex.goto_posture(graph.mode_posture(after.action))
                 if fault is not None:
                     return fault
         if ob.settings.get("fault_protection", True):
-            mark, fault = check_progress(mark, ob.time_s - start_t, ob.distance_m - start_d,
-                                         b.no_progress_distance_m, b.no_progress_time_s)
+            mark, fault = check_progress(
+                mark,
+                ob.time_s - start_t,
+                ob.distance_m - start_d,
+                b.no_progress_distance_m,
+                b.no_progress_time_s,
+            )
             if fault is not None:
                 return fault
-    return Fault("no-progress", f"{cap} unit steps without reaching {goal_m} m",
-                 {"steps": cap, "goal_m": goal_m})
+    return Fault(
+        "no-progress",
+        f"{cap} unit steps without reaching {goal_m} m",
+        {"steps": cap, "goal_m": goal_m},
+    )
 
 
 def traverse(ex: Executive, step: Step) -> Fault | None:
@@ -91,10 +106,12 @@ def traverse(ex: Executive, step: Step) -> Fault | None:
     from rstar_exec.policy import RStar, RStarConfig
 
     p = ex.onboard.params
-    agent = RStar(ex.onboard.lower_bounds, reference=step.args["mode"],
-                  config=RStarConfig(alpha=p["alpha"], delta=p["delta"], lam=p["lam"],
-                                     rho=p["rho"]),
-                  actions=ex.graph.modes)
+    agent = RStar(
+        ex.onboard.lower_bounds,
+        reference=step.args["mode"],
+        config=RStarConfig(alpha=p["alpha"], delta=p["delta"], lam=p["lam"], rho=p["rho"]),
+        actions=ex.graph.modes,
+    )
     return _move(ex, float(step.args["distance_m"]), step.args["mode"], agent)
 
 
@@ -162,9 +179,15 @@ def stop(ex: Executive, step: Step) -> Fault | None:
 def downlink(ex: Executive, step: Step) -> Fault | None:
     """DOWNLINK: queue a product (recorded as an event with the running figures)."""
     ob = ex.onboard
-    ex.emit(Event.DOWNLINK, product=step.args.get("product") or "SUMMARY",
-            priority=step.args.get("priority") or 5, label=step.args.get("label") or "",
-            distance_m=ob.distance_m, energy_j=ob.energy_j, time_s=ob.time_s)
+    ex.emit(
+        Event.DOWNLINK,
+        product=step.args.get("product") or "SUMMARY",
+        priority=step.args.get("priority") or 5,
+        label=step.args.get("label") or "",
+        distance_m=ob.distance_m,
+        energy_j=ob.energy_j,
+        time_s=ob.time_s,
+    )
     return None
 
 
@@ -172,6 +195,7 @@ def _setting(key: str, arg: str) -> Handler:
     def handler(ex: Executive, step: Step) -> Fault | None:
         ex.onboard.settings[key] = step.args[arg]
         return None
+
     handler.__doc__ = f"Store the on-board setting {key} from argument {arg}."
     return handler
 
@@ -187,14 +211,23 @@ def set_gains(ex: Executive, step: Step) -> Fault | None:
 HANDLERS: dict[str, dict[str, Handler]] = {
     "mobility": {"TRAVERSE": traverse},
     "posture": {"GOTO_POSTURE": goto_posture},
-    "rstar": {"RSTAR_SET_PARAMS": set_params, "RSTAR_SET_LOWER_BOUND": set_lower_bound,
-              "RSTAR_RESET_BOUNDS": reset_bounds},
-    "system": {"WAIT": wait, "STOP": stop, "DOWNLINK": downlink,
-               "IMU_CALIBRATE": imu_calibrate,
-               "FAULT_PROTECTION": _setting("fault_protection", "enabled")},
-    "manual": {"SET_DISTANCE_GOAL": set_distance_goal,
-               "SET_ARTICULATION": _setting("articulation", "enabled"),
-               "SET_CONTROLLER_GAINS": set_gains},
+    "rstar": {
+        "RSTAR_SET_PARAMS": set_params,
+        "RSTAR_SET_LOWER_BOUND": set_lower_bound,
+        "RSTAR_RESET_BOUNDS": reset_bounds,
+    },
+    "system": {
+        "WAIT": wait,
+        "STOP": stop,
+        "DOWNLINK": downlink,
+        "IMU_CALIBRATE": imu_calibrate,
+        "FAULT_PROTECTION": _setting("fault_protection", "enabled"),
+    },
+    "manual": {
+        "SET_DISTANCE_GOAL": set_distance_goal,
+        "SET_ARTICULATION": _setting("articulation", "enabled"),
+        "SET_CONTROLLER_GAINS": set_gains,
+    },
 }
 """Category -> mnemonic -> handler."""
 
@@ -204,6 +237,7 @@ def dispatch(ex: Executive, step: Step) -> Fault | None:
     category = ex.dictionary.commands[step.name].category
     handler = HANDLERS.get(category, {}).get(step.name)
     if handler is None:
-        return Fault("no-path", f"no handler for {category} command {step.name}",
-                     {"category": category})
+        return Fault(
+            "no-path", f"no handler for {category} command {step.name}", {"category": category}
+        )
     return handler(ex, step)

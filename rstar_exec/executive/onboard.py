@@ -45,8 +45,15 @@ class Onboard:
         """Number of R* mode switches so far."""
         return len(self.switches)
 
-    def account(self, mode: str | None, distance_m: float, energy_j: float,
-                duration_s: float, *, unit_step: bool) -> None:
+    def account(
+        self,
+        mode: str | None,
+        distance_m: float,
+        energy_j: float,
+        duration_s: float,
+        *,
+        unit_step: bool,
+    ) -> None:
         """Add one primitive's measured figures to the totals (and to its mode's)."""
         self.distance_m += distance_m
         self.energy_j += energy_j
@@ -61,11 +68,17 @@ class Onboard:
     def totals_model(self) -> st.Totals:
         """Return the totals as the persisted model."""
         return st.Totals(
-            distance_m=self.distance_m, energy_j=self.energy_j, time_s=self.time_s,
-            mode_switches=self.mode_switches, steps=self.steps,
-            by_mode={m: st.ModeTotals(distance_m=a.distance_m, energy_j=a.energy_j,
-                                      steps=a.steps) for m, a in self.by_mode.items()},
-            switches=tuple(st.SwitchRecord(**s) for s in self.switches))
+            distance_m=self.distance_m,
+            energy_j=self.energy_j,
+            time_s=self.time_s,
+            mode_switches=self.mode_switches,
+            steps=self.steps,
+            by_mode={
+                m: st.ModeTotals(distance_m=a.distance_m, energy_j=a.energy_j, steps=a.steps)
+                for m, a in self.by_mode.items()
+            },
+            switches=tuple(st.SwitchRecord(**s) for s in self.switches),
+        )
 
     def params_model(self) -> st.Params:
         """Return the R* parameters as the persisted model."""
@@ -75,18 +88,32 @@ class Onboard:
     def from_checkpoint(cls, ck: st.Checkpoint, lower_bounds: Mapping[str, float]) -> Onboard:
         """Rebuild the memory a checkpoint recorded."""
         t = ck.totals
-        return cls(lower_bounds=dict(lower_bounds), params=ck.params.model_dump(),
-                   executed=ck.counters.executed, failed=ck.counters.failed,
-                   distance_m=t.distance_m, energy_j=t.energy_j, time_s=t.time_s,
-                   steps=t.steps,
-                   by_mode={m: ModeAccount(a.distance_m, a.energy_j, a.steps)
-                            for m, a in t.by_mode.items()},
-                   switches=[s.model_dump() for s in t.switches],
-                   settings=dict(ck.settings), mode=ck.mode)
+        return cls(
+            lower_bounds=dict(lower_bounds),
+            params=ck.params.model_dump(),
+            executed=ck.counters.executed,
+            failed=ck.counters.failed,
+            distance_m=t.distance_m,
+            energy_j=t.energy_j,
+            time_s=t.time_s,
+            steps=t.steps,
+            by_mode={
+                m: ModeAccount(a.distance_m, a.energy_j, a.steps) for m, a in t.by_mode.items()
+            },
+            switches=[s.model_dump() for s in t.switches],
+            settings=dict(ck.settings),
+            mode=ck.mode,
+        )
 
     def final_state(self, posture: str, position_m: float | None) -> dict[str, Any]:
         """Return the end-of-sol state as plain JSON values (for the summary)."""
-        return {"posture": posture, "position_m": position_m, "mode": self.mode,
-                "lower_bounds": dict(self.lower_bounds), "params": dict(self.params),
-                "settings": dict(sorted(self.settings.items())),
-                "commands_executed": self.executed, "commands_failed": self.failed}
+        return {
+            "posture": posture,
+            "position_m": position_m,
+            "mode": self.mode,
+            "lower_bounds": dict(self.lower_bounds),
+            "params": dict(self.params),
+            "settings": dict(sorted(self.settings.items())),
+            "commands_executed": self.executed,
+            "commands_failed": self.failed,
+        }

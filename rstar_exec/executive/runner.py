@@ -71,12 +71,23 @@ class Executive:
         progress: receives a one-line progress text per unit step.
     """
 
-    def __init__(self, *, steps: Sequence[Step], dictionary: Any, graph: Any, plant: Any,
-                 onboard: Onboard, events: EventLog, telemetry: TelemetryWriter,
-                 budgets: Budgets, sol: int = 0, attempt: int = 0,
-                 before_command: Callable[[int], None] | None = None,
-                 after_command: Callable[[int, str], None] | None = None,
-                 progress: Callable[[str], None] | None = None) -> None:
+    def __init__(
+        self,
+        *,
+        steps: Sequence[Step],
+        dictionary: Any,
+        graph: Any,
+        plant: Any,
+        onboard: Onboard,
+        events: EventLog,
+        telemetry: TelemetryWriter,
+        budgets: Budgets,
+        sol: int = 0,
+        attempt: int = 0,
+        before_command: Callable[[int], None] | None = None,
+        after_command: Callable[[int, str], None] | None = None,
+        progress: Callable[[str], None] | None = None,
+    ) -> None:
         self.steps = tuple(steps)
         self.dictionary = dictionary
         self.graph = graph
@@ -105,15 +116,30 @@ class Executive:
         for eff in effects:
             self.emit(eff.event, **eff.args)
 
-    def record(self, primitive: Any, outcome: Any, *, cost: float | None = None,
-               q: Mapping[str, float] | None = None) -> None:
+    def record(
+        self,
+        primitive: Any,
+        outcome: Any,
+        *,
+        cost: float | None = None,
+        q: Mapping[str, float] | None = None,
+    ) -> None:
         """Write the telemetry row of one primitive."""
         ob = self.onboard
         row: dict[str, Any] = {
-            "sol": self.sol, "cmd_index": self.cmd_index, "attempt": self.attempt,
-            "step": self.step_no, "primitive": primitive.name, "kind": primitive.kind,
-            "time_s": ob.time_s, "distance_m": ob.distance_m, "energy_j": ob.energy_j,
-            "mode": ob.mode, "posture": self.plant.posture, "cost_j_per_m": cost}
+            "sol": self.sol,
+            "cmd_index": self.cmd_index,
+            "attempt": self.attempt,
+            "step": self.step_no,
+            "primitive": primitive.name,
+            "kind": primitive.kind,
+            "time_s": ob.time_s,
+            "distance_m": ob.distance_m,
+            "energy_j": ob.energy_j,
+            "mode": ob.mode,
+            "posture": self.plant.posture,
+            "cost_j_per_m": cost,
+        }
         for m in self.graph.modes:
             row[f"lb_{m}"] = ob.lower_bounds[m]
             row[f"q_{m}"] = None if q is None else q[m]
@@ -124,9 +150,11 @@ class Executive:
         self.telemetry.write(row)
         self.step_no += 1
         if self._progress is not None:
-            self._progress(f"sol {self.sol} cmd {(self.cmd_index or 0) + 1}/{len(self.steps)} "
-                           f"{self.cmd_name} d={ob.distance_m:.2f} m mode={ob.mode or '-'} "
-                           f"posture={self.plant.posture}")
+            self._progress(
+                f"sol {self.sol} cmd {(self.cmd_index or 0) + 1}/{len(self.steps)} "
+                f"{self.cmd_name} d={ob.distance_m:.2f} m mode={ob.mode or '-'} "
+                f"posture={self.plant.posture}"
+            )
 
     # -- primitives ----------------------------------------------------------------------
     def run_primitive(self, primitive: Any, *, unit_step: bool = False) -> tuple[Any, Fault | None]:
@@ -139,26 +167,37 @@ class Executive:
         """
         if self.plant.posture != primitive.from_posture:
             # An invariant: an edge only runs from its own start posture.
-            return None, Fault("no-path", f"{primitive.name} needs posture "
-                               f"{primitive.from_posture}, robot is in {self.plant.posture}",
-                               {"primitive": primitive.name})
+            return None, Fault(
+                "no-path",
+                f"{primitive.name} needs posture "
+                f"{primitive.from_posture}, robot is in {self.plant.posture}",
+                {"primitive": primitive.name},
+            )
         try:
             outcome = self.plant.execute(primitive)
         except Exception as exc:  # noqa: BLE001 - a plant failure is a fault, not a crash
-            return None, Fault("plant-error", f"plant failed on {primitive.name}: "
-                               f"{type(exc).__name__}: {exc}", {"primitive": primitive.name})
+            return None, Fault(
+                "plant-error",
+                f"plant failed on {primitive.name}: {type(exc).__name__}: {exc}",
+                {"primitive": primitive.name},
+            )
         fault = check_outcome(outcome, primitive.name)
         if fault is None or fault.kind == "primitive-fault":
-            usable = all(isinstance(v, (int, float)) and math.isfinite(v) for v in
-                         (outcome.distance_m, outcome.energy_j, outcome.duration_s))
+            usable = all(
+                isinstance(v, (int, float)) and math.isfinite(v)
+                for v in (outcome.distance_m, outcome.energy_j, outcome.duration_s)
+            )
             if usable:
-                self.onboard.account(primitive.mode if unit_step else None,
-                                     outcome.distance_m, outcome.energy_j,
-                                     outcome.duration_s, unit_step=unit_step)
+                self.onboard.account(
+                    primitive.mode if unit_step else None,
+                    outcome.distance_m,
+                    outcome.energy_j,
+                    outcome.duration_s,
+                    unit_step=unit_step,
+                )
         if fault is None:
             b = self.budgets
-            fault = check_budgets(self.onboard.energy_j, self.onboard.time_s,
-                                  b.energy_j, b.time_s)
+            fault = check_budgets(self.onboard.energy_j, self.onboard.time_s, b.energy_j, b.time_s)
         return outcome, fault
 
     def run_path(self, primitives: Sequence[Any]) -> Fault | None:
@@ -170,8 +209,11 @@ class Executive:
             if fault is not None:
                 return fault
         if primitives:
-            self.emit(Event.POSTURE_REACHED, posture=self.plant.posture,
-                      primitives=[p.name for p in primitives])
+            self.emit(
+                Event.POSTURE_REACHED,
+                posture=self.plant.posture,
+                primitives=[p.name for p in primitives],
+            )
         return None
 
     def goto_posture(self, posture: str) -> Fault | None:
@@ -179,8 +221,11 @@ class Executive:
         try:
             path = self.graph.shortest_path(self.plant.posture, posture)
         except Exception as exc:  # noqa: BLE001 - GraphError: no path is a fault
-            return Fault("no-path", f"no path from {self.plant.posture} to {posture}: {exc}",
-                         {"from": self.plant.posture, "to": posture})
+            return Fault(
+                "no-path",
+                f"no path from {self.plant.posture} to {posture}: {exc}",
+                {"from": self.plant.posture, "to": posture},
+            )
         fault = self.run_path(path.primitives)
         if fault is None:
             mode = self.graph.posture(posture).mode
@@ -203,16 +248,21 @@ class Executive:
                     outcome, second = self.run_primitive(prim)
                     if outcome is not None:
                         self.record(prim, outcome)
-                    if second is not None and second.kind not in ("energy-budget",
-                                                                  "time-budget"):
+                    if second is not None and second.kind not in ("energy-budget", "time-budget"):
                         # Budgets do not stop a safe stop; a broken primitive does.
                         problem = second.message
                         break
                 reached = self.plant.posture == target
         self.onboard.mode = self.graph.posture(self.plant.posture).mode
-        self.emit(Event.SAFE_STOP, posture=self.plant.posture, reason=fault.message,
-                  fault=fault.kind, reached_safe_posture=reached,
-                  safe_posture=target, problem=problem)
+        self.emit(
+            Event.SAFE_STOP,
+            posture=self.plant.posture,
+            reason=fault.message,
+            fault=fault.kind,
+            reached_safe_posture=reached,
+            safe_posture=target,
+            problem=problem,
+        )
 
     # -- the sol -------------------------------------------------------------------------
     def run(self, start_index: int = 0) -> SolResult:
@@ -223,28 +273,51 @@ class Executive:
             self.cmd_index, self.cmd_name = step.index, step.name
             if self._before is not None:
                 self._before(step.index)
-            self.emit(Event.CMD_DISPATCHED, index=step.index, cmd=step.name, line=step.line,
-                      args=dict(step.args))
+            self.emit(
+                Event.CMD_DISPATCHED,
+                index=step.index,
+                cmd=step.name,
+                line=step.line,
+                args=dict(step.args),
+            )
             try:
                 fault = self._preconditions(step)
                 if fault is None:
                     fault = dispatch(self, step)
             except Exception as exc:  # noqa: BLE001 - a bug must still leave the robot safe
-                fault = Fault("internal-error", f"{type(exc).__name__}: {exc}",
-                              {"command": step.name})
+                fault = Fault(
+                    "internal-error", f"{type(exc).__name__}: {exc}", {"command": step.name}
+                )
             if fault is not None:
-                self.emit(Event.FAULT, code=fault.kind, detail=fault.message, kind=fault.kind,
-                          details=fault.details, posture=self.plant.posture)
+                self.emit(
+                    Event.FAULT,
+                    code=fault.kind,
+                    detail=fault.message,
+                    kind=fault.kind,
+                    details=fault.details,
+                    posture=self.plant.posture,
+                )
                 self.onboard.failed += 1
-                self.emit(Event.CMD_FAILED, index=step.index, cmd=step.name,
-                          reason=fault.message, fault=fault.kind,
-                          response="EXECUTION_ERROR")
+                self.emit(
+                    Event.CMD_FAILED,
+                    index=step.index,
+                    cmd=step.name,
+                    reason=fault.message,
+                    fault=fault.kind,
+                    response="EXECUTION_ERROR",
+                )
                 self.safe_stop(fault)
                 self.cmd_index = None
                 return SolResult("faulted", step.index, fault)
             self.onboard.executed += 1
-            self.emit(Event.CMD_COMPLETED, index=step.index, cmd=step.name, response="OK",
-                      distance_m=self.onboard.distance_m, energy_j=self.onboard.energy_j)
+            self.emit(
+                Event.CMD_COMPLETED,
+                index=step.index,
+                cmd=step.name,
+                response="OK",
+                distance_m=self.onboard.distance_m,
+                energy_j=self.onboard.energy_j,
+            )
             if self._after is not None:
                 self._after(step.index + 1, "running")
             if self.stop_requested:

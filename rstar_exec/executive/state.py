@@ -113,9 +113,10 @@ class Checkpoint(_Strict):
     pose: PlantPose
     mode: ModeName | None = None
     params: Params
-    settings: dict[Annotated[str, Field(max_length=64)],
-                   bool | Annotated[float, Field(allow_inf_nan=False)] | str] = Field(
-        default_factory=dict, max_length=256)
+    settings: dict[
+        Annotated[str, Field(max_length=64)],
+        bool | Annotated[float, Field(allow_inf_nan=False)] | str,
+    ] = Field(default_factory=dict, max_length=256)
     plant_snapshot: dict | None = None
     stop_reason: str = Field(default="", max_length=2000)
     event_seq: Count
@@ -144,8 +145,16 @@ class Loaded:
 class Refused:
     """A state file that was refused, and why (``reason`` is a stable code)."""
 
-    reason: Literal["unreadable", "too-large", "not-json", "bad-envelope", "bad-checksum",
-                    "bad-version", "bad-payload", "foreign-dictionary"]
+    reason: Literal[
+        "unreadable",
+        "too-large",
+        "not-json",
+        "bad-envelope",
+        "bad-checksum",
+        "bad-version",
+        "bad-payload",
+        "foreign-dictionary",
+    ]
     message: str
 
 
@@ -182,8 +191,11 @@ def decode_state(raw: bytes, dictionary_sha256: str) -> Loaded | Refused:
         doc = json.loads(raw.decode("utf-8"), parse_constant=_reject_constant)
     except (UnicodeDecodeError, ValueError, RecursionError) as exc:
         return Refused("not-json", f"state file is not valid JSON: {exc}")
-    if (not isinstance(doc, dict) or set(doc) != {"format", "version", "sha256", "payload"}
-            or doc.get("format") != FORMAT):
+    if (
+        not isinstance(doc, dict)
+        or set(doc) != {"format", "version", "sha256", "payload"}
+        or doc.get("format") != FORMAT
+    ):
         return Refused("bad-envelope", f"not an {FORMAT} envelope")
     if doc["version"] != VERSION:
         return Refused("bad-version", f"state version {doc['version']!r}, expected {VERSION}")
@@ -200,18 +212,24 @@ def decode_state(raw: bytes, dictionary_sha256: str) -> Loaded | Refused:
         where = ".".join(str(p) for p in first["loc"])
         return Refused("bad-payload", f"state payload invalid at {where}: {first['msg']}")
     if payload.dictionary.sha256 != dictionary_sha256:
-        return Refused("foreign-dictionary",
-                       f"state belongs to dictionary {payload.dictionary.name} "
-                       f"v{payload.dictionary.version} sha256 {payload.dictionary.sha256[:12]}…, "
-                       f"not the one in use ({dictionary_sha256[:12]}…)")
+        return Refused(
+            "foreign-dictionary",
+            f"state belongs to dictionary {payload.dictionary.name} "
+            f"v{payload.dictionary.version} sha256 {payload.dictionary.sha256[:12]}…, "
+            f"not the one in use ({dictionary_sha256[:12]}…)",
+        )
     return Loaded(payload)
 
 
 def encode_state(payload: Payload) -> bytes:
     """Wrap a payload in the versioned, checksummed envelope."""
     body = payload.model_dump(mode="json")
-    envelope = {"format": FORMAT, "version": VERSION,
-                "sha256": hashlib.sha256(canonical_json(body)).hexdigest(), "payload": body}
+    envelope = {
+        "format": FORMAT,
+        "version": VERSION,
+        "sha256": hashlib.sha256(canonical_json(body)).hexdigest(),
+        "payload": body,
+    }
     return json.dumps(envelope, sort_keys=True, indent=1, allow_nan=False).encode() + b"\n"
 
 

@@ -17,26 +17,48 @@ from rstar_exec.executive.decisions import progress_rate
 from rstar_exec.executive.onboard import Onboard
 
 
-def build_summary(*, sequence: str, sol: int, seed: int, plant: str, scenario: str,
-                  status: str, fault: Mapping[str, Any] | None, commands_uplinked: int,
-                  onboard: Onboard, posture: str, position_m: float | None,
-                  dictionary_sha256: str) -> dict[str, Any]:
+def build_summary(
+    *,
+    sequence: str,
+    sol: int,
+    seed: int,
+    plant: str,
+    scenario: str,
+    status: str,
+    fault: Mapping[str, Any] | None,
+    commands_uplinked: int,
+    onboard: Onboard,
+    posture: str,
+    position_m: float | None,
+    dictionary_sha256: str,
+) -> dict[str, Any]:
     """Return the summary of one sol as plain JSON values."""
     ob = onboard
-    by_mode = {m: {"distance_m": a.distance_m, "energy_j": a.energy_j, "steps": a.steps}
-               for m, a in sorted(ob.by_mode.items())}
+    by_mode = {
+        m: {"distance_m": a.distance_m, "energy_j": a.energy_j, "steps": a.steps}
+        for m, a in sorted(ob.by_mode.items())
+    }
     return {
-        "sequence": sequence, "sol": sol, "seed": seed, "plant": plant, "scenario": scenario,
+        "sequence": sequence,
+        "sol": sol,
+        "seed": seed,
+        "plant": plant,
+        "scenario": scenario,
         "dictionary_sha256": dictionary_sha256,
-        "status": status, "fault": dict(fault) if fault else None,
-        "distance_m": ob.distance_m, "energy_j": ob.energy_j,
+        "status": status,
+        "fault": dict(fault) if fault else None,
+        "distance_m": ob.distance_m,
+        "energy_j": ob.energy_j,
         "j_per_m": ob.energy_j / ob.distance_m if ob.distance_m > 1e-9 else None,
-        "time_s": ob.time_s, "unit_steps": ob.steps,
-        "mode_switches": ob.mode_switches, "switches": list(ob.switches),
+        "time_s": ob.time_s,
+        "unit_steps": ob.steps,
+        "mode_switches": ob.mode_switches,
+        "switches": list(ob.switches),
         "by_mode": by_mode,
         "commands_uplinked": commands_uplinked,
         "commands_per_m": progress_rate(ob.distance_m, commands_uplinked),
-        "commands_executed": ob.executed, "commands_failed": ob.failed,
+        "commands_executed": ob.executed,
+        "commands_failed": ob.failed,
         "final_state": ob.final_state(posture, position_m),
     }
 
@@ -51,8 +73,9 @@ def last_attempt_rows(rows: Sequence[Mapping[str, str]]) -> list[Mapping[str, st
     return [r for r in rows if last[r["cmd_index"]] == r["attempt"]]
 
 
-def plot_energy(telemetry_csv: Path, png: Path, nominal_j_per_m: Mapping[str, float],
-                title: str) -> None:
+def plot_energy(
+    telemetry_csv: Path, png: Path, nominal_j_per_m: Mapping[str, float], title: str
+) -> None:
     """Draw integrated energy against distance, with each mode's expected slope dotted."""
     import matplotlib
 
@@ -71,14 +94,20 @@ def plot_energy(telemetry_csv: Path, png: Path, nominal_j_per_m: Mapping[str, fl
     first = next((k for k, r in enumerate(rows) if r["kind"] == "mobility"), None)
     x0, y0 = (xs[first], ys[first]) if first is not None else (0.0, 0.0)
     for mode, slope in nominal_j_per_m.items():
-        ax.plot([x0, span], [y0, y0 + slope * (span - x0)], linestyle=":", linewidth=1.2,
-                label=f"expected {mode} ({slope:g} J/m)")
+        ax.plot(
+            [x0, span],
+            [y0, y0 + slope * (span - x0)],
+            linestyle=":",
+            linewidth=1.2,
+            label=f"expected {mode} ({slope:g} J/m)",
+        )
     ax.plot(xs, ys, color="tab:blue", linewidth=2.0, label="measured")
     modes = [r["mode"] for r in rows]
     for k in range(1, len(rows)):
         if modes[k] != modes[k - 1] and rows[k]["kind"] == "mobility":
-            ax.annotate(modes[k], (xs[k], ys[k]), fontsize=7, textcoords="offset points",
-                        xytext=(4, -10))
+            ax.annotate(
+                modes[k], (xs[k], ys[k]), fontsize=7, textcoords="offset points", xytext=(4, -10)
+            )
     top = max(ys) if ys else 1.0
     ax.set_ylim(0.0, max(top * 1.3, 1.0))
     ax.set_xlim(min(min(xs), 0.0), span * 1.02)

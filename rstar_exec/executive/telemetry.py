@@ -65,7 +65,7 @@ class TelemetryWriter:
         if unknown:
             raise KeyError(f"undeclared telemetry channels {sorted(unknown)}")
         if self._fh is None:
-            self.rows.append(dict(row))   # in-memory mode only: a long sol must not grow RAM
+            self.rows.append(dict(row))  # in-memory mode only: a long sol must not grow RAM
         else:
             self._csv.writerow([_cell(row.get(c)) for c in self.header])
             self._fh.flush()

@@ -23,7 +23,17 @@ from rstar_exec.feasibility_graph.planner import WEIGHTS, GraphPath
 Path = GraphPath  # the name interfaces.md gives the path value
 
 __all__ = [
-    "N_JOINTS", "WEIGHTS", "FeasibilityGraph", "GraphPath", "Path", "Posture", "Primitive",
-    "build_graph", "check_against_dictionary", "check_graph_file", "load_graph",
-    "parse_document", "shipped_path",
+    "N_JOINTS",
+    "WEIGHTS",
+    "FeasibilityGraph",
+    "GraphPath",
+    "Path",
+    "Posture",
+    "Primitive",
+    "build_graph",
+    "check_against_dictionary",
+    "check_graph_file",
+    "load_graph",
+    "parse_document",
+    "shipped_path",
 ]

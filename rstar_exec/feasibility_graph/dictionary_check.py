@@ -34,34 +34,51 @@ def _named(dictionary: Dictionary, arg_name: str) -> dict[str, list[str]]:
     return out
 
 
-def check_against_dictionary(graph: FeasibilityGraph,
-                             dictionary: Dictionary) -> list[Diagnostic]:
+def check_against_dictionary(graph: FeasibilityGraph, dictionary: Dictionary) -> list[Diagnostic]:
     """Return every disagreement between ``graph`` and ``dictionary`` (empty if none)."""
     out: list[Diagnostic] = []
 
     def report(key: tuple[str, ...], rule: str, message: str, severity: str = "error") -> None:
         line, col = graph.locate(*key)
-        out.append(Diagnostic(graph.source, line, col, rule,
-                              f"{message} (dictionary {dictionary.name} "
-                              f"v{dictionary.version})", severity))  # type: ignore[arg-type]
+        out.append(
+            Diagnostic(
+                graph.source,
+                line,
+                col,
+                rule,
+                f"{message} (dictionary {dictionary.name} v{dictionary.version})",
+                severity,
+            )
+        )  # type: ignore[arg-type]
 
     mobility_modes = {p.mode for p in graph.primitives.values() if p.kind == "mobility"}
     modes = _named(dictionary, "mode")
     for mode, commands in modes.items():
         if mode not in mobility_modes:
-            report(("modes",), "graph-dict-no-mobility",
-                   f"mode {mode} (accepted by {', '.join(commands)}) has no mobility "
-                   f"primitive in graph {graph.name}")
+            report(
+                ("modes",),
+                "graph-dict-no-mobility",
+                f"mode {mode} (accepted by {', '.join(commands)}) has no mobility "
+                f"primitive in graph {graph.name}",
+            )
     traverse = tuple(dictionary.modes)
     common = [m for m in graph.modes if m in traverse]
     if common != [m for m in traverse if m in graph.modes]:
-        report(("modes",), "graph-dict-mode-order",
-               f"graph modes {', '.join(graph.modes)} are not in TRAVERSE's order "
-               f"{', '.join(traverse)} (R*'s action order)", "warning")
+        report(
+            ("modes",),
+            "graph-dict-mode-order",
+            f"graph modes {', '.join(graph.modes)} are not in TRAVERSE's order "
+            f"{', '.join(traverse)} (R*'s action order)",
+            "warning",
+        )
     for mode in graph.modes:
         if mode not in modes:
-            report(("modes",), "graph-dict-extra-mode",
-                   f"graph mode {mode} is accepted by no command", "warning")
+            report(
+                ("modes",),
+                "graph-dict-extra-mode",
+                f"graph mode {mode} is accepted by no command",
+                "warning",
+            )
 
     postures = _named(dictionary, "posture")
     for cmd in dictionary.commands.values():
@@ -69,13 +86,19 @@ def check_against_dictionary(graph: FeasibilityGraph,
             postures.setdefault(pre.posture, []).append(f"{cmd.name} (precondition)")
     for posture, commands in postures.items():
         if posture not in graph.postures:
-            report(("modes",), "graph-dict-unknown-posture",
-                   f"posture {posture} (named by {', '.join(commands)}) is not in graph "
-                   f"{graph.name}")
+            report(
+                ("modes",),
+                "graph-dict-unknown-posture",
+                f"posture {posture} (named by {', '.join(commands)}) is not in graph {graph.name}",
+            )
     goto = set(dictionary.postures)
     if goto:
         for name in graph.postures:
             if name not in goto:
-                report(("postures", name), "graph-dict-unnamed-posture",
-                       f"posture {name} cannot be named by GOTO_POSTURE", "warning")
+                report(
+                    ("postures", name),
+                    "graph-dict-unnamed-posture",
+                    f"posture {name} cannot be named by GOTO_POSTURE",
+                    "warning",
+                )
     return out

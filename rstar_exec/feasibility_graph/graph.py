@@ -40,10 +40,17 @@ class FeasibilityGraph:
         safe_posture: the one posture marked ``safe``.
     """
 
-    def __init__(self, name: str, version: int, modes: Sequence[str],
-                 postures: Iterable[Posture], primitives: Iterable[Primitive], *,
-                 source: str = "<graph>",
-                 locations: Mapping[tuple[str, ...], tuple[int, int]] | None = None) -> None:
+    def __init__(
+        self,
+        name: str,
+        version: int,
+        modes: Sequence[str],
+        postures: Iterable[Posture],
+        primitives: Iterable[Primitive],
+        *,
+        source: str = "<graph>",
+        locations: Mapping[tuple[str, ...], tuple[int, int]] | None = None,
+    ) -> None:
         """Index already-validated parts; use ``load_graph``/``build_graph`` instead.
 
         Args:
@@ -62,8 +69,7 @@ class FeasibilityGraph:
         self.version = version
         self.modes: tuple[str, ...] = tuple(modes)
         self.postures: Mapping[str, Posture] = MappingProxyType({p.name: p for p in postures})
-        self.primitives: Mapping[str, Primitive] = MappingProxyType(
-            {p.name: p for p in primitives})
+        self.primitives: Mapping[str, Primitive] = MappingProxyType({p.name: p for p in primitives})
         safe = [p.name for p in self.postures.values() if p.safe]
         self.safe_posture: str = safe[0] if safe else ""
         out: dict[str, list[Primitive]] = {name: [] for name in self.postures}
@@ -83,19 +89,24 @@ class FeasibilityGraph:
         self._by_weight = {w: weigh(self._out, w) for w in WEIGHTS}
         self._in = {k: tuple(v) for k, v in inbound.items()}
         self._callable = {k: tuple(v) for k, v in callable_from.items()}
-        self._mode_posture = {p.mode: p.name for p in self.postures.values()
-                              if p.mode is not None}
+        self._mode_posture = {p.mode: p.name for p in self.postures.values() if p.mode is not None}
 
     def __repr__(self) -> str:
-        return (f"FeasibilityGraph({self.name!r} v{self.version}: {len(self.postures)} "
-                f"postures, {len(self.primitives)} primitives)")
+        return (
+            f"FeasibilityGraph({self.name!r} v{self.version}: {len(self.postures)} "
+            f"postures, {len(self.primitives)} primitives)"
+        )
 
     @cached_property
     def sha256(self) -> str:
         """Hash of the graph's canonical JSON (sorted keys), to pin it in state files."""
-        body = {"graph": self.name, "version": self.version, "modes": list(self.modes),
-                "postures": [p.model_dump(mode="json") for p in self.postures.values()],
-                "primitives": [p.model_dump(mode="json") for p in self.primitives.values()]}
+        body = {
+            "graph": self.name,
+            "version": self.version,
+            "modes": list(self.modes),
+            "postures": [p.model_dump(mode="json") for p in self.postures.values()],
+            "primitives": [p.model_dump(mode="json") for p in self.primitives.values()],
+        }
         text = json.dumps(body, sort_keys=True, separators=(",", ":"), allow_nan=False)
         return hashlib.sha256(text.encode("utf-8")).hexdigest()
 
@@ -114,8 +125,9 @@ class FeasibilityGraph:
         try:
             return self.postures[name]
         except (KeyError, TypeError):
-            raise GraphError(f"unknown posture {name!r}; known: "
-                             f"{', '.join(sorted(self.postures))}") from None
+            raise GraphError(
+                f"unknown posture {name!r}; known: {', '.join(sorted(self.postures))}"
+            ) from None
 
     def _check_mode(self, mode: str) -> None:
         if mode not in self._mobility:
@@ -214,8 +226,9 @@ class FeasibilityGraph:
         self.posture(a)
         return frozenset(reachable_from(self._out, a))
 
-    def transition_matrix(self, modes: Sequence[str] | None = None,
-                          weight: str = "energy") -> dict[tuple[str, str], GraphPath]:
+    def transition_matrix(
+        self, modes: Sequence[str] | None = None, weight: str = "energy"
+    ) -> dict[tuple[str, str], GraphPath]:
         """Return, per (from_mode, to_mode), the cheapest path between their postures.
 
         One Dijkstra per source mode. The diagonal holds empty paths.
@@ -237,6 +250,7 @@ class FeasibilityGraph:
             settled = search(self._weighted(weight), start)
             for dst in chosen:
                 end = self._mode_posture[dst]
-                matrix[(src, dst)] = (make_path(start, ()) if start == end
-                                      else unwind(settled, start, end))
+                matrix[(src, dst)] = (
+                    make_path(start, ()) if start == end else unwind(settled, start, end)
+                )
         return matrix

@@ -40,16 +40,20 @@ _FIGURES = {"distance_m", "duration_s", "energy_j", "lower_bound_j_per_m", "join
 
 def shipped_path(name: str = SHIPPED) -> FilePath:
     """Return the path of a graph shipped as package data."""
-    return FilePath(str(resources.files("rstar_exec.feasibility_graph") / "data"
-                        / f"{name}.yaml"))
+    return FilePath(str(resources.files("rstar_exec.feasibility_graph") / "data" / f"{name}.yaml"))
 
 
 def _rule(err: dict[str, Any]) -> str:
     if err["type"] == "extra_forbidden":
         return "graph-unknown-field"
     fields = {seg for seg in err["loc"] if isinstance(seg, str)}
-    if fields & _FIGURES and err["type"] in {"greater_than", "greater_than_equal",
-                                             "less_than", "less_than_equal", "finite_number"}:
+    if fields & _FIGURES and err["type"] in {
+        "greater_than",
+        "greater_than_equal",
+        "less_than",
+        "less_than_equal",
+        "finite_number",
+    }:
         return "graph-bad-figure"
     return "graph-schema"
 
@@ -64,8 +68,9 @@ def _schema_diagnostics(doc: Document, prefix: tuple, exc: ValidationError) -> l
     return out
 
 
-def _validate_items(doc: Document, section: str, model: type[BaseModel],
-                    items: Any) -> tuple[list[tuple[int, Any]], list[Diagnostic]]:
+def _validate_items(
+    doc: Document, section: str, model: type[BaseModel], items: Any
+) -> tuple[list[tuple[int, Any]], list[Diagnostic]]:
     good: list[tuple[int, Any]] = []
     problems: list[Diagnostic] = []
     if not isinstance(items, list):
@@ -107,9 +112,15 @@ def parse_document(doc: Document) -> tuple[FeasibilityGraph | None, list[Diagnos
     for section, items in (("postures", postures), ("primitives", primitives)):
         for i, item in items:
             locations[(section, item.name)] = doc.locate((section, i, "name"))
-    graph = FeasibilityGraph(header.graph, header.version, header.modes,
-                             (p for _, p in postures), (p for _, p in primitives),
-                             source=doc.path, locations=locations)
+    graph = FeasibilityGraph(
+        header.graph,
+        header.version,
+        header.modes,
+        (p for _, p in postures),
+        (p for _, p in primitives),
+        source=doc.path,
+        locations=locations,
+    )
     return graph, problems
 
 
@@ -147,8 +158,13 @@ def load_graph(path: str | FilePath | None = None) -> FeasibilityGraph:
     return graph
 
 
-def build_graph(name: str, version: int, modes: Sequence[str], postures: Iterable[Posture],
-                primitives: Iterable[Primitive]) -> FeasibilityGraph:
+def build_graph(
+    name: str,
+    version: int,
+    modes: Sequence[str],
+    postures: Iterable[Posture],
+    primitives: Iterable[Primitive],
+) -> FeasibilityGraph:
     """Validate in-memory parts with the file's rules and build the graph.
 
     Raises:
@@ -157,9 +173,13 @@ def build_graph(name: str, version: int, modes: Sequence[str], postures: Iterabl
     posture_list = list(enumerate(postures))
     primitive_list = list(enumerate(primitives))
     doc = Document(path="<graph>", data=None)
-    problems = [d for d in check_parts(doc, tuple(modes), posture_list, primitive_list)
-                if d.severity == "error"]
+    problems = [
+        d
+        for d in check_parts(doc, tuple(modes), posture_list, primitive_list)
+        if d.severity == "error"
+    ]
     if problems:
         raise InputError(problems)
-    return FeasibilityGraph(name, version, modes, (p for _, p in posture_list),
-                            (p for _, p in primitive_list))
+    return FeasibilityGraph(
+        name, version, modes, (p for _, p in posture_list), (p for _, p in primitive_list)
+    )

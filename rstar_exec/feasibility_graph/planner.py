@@ -73,18 +73,23 @@ def weight_of(weight: str) -> Callable[[Primitive], float]:
     try:
         return WEIGHTS[weight]
     except (KeyError, TypeError):
-        raise GraphError(f"unknown path weight {weight!r}; use one of "
-                         f"{', '.join(sorted(WEIGHTS))}") from None
+        raise GraphError(
+            f"unknown path weight {weight!r}; use one of {', '.join(sorted(WEIGHTS))}"
+        ) from None
 
 
 def make_path(start: str, primitives: Sequence[Primitive]) -> GraphPath:
     """Build a :class:`GraphPath` from a chain of primitives, summing its figures."""
     chain = tuple(primitives)
     end = chain[-1].to_posture if chain else start
-    return GraphPath(start=start, end=end, primitives=chain,
-                     energy_j=sum((p.energy_j for p in chain), 0.0),
-                     duration_s=sum((p.duration_s for p in chain), 0.0),
-                     distance_m=sum((p.distance_m for p in chain), 0.0))
+    return GraphPath(
+        start=start,
+        end=end,
+        primitives=chain,
+        energy_j=sum((p.energy_j for p in chain), 0.0),
+        duration_s=sum((p.duration_s for p in chain), 0.0),
+        distance_m=sum((p.distance_m for p in chain), 0.0),
+    )
 
 
 def weigh(out_edges: OutEdges, weight: str) -> dict[str, Weighted]:
@@ -94,12 +99,18 @@ def weigh(out_edges: OutEdges, weight: str) -> dict[str, Weighted]:
         GraphError: if ``weight`` is unknown.
     """
     cost_of = weight_of(weight)
-    return {node: tuple((e.to_posture, cost_of(e), e) for e in edges)
-            for node, edges in out_edges.items()}
+    return {
+        node: tuple((e.to_posture, cost_of(e), e) for e in edges)
+        for node, edges in out_edges.items()
+    }
 
 
-def search(adjacency: Mapping[str, Weighted], source: str, target: str | None = None,
-           limit: float | None = None) -> dict[str, Primitive | None]:
+def search(
+    adjacency: Mapping[str, Weighted],
+    source: str,
+    target: str | None = None,
+    limit: float | None = None,
+) -> dict[str, Primitive | None]:
     """Run Dijkstra from ``source`` and return the predecessor edge of each posture reached.
 
     Args:
@@ -140,14 +151,16 @@ def search(adjacency: Mapping[str, Weighted], source: str, target: str | None = 
                 best[nxt] = label
                 pred[nxt] = edge
                 push(heap, (cost + w, hops, nxt))
-            elif label == old and (_names(settled, node) + (edge.name,)
-                                   < _names(settled, nxt, pred[nxt])):
+            elif label == old and (
+                _names(settled, node) + (edge.name,) < _names(settled, nxt, pred[nxt])
+            ):
                 pred[nxt] = edge
     return settled
 
 
-def _names(settled: Mapping[str, Primitive | None], node: str,
-           last: Primitive | None = None) -> tuple[str, ...]:
+def _names(
+    settled: Mapping[str, Primitive | None], node: str, last: Primitive | None = None
+) -> tuple[str, ...]:
     """Return the primitive names of the settled chain to ``node`` (then ``last``)."""
     chain: list[str] = [last.name] if last is not None else []
     if last is not None:
@@ -176,8 +189,9 @@ def unwind(settled: Mapping[str, Primitive | None], source: str, target: str) ->
     return make_path(source, chain)
 
 
-def shortest_path(out_edges: OutEdges, source: str, target: str,
-                  weight: str = "energy") -> GraphPath:
+def shortest_path(
+    out_edges: OutEdges, source: str, target: str, weight: str = "energy"
+) -> GraphPath:
     """Return the cheapest chain of transitions from ``source`` to ``target``.
 
     Raises:

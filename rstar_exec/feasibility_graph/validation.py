@@ -42,22 +42,38 @@ Indexed = Sequence[tuple[int, Posture]]
 IndexedPrim = Sequence[tuple[int, Primitive]]
 
 
-def _duplicates(doc: Document, section: str, names: Sequence[tuple[int, str]],
-                out: list[Diagnostic], *, field: str | None = "name") -> None:
+def _duplicates(
+    doc: Document,
+    section: str,
+    names: Sequence[tuple[int, str]],
+    out: list[Diagnostic],
+    *,
+    field: str | None = "name",
+) -> None:
     first: dict[str, int] = {}
     for i, name in names:
         loc = (section, i, field) if field else (section, i)
         if name in first:
             line, _ = doc.locate((section, first[name], field) if field else (section, first[name]))
-            out.append(doc.diagnostic(loc, "graph-duplicate-name",
-                                      f"{section[:-1]} name {name} is used twice "
-                                      f"(first at line {line})"))
+            out.append(
+                doc.diagnostic(
+                    loc,
+                    "graph-duplicate-name",
+                    f"{section[:-1]} name {name} is used twice (first at line {line})",
+                )
+            )
         else:
             first[name] = i
 
 
-def check_parts(doc: Document, modes: Sequence[str] | None, postures: Indexed,
-                primitives: IndexedPrim, *, complete: bool = True) -> list[Diagnostic]:
+def check_parts(
+    doc: Document,
+    modes: Sequence[str] | None,
+    postures: Indexed,
+    primitives: IndexedPrim,
+    *,
+    complete: bool = True,
+) -> list[Diagnostic]:
     """Check modes, postures and primitives against every structural rule.
 
     Args:
@@ -84,42 +100,77 @@ def check_parts(doc: Document, modes: Sequence[str] | None, postures: Indexed,
 
     safe = [(i, p) for i, p in postures if p.safe]
     if not safe and postures:
-        out.append(doc.diagnostic(("postures",), "graph-no-safe",
-                                  "no posture is marked safe: true (the stowed posture)",
-                                  key=True))
+        out.append(
+            doc.diagnostic(
+                ("postures",),
+                "graph-no-safe",
+                "no posture is marked safe: true (the stowed posture)",
+                key=True,
+            )
+        )
     for i, p in safe[1:]:
-        out.append(doc.diagnostic(("postures", i, "safe"), "graph-multiple-safe",
-                                  f"posture {p.name} is a second safe posture "
-                                  f"(first: {safe[0][1].name})"))
+        out.append(
+            doc.diagnostic(
+                ("postures", i, "safe"),
+                "graph-multiple-safe",
+                f"posture {p.name} is a second safe posture (first: {safe[0][1].name})",
+            )
+        )
 
     mode_posture: dict[str, str] = {}
     for i, p in postures:
         if p.mode is None:
             continue
         if modes is not None and p.mode not in known_modes:
-            out.append(doc.diagnostic(("postures", i, "mode"), "graph-unknown-mode",
-                                      f"posture {p.name} names mode {p.mode}, which the "
-                                      f"graph does not list ({', '.join(mode_list)})"))
+            out.append(
+                doc.diagnostic(
+                    ("postures", i, "mode"),
+                    "graph-unknown-mode",
+                    f"posture {p.name} names mode {p.mode}, which the "
+                    f"graph does not list ({', '.join(mode_list)})",
+                )
+            )
         elif p.mode in mode_posture and mode_posture[p.mode] != p.name:
-            out.append(doc.diagnostic(("postures", i, "mode"), "graph-mode-mismatch",
-                                      f"mode {p.mode} already has posture "
-                                      f"{mode_posture[p.mode]}; posture {p.name} cannot "
-                                      f"claim it too"))
+            out.append(
+                doc.diagnostic(
+                    ("postures", i, "mode"),
+                    "graph-mode-mismatch",
+                    f"mode {p.mode} already has posture "
+                    f"{mode_posture[p.mode]}; posture {p.name} cannot "
+                    f"claim it too",
+                )
+            )
         else:
             mode_posture.setdefault(p.mode, p.name)
     for i, m in enumerate(mode_list):
         if m not in mode_posture:
-            out.append(doc.diagnostic(("modes", i), "graph-no-mode-posture",
-                                      f"mode {m} has no posture (set mode: {m} on one)"))
+            out.append(
+                doc.diagnostic(
+                    ("modes", i),
+                    "graph-no-mode-posture",
+                    f"mode {m} has no posture (set mode: {m} on one)",
+                )
+            )
 
     mobility: dict[str, str] = {}
     for i, prim in primitives:
-        _check_primitive(doc, i, prim, by_name, known_modes if modes is not None else None,
-                         mode_posture, mobility, out)
+        _check_primitive(
+            doc,
+            i,
+            prim,
+            by_name,
+            known_modes if modes is not None else None,
+            mode_posture,
+            mobility,
+            out,
+        )
     for i, m in enumerate(mode_list):
         if m not in mobility:
-            out.append(doc.diagnostic(("modes", i), "graph-no-mobility",
-                                      f"mode {m} has no mobility primitive"))
+            out.append(
+                doc.diagnostic(
+                    ("modes", i), "graph-no-mobility", f"mode {m} has no mobility primitive"
+                )
+            )
 
     if complete:
         out.extend(_check_reachability(doc, postures, primitives, by_name, safe))
@@ -127,44 +178,70 @@ def check_parts(doc: Document, modes: Sequence[str] | None, postures: Indexed,
     return out
 
 
-def _check_primitive(doc: Document, i: int, prim: Primitive,
-                     by_name: dict[str, tuple[int, Posture]], known_modes: set[str] | None,
-                     mode_posture: dict[str, str], mobility: dict[str, str],
-                     out: list[Diagnostic]) -> None:
+def _check_primitive(
+    doc: Document,
+    i: int,
+    prim: Primitive,
+    by_name: dict[str, tuple[int, Posture]],
+    known_modes: set[str] | None,
+    mode_posture: dict[str, str],
+    mobility: dict[str, str],
+    out: list[Diagnostic],
+) -> None:
     def report(field: str, rule: str, message: str) -> None:
-        out.append(doc.diagnostic(("primitives", i, field), rule,
-                                  f"primitive {prim.name}: {message}"))
+        out.append(
+            doc.diagnostic(("primitives", i, field), rule, f"primitive {prim.name}: {message}")
+        )
 
-    for field, posture in (("from_posture", prim.from_posture),
-                           ("to_posture", prim.to_posture)):
+    for field, posture in (("from_posture", prim.from_posture), ("to_posture", prim.to_posture)):
         if posture not in by_name:
             report(field, "graph-unknown-posture", f"unknown posture {posture}")
     if prim.kind == "transition":
         if prim.mode is not None:
-            report("mode", "graph-mode-mismatch",
-                   f"a transition belongs to no mode, but names {prim.mode}")
+            report(
+                "mode",
+                "graph-mode-mismatch",
+                f"a transition belongs to no mode, but names {prim.mode}",
+            )
         if prim.distance_m != 0.0:
-            report("distance_m", "graph-bad-figure",
-                   f"a transition moves no distance, but has distance_m {prim.distance_m}")
+            report(
+                "distance_m",
+                "graph-bad-figure",
+                f"a transition moves no distance, but has distance_m {prim.distance_m}",
+            )
         if prim.lower_bound_j_per_m is not None:
-            report("lower_bound_j_per_m", "graph-bad-figure",
-                   "a transition has no per-metre lower bound")
+            report(
+                "lower_bound_j_per_m",
+                "graph-bad-figure",
+                "a transition has no per-metre lower bound",
+            )
         if prim.from_posture == prim.to_posture:
-            report("to_posture", "graph-transition-loop",
-                   f"a transition from {prim.from_posture} to itself does nothing")
+            report(
+                "to_posture",
+                "graph-transition-loop",
+                f"a transition from {prim.from_posture} to itself does nothing",
+            )
         return
     # mobility
     if prim.distance_m <= 0.0:
-        report("distance_m", "graph-bad-figure",
-               "a mobility primitive must cover a unit distance > 0")
+        report(
+            "distance_m", "graph-bad-figure", "a mobility primitive must cover a unit distance > 0"
+        )
     if prim.lower_bound_j_per_m is None:
-        report("kind", "graph-bad-figure",
-               "a mobility primitive needs lower_bound_j_per_m (C̄, which seeds R*)")
-    elif (prim.distance_m > 0.0
-          and prim.lower_bound_j_per_m * prim.distance_m > prim.energy_j * (1 + REL_TOL)):
-        report("lower_bound_j_per_m", "graph-inconsistent-figure",
-               f"lower bound {prim.lower_bound_j_per_m} J/m exceeds its own nominal cost "
-               f"{prim.energy_j / prim.distance_m:.6g} J/m (energy_j / distance_m)")
+        report(
+            "kind",
+            "graph-bad-figure",
+            "a mobility primitive needs lower_bound_j_per_m (C̄, which seeds R*)",
+        )
+    elif prim.distance_m > 0.0 and prim.lower_bound_j_per_m * prim.distance_m > prim.energy_j * (
+        1 + REL_TOL
+    ):
+        report(
+            "lower_bound_j_per_m",
+            "graph-inconsistent-figure",
+            f"lower bound {prim.lower_bound_j_per_m} J/m exceeds its own nominal cost "
+            f"{prim.energy_j / prim.distance_m:.6g} J/m (energy_j / distance_m)",
+        )
     if prim.mode is None:
         report("kind", "graph-schema", "a mobility primitive needs a mode")
         return
@@ -172,34 +249,48 @@ def _check_primitive(doc: Document, i: int, prim: Primitive,
         report("mode", "graph-unknown-mode", f"unknown mode {prim.mode}")
         return
     if prim.mode in mobility:
-        report("mode", "graph-duplicate-mobility",
-               f"mode {prim.mode} already has mobility primitive {mobility[prim.mode]}")
+        report(
+            "mode",
+            "graph-duplicate-mobility",
+            f"mode {prim.mode} already has mobility primitive {mobility[prim.mode]}",
+        )
     else:
         mobility[prim.mode] = prim.name
     home = mode_posture.get(prim.mode)
     if prim.from_posture != prim.to_posture:
-        report("to_posture", "graph-mobility-endpoints",
-               f"a mobility primitive starts and ends in one posture, not "
-               f"{prim.from_posture} -> {prim.to_posture}")
+        report(
+            "to_posture",
+            "graph-mobility-endpoints",
+            f"a mobility primitive starts and ends in one posture, not "
+            f"{prim.from_posture} -> {prim.to_posture}",
+        )
     elif home is not None and prim.from_posture != home and prim.from_posture in by_name:
         other = by_name[prim.from_posture][1].mode
         rule = "graph-mode-mismatch" if other is not None else "graph-mobility-endpoints"
-        report("from_posture", rule,
-               f"mode {prim.mode} starts in {home}, not {prim.from_posture}"
-               + (f" (a posture of mode {other})" if other is not None else ""))
+        report(
+            "from_posture",
+            rule,
+            f"mode {prim.mode} starts in {home}, not {prim.from_posture}"
+            + (f" (a posture of mode {other})" if other is not None else ""),
+        )
 
 
 def _out_edges(primitives: IndexedPrim, by_name: dict) -> dict[str, list[Primitive]]:
     out: dict[str, list[Primitive]] = {}
     for _, prim in sorted(primitives, key=lambda ip: ip[1].name):
-        if (prim.kind == "transition" and prim.from_posture in by_name
-                and prim.to_posture in by_name and prim.from_posture != prim.to_posture):
+        if (
+            prim.kind == "transition"
+            and prim.from_posture in by_name
+            and prim.to_posture in by_name
+            and prim.from_posture != prim.to_posture
+        ):
             out.setdefault(prim.from_posture, []).append(prim)
     return out
 
 
-def _check_reachability(doc: Document, postures: Indexed, primitives: IndexedPrim,
-                        by_name: dict, safe: list) -> list[Diagnostic]:
+def _check_reachability(
+    doc: Document, postures: Indexed, primitives: IndexedPrim, by_name: dict, safe: list
+) -> list[Diagnostic]:
     if len(safe) != 1:
         return []  # reported above; reachability from "the" safe posture is undefined
     home = safe[0][1].name
@@ -218,13 +309,21 @@ def _check_reachability(doc: Document, postures: Indexed, primitives: IndexedPri
             continue
         seen.add(p.name)
         if p.name not in there:
-            out.append(doc.diagnostic(("postures", i, "name"), "graph-unreachable",
-                                      f"posture {p.name} cannot be reached from the safe "
-                                      f"posture {home}"))
+            out.append(
+                doc.diagnostic(
+                    ("postures", i, "name"),
+                    "graph-unreachable",
+                    f"posture {p.name} cannot be reached from the safe posture {home}",
+                )
+            )
         if p.name not in back:
-            out.append(doc.diagnostic(("postures", i, "name"), "graph-no-return",
-                                      f"posture {p.name} has no way back to the safe "
-                                      f"posture {home}"))
+            out.append(
+                doc.diagnostic(
+                    ("postures", i, "name"),
+                    "graph-no-return",
+                    f"posture {p.name} has no way back to the safe posture {home}",
+                )
+            )
     return out
 
 
@@ -239,8 +338,9 @@ def _closure(adjacent: dict[str, set[str]], start: str) -> set[str]:
     return seen
 
 
-def _check_zero_cost_cycles(doc: Document, primitives: IndexedPrim,
-                            by_name: dict) -> list[Diagnostic]:
+def _check_zero_cost_cycles(
+    doc: Document, primitives: IndexedPrim, by_name: dict
+) -> list[Diagnostic]:
     # Per near-free edge u -> v, a search v -> u over near-free edges only, cut at the
     # remaining budget ZERO_COST - w: cheap on real graphs. A hostile file full of
     # near-free edges is capped by SEARCH_BUDGET settled postures, then told so.
@@ -254,14 +354,20 @@ def _check_zero_cost_cycles(doc: Document, primitives: IndexedPrim,
         adjacency = weigh(edges, weight)
         for prim in sorted((p for es in edges.values() for p in es), key=lambda p: p.name):
             if spent > SEARCH_BUDGET:
-                out.append(doc.diagnostic(("primitives", index[prim.name], "name"),
-                                          "graph-zero-cost-cycle",
-                                          f"too many near-free transitions to check for "
-                                          f"cycles (from {prim.name} on); give each a "
-                                          f"real figure", severity="warning"))
+                out.append(
+                    doc.diagnostic(
+                        ("primitives", index[prim.name], "name"),
+                        "graph-zero-cost-cycle",
+                        f"too many near-free transitions to check for "
+                        f"cycles (from {prim.name} on); give each a "
+                        f"real figure",
+                        severity="warning",
+                    )
+                )
                 return out
-            back = search(adjacency, prim.to_posture, prim.from_posture,
-                          limit=ZERO_COST - cost_of(prim))
+            back = search(
+                adjacency, prim.to_posture, prim.from_posture, limit=ZERO_COST - cost_of(prim)
+            )
             spent += len(back)
             if prim.from_posture not in back:
                 continue
@@ -273,8 +379,12 @@ def _check_zero_cost_cycles(doc: Document, primitives: IndexedPrim,
             reported.add(cycle)
             unit = "J" if weight == "energy" else "s"
             names = " -> ".join((prim.name, *path.names))
-            out.append(doc.diagnostic(("primitives", index[prim.name], "name"),
-                                      "graph-zero-cost-cycle",
-                                      f"the cycle {names} costs {total:.3g} {unit} in "
-                                      f"{weight} (below {ZERO_COST} {unit}): free to loop on"))
+            out.append(
+                doc.diagnostic(
+                    ("primitives", index[prim.name], "name"),
+                    "graph-zero-cost-cycle",
+                    f"the cycle {names} costs {total:.3g} {unit} in "
+                    f"{weight} (below {ZERO_COST} {unit}): free to loop on",
+                )
+            )
     return out

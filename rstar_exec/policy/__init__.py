@@ -11,6 +11,15 @@ from rstar_exec.policy.factory import PolicySpec, make_policy, policy_from_snaps
 from rstar_exec.policy.protocol import Policy
 from rstar_exec.policy.rstar import EpsilonRStar, RStar, StepInfo
 
-__all__ = ["EpsilonGreedyBandit", "EpsilonRStar", "NonStationaryBandit", "Policy",
-           "PolicySpec", "RStar", "RStarConfig", "StepInfo", "make_policy",
-           "policy_from_snapshot"]
+__all__ = [
+    "EpsilonGreedyBandit",
+    "EpsilonRStar",
+    "NonStationaryBandit",
+    "Policy",
+    "PolicySpec",
+    "RStar",
+    "RStarConfig",
+    "StepInfo",
+    "make_policy",
+    "policy_from_snapshot",
+]

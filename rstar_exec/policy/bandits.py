@@ -32,8 +32,17 @@ SNAPSHOT_VERSION = 1
 class _Bandit:
     """Shared state and selection of the two ε-greedy bandits."""
 
-    __slots__ = ("_actions", "_index", "_n", "_epsilon", "_rng", "_i", "_value", "_count",
-                 "_last_explored")
+    __slots__ = (
+        "_actions",
+        "_index",
+        "_n",
+        "_epsilon",
+        "_rng",
+        "_i",
+        "_value",
+        "_count",
+        "_last_explored",
+    )
     _name = ""
     _extra_keys: tuple[str, ...] = ()
 
@@ -83,8 +92,10 @@ class _Bandit:
             CostError: ``cost`` is NaN, infinite or negative; nothing is changed.
         """
         if not 0.0 <= cost < _INF:
-            raise CostError(f"measured cost must be a finite number >= 0 J/m, got {cost!r}; "
-                            "the policy state is unchanged")
+            raise CostError(
+                f"measured cost must be a finite number >= 0 J/m, got {cost!r}; "
+                "the policy state is unchanged"
+            )
         i = self._i
         self._count[i] += 1
         self._learn(i, -float(cost))
@@ -112,10 +123,17 @@ class _Bandit:
 
     def snapshot(self) -> dict:
         """Return the complete state, generator included, as plain JSON types."""
-        snap = {"policy": self._name, "version": SNAPSHOT_VERSION,
-                "actions": list(self._actions), "epsilon": self._epsilon,
-                "value": list(self._value), "count": list(self._count), "action": self.action,
-                "explored": self._last_explored, "rng": generator_snapshot(self._rng)}
+        snap = {
+            "policy": self._name,
+            "version": SNAPSHOT_VERSION,
+            "actions": list(self._actions),
+            "epsilon": self._epsilon,
+            "value": list(self._value),
+            "count": list(self._count),
+            "action": self.action,
+            "explored": self._last_explored,
+            "rng": generator_snapshot(self._rng),
+        }
         snap.update(self._extra_snapshot())
         return snap
 
@@ -124,26 +142,41 @@ class _Bandit:
         name = cls._name
         if not isinstance(snap, Mapping) or snap.get("policy") != name:
             raise StateError(f"not a {name} snapshot: {str(snap)[:80]}")
-        keys = {"policy", "version", "actions", "epsilon", "value", "count", "action",
-                "explored", "rng", *cls._extra_keys}
+        keys = {
+            "policy",
+            "version",
+            "actions",
+            "epsilon",
+            "value",
+            "count",
+            "action",
+            "explored",
+            "rng",
+            *cls._extra_keys,
+        }
         unknown = sorted(set(map(str, snap)) - keys)
         if unknown:
             raise StateError(f"{name} snapshot has unknown keys: {', '.join(unknown)}")
         if snap.get("version") != SNAPSHOT_VERSION:
-            raise StateError(f"{name} snapshot version {snap.get('version')!r} is not "
-                             f"{SNAPSHOT_VERSION}")
+            raise StateError(
+                f"{name} snapshot version {snap.get('version')!r} is not {SNAPSHOT_VERSION}"
+            )
         try:
             agent = build(snap, generator_from_snapshot(snap["rng"]))
             value, count = snap["value"], snap["count"]
             n = agent._n
-            if not (isinstance(value, list) and isinstance(count, list)
-                    and len(value) == n == len(count)):
+            if not (
+                isinstance(value, list)
+                and isinstance(count, list)
+                and len(value) == n == len(count)
+            ):
                 raise StateError(f"{name} snapshot: value and count must be lists of {n}")
-            if not all(isinstance(v, (int, float)) and not isinstance(v, bool)
-                       and math.isfinite(v) for v in value):
+            if not all(
+                isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+                for v in value
+            ):
                 raise StateError(f"{name} snapshot: values must be finite numbers")
-            if not all(isinstance(k, int) and not isinstance(k, bool) and k >= 0
-                       for k in count):
+            if not all(isinstance(k, int) and not isinstance(k, bool) and k >= 0 for k in count):
                 raise StateError(f"{name} snapshot: counts must be integers >= 0")
             if snap["action"] not in agent._index:
                 raise StateError(f"{name} snapshot: action {snap['action']!r} is not an action")
@@ -191,9 +224,14 @@ class EpsilonGreedyBandit(_Bandit):
         """Rebuild from :meth:`snapshot` output."""
         agent = cls._restore(snap, lambda s, rng: cls(s["actions"], s["epsilon"], rng))
         total = snap.get("total")
-        if not (isinstance(total, list) and len(total) == agent._n
-                and all(isinstance(v, (int, float)) and not isinstance(v, bool)
-                        and math.isfinite(v) for v in total)):
+        if not (
+            isinstance(total, list)
+            and len(total) == agent._n
+            and all(
+                isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+                for v in total
+            )
+        ):
             raise StateError("mab snapshot: total must be a list of finite numbers, one per action")
         agent._total[:] = [float(v) for v in total]
         return agent
@@ -213,8 +251,9 @@ class NonStationaryBandit(_Bandit):
     _name = "mab-nonstationary"
     _extra_keys = ("alpha",)
 
-    def __init__(self, actions: Sequence[str], epsilon: float, alpha: float,
-                 rng: np.random.Generator) -> None:
+    def __init__(
+        self, actions: Sequence[str], epsilon: float, alpha: float, rng: np.random.Generator
+    ) -> None:
         super().__init__(actions, epsilon, rng)
         self._alpha = check_unit_interval("alpha", alpha, closed_high=True)
 

@@ -18,17 +18,22 @@ from rstar_exec.policy.batched_bandits import (
 from rstar_exec.policy.batched_rstar import BatchedEpsilonRStar, BatchedRStar
 from rstar_exec.policy.factory import RANDOMISED, PolicySpec, _config, _name_and_params
 
-BatchedPolicy = (BatchedRStar | BatchedEpsilonRStar | BatchedEpsilonGreedyBandit
-                 | BatchedNonStationaryBandit)
+BatchedPolicy = (
+    BatchedRStar | BatchedEpsilonRStar | BatchedEpsilonGreedyBandit | BatchedNonStationaryBandit
+)
 
 
-def make_batched_policy(spec: PolicySpec | str, n: int, *,
-                        lower_bounds: Mapping[str, object] | None = None,
-                        reference: str | Sequence[str] | None = None,
-                        actions: Sequence[str] | None = None,
-                        params: Mapping[str, float] | None = None,
-                        defaults: Mapping[str, float] | None = None,
-                        rngs: Sequence[np.random.Generator] | None = None) -> BatchedPolicy:
+def make_batched_policy(
+    spec: PolicySpec | str,
+    n: int,
+    *,
+    lower_bounds: Mapping[str, object] | None = None,
+    reference: str | Sequence[str] | None = None,
+    actions: Sequence[str] | None = None,
+    params: Mapping[str, float] | None = None,
+    defaults: Mapping[str, float] | None = None,
+    rngs: Sequence[np.random.Generator] | None = None,
+) -> BatchedPolicy:
     """Build a batched policy of ``n`` replicas by name (see ``make_policy``).
 
     Raises:
@@ -45,14 +50,22 @@ def make_batched_policy(spec: PolicySpec | str, n: int, *,
         actions = tuple(lower_bounds)
     builders = {
         "rstar": lambda: BatchedRStar(n, lower_bounds, reference, _config(p), actions),
-        "epsilon-rstar": lambda: BatchedEpsilonRStar(n, lower_bounds, reference, _config(p),
-                                                     p["epsilon"], rngs, actions),
+        "epsilon-rstar": lambda: BatchedEpsilonRStar(
+            n, lower_bounds, reference, _config(p), p["epsilon"], rngs, actions
+        ),
         "mab": lambda: BatchedEpsilonGreedyBandit(n, actions, p["epsilon"], rngs),
-        "mab-nonstationary": lambda: BatchedNonStationaryBandit(n, actions, p["epsilon"],
-                                                                p["alpha"], rngs),
+        "mab-nonstationary": lambda: BatchedNonStationaryBandit(
+            n, actions, p["epsilon"], p["alpha"], rngs
+        ),
     }
     return builders[name]()
 
 
-__all__ = ["BatchedEpsilonGreedyBandit", "BatchedEpsilonRStar", "BatchedNonStationaryBandit",
-           "BatchedPolicy", "BatchedRStar", "make_batched_policy"]
+__all__ = [
+    "BatchedEpsilonGreedyBandit",
+    "BatchedEpsilonRStar",
+    "BatchedNonStationaryBandit",
+    "BatchedPolicy",
+    "BatchedRStar",
+    "make_batched_policy",
+]

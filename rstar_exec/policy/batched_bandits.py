@@ -21,8 +21,14 @@ from rstar_exec.policy.uniform_stream import UniformStream
 class _BatchedBandit:
     """Shared state and ε-greedy selection of the two batched bandits."""
 
-    def __init__(self, n: int, actions: Sequence[str], epsilon: float,
-                 rngs: Sequence[np.random.Generator], buffer_steps: int | None) -> None:
+    def __init__(
+        self,
+        n: int,
+        actions: Sequence[str],
+        epsilon: float,
+        rngs: Sequence[np.random.Generator],
+        buffer_steps: int | None,
+    ) -> None:
         if isinstance(n, bool) or not isinstance(n, int) or n < 1:
             raise ConfigError(f"n (replicas) must be an int >= 1, got {n!r}")
         self._names = check_actions(actions)
@@ -123,8 +129,14 @@ class BatchedEpsilonGreedyBandit(_BatchedBandit):
         buffer_steps: see :class:`~rstar_exec.policy.uniform_stream.UniformStream`.
     """
 
-    def __init__(self, n: int, actions: Sequence[str], epsilon: float,
-                 rngs: Sequence[np.random.Generator], buffer_steps: int | None = None) -> None:
+    def __init__(
+        self,
+        n: int,
+        actions: Sequence[str],
+        epsilon: float,
+        rngs: Sequence[np.random.Generator],
+        buffer_steps: int | None = None,
+    ) -> None:
         super().__init__(n, actions, epsilon, rngs, buffer_steps)
         self._total = np.zeros((len(self._names), n))
 
@@ -147,8 +159,15 @@ class BatchedNonStationaryBandit(_BatchedBandit):
         buffer_steps: see :class:`~rstar_exec.policy.uniform_stream.UniformStream`.
     """
 
-    def __init__(self, n: int, actions: Sequence[str], epsilon: float, alpha: float,
-                 rngs: Sequence[np.random.Generator], buffer_steps: int | None = None) -> None:
+    def __init__(
+        self,
+        n: int,
+        actions: Sequence[str],
+        epsilon: float,
+        alpha: float,
+        rngs: Sequence[np.random.Generator],
+        buffer_steps: int | None = None,
+    ) -> None:
         super().__init__(n, actions, epsilon, rngs, buffer_steps)
         self._alpha = check_unit_interval("alpha", alpha, closed_high=True)
 

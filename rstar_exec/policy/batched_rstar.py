@@ -49,8 +49,10 @@ def check_costs(costs: object, valid: object, n: int) -> tuple[np.ndarray, np.nd
     ok = (c >= 0.0) & (c < np.inf)  # NaN compares False: refused
     if not ok.all():
         k = int(np.flatnonzero(~ok)[0])
-        raise CostError(f"replica {k}: measured cost must be a finite number >= 0 J/m, got "
-                        f"{float(c[k])!r} ({int((~ok).sum())} bad); no replica was updated")
+        raise CostError(
+            f"replica {k}: measured cost must be a finite number >= 0 J/m, got "
+            f"{float(c[k])!r} ({int((~ok).sum())} bad); no replica was updated"
+        )
     return c, v
 
 
@@ -68,8 +70,14 @@ class BatchedRStar:
         ConfigError: a bad count, bound, reference or action list.
     """
 
-    def __init__(self, n: int, lower_bounds: Mapping[str, object], reference: str | Sequence[str],
-                 config: RStarConfig, actions: Sequence[str] | None = None) -> None:
+    def __init__(
+        self,
+        n: int,
+        lower_bounds: Mapping[str, object],
+        reference: str | Sequence[str],
+        config: RStarConfig,
+        actions: Sequence[str] | None = None,
+    ) -> None:
         if isinstance(n, bool) or not isinstance(n, int) or n < 1:
             raise ConfigError(f"n (replicas) must be an int >= 1, got {n!r}")
         if not isinstance(config, RStarConfig):
@@ -211,9 +219,17 @@ class BatchedEpsilonRStar(BatchedRStar):
         buffer_steps: see :class:`UniformStream`.
     """
 
-    def __init__(self, n: int, lower_bounds: Mapping[str, object], reference: str | Sequence[str],
-                 config: RStarConfig, epsilon: float, rngs: Sequence[np.random.Generator],
-                 actions: Sequence[str] | None = None, buffer_steps: int | None = None) -> None:
+    def __init__(
+        self,
+        n: int,
+        lower_bounds: Mapping[str, object],
+        reference: str | Sequence[str],
+        config: RStarConfig,
+        epsilon: float,
+        rngs: Sequence[np.random.Generator],
+        actions: Sequence[str] | None = None,
+        buffer_steps: int | None = None,
+    ) -> None:
         super().__init__(n, lower_bounds, reference, config, actions)
         self._epsilon = check_epsilon(epsilon)
         if len(rngs) != n:

@@ -67,8 +67,9 @@ class RStarConfig:
 
     def __post_init__(self) -> None:
         # object.__setattr__: the dataclass is frozen; store the checked float values.
-        object.__setattr__(self, "alpha", check_unit_interval("alpha", self.alpha,
-                                                              closed_high=True))
+        object.__setattr__(
+            self, "alpha", check_unit_interval("alpha", self.alpha, closed_high=True)
+        )
         object.__setattr__(self, "delta", check_positive("delta", self.delta))
         object.__setattr__(self, "lam", check_positive("lam (lambda)", self.lam))
         object.__setattr__(self, "rho", check_unit_interval("rho", self.rho, closed_high=False))
@@ -94,8 +95,9 @@ def check_actions(actions: Sequence[str]) -> tuple[str, ...]:
     return out
 
 
-def check_lower_bounds(lower_bounds: Mapping[str, object],
-                       actions: Sequence[str] | None) -> tuple[tuple[str, ...], list[float]]:
+def check_lower_bounds(
+    lower_bounds: Mapping[str, object], actions: Sequence[str] | None
+) -> tuple[tuple[str, ...], list[float]]:
     """Validate lower bounds (finite, > 0) and return (actions, bounds in action order).
 
     Args:

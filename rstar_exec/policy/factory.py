@@ -56,8 +56,9 @@ class PolicySpec(BaseModel):
         return {k: v for k, v in self.model_dump(exclude={"name"}).items() if v is not None}
 
 
-def resolve_params(name: str, params: Mapping[str, float] | None,
-                   defaults: Mapping[str, float] | None) -> dict[str, float]:
+def resolve_params(
+    name: str, params: Mapping[str, float] | None, defaults: Mapping[str, float] | None
+) -> dict[str, float]:
     """Merge ``params`` over ``defaults`` for policy ``name``; refuse unknown and missing.
 
     Defaults the policy does not take are ignored (a dictionary's R* constants can be
@@ -78,11 +79,16 @@ def resolve_params(name: str, params: Mapping[str, float] | None,
     return merged
 
 
-def make_policy(spec: PolicySpec | str, *, lower_bounds: Mapping[str, float] | None = None,
-                reference: str | None = None, actions: Sequence[str] | None = None,
-                params: Mapping[str, float] | None = None,
-                defaults: Mapping[str, float] | None = None,
-                rng: np.random.Generator | None = None) -> Policy:
+def make_policy(
+    spec: PolicySpec | str,
+    *,
+    lower_bounds: Mapping[str, float] | None = None,
+    reference: str | None = None,
+    actions: Sequence[str] | None = None,
+    params: Mapping[str, float] | None = None,
+    defaults: Mapping[str, float] | None = None,
+    rng: np.random.Generator | None = None,
+) -> Policy:
     """Build a scalar policy by name.
 
     Args:
@@ -105,8 +111,9 @@ def make_policy(spec: PolicySpec | str, *, lower_bounds: Mapping[str, float] | N
     return _BUILDERS[name](merged, lower_bounds, reference, actions, rng)
 
 
-def _name_and_params(spec: PolicySpec | str, params: Mapping[str, float] | None,
-                     defaults: Mapping[str, float] | None) -> tuple[str, dict[str, float]]:
+def _name_and_params(
+    spec: PolicySpec | str, params: Mapping[str, float] | None, defaults: Mapping[str, float] | None
+) -> tuple[str, dict[str, float]]:
     if isinstance(spec, PolicySpec):
         name, given = spec.name, {**spec.params(), **(params or {})}
     elif isinstance(spec, str):
@@ -116,15 +123,17 @@ def _name_and_params(spec: PolicySpec | str, params: Mapping[str, float] | None,
     return name, resolve_params(name, given, defaults)
 
 
-def _rstar_inputs(name: str, lower_bounds: Mapping[str, float] | None,
-                  reference: str | None) -> tuple[Mapping[str, float], str]:
+def _rstar_inputs(
+    name: str, lower_bounds: Mapping[str, float] | None, reference: str | None
+) -> tuple[Mapping[str, float], str]:
     if lower_bounds is None or reference is None:
         raise ConfigError(f"policy {name} needs lower_bounds and reference")
     return lower_bounds, reference
 
 
-def _bandit_actions(name: str, lower_bounds: Mapping[str, float] | None,
-                    actions: Sequence[str] | None) -> Sequence[str]:
+def _bandit_actions(
+    name: str, lower_bounds: Mapping[str, float] | None, actions: Sequence[str] | None
+) -> Sequence[str]:
     if actions is not None:
         return actions
     if lower_bounds is None:
@@ -138,14 +147,18 @@ def _config(p: Mapping[str, float]) -> RStarConfig:
 
 _Builder = Callable[..., Policy]
 _BUILDERS: dict[str, _Builder] = {
-    "rstar": lambda p, lb, ref, acts, rng: RStar(*_rstar_inputs("rstar", lb, ref), _config(p),
-                                                  actions=acts),
+    "rstar": lambda p, lb, ref, acts, rng: RStar(
+        *_rstar_inputs("rstar", lb, ref), _config(p), actions=acts
+    ),
     "epsilon-rstar": lambda p, lb, ref, acts, rng: EpsilonRStar(
-        *_rstar_inputs("epsilon-rstar", lb, ref), _config(p), p["epsilon"], rng, actions=acts),
+        *_rstar_inputs("epsilon-rstar", lb, ref), _config(p), p["epsilon"], rng, actions=acts
+    ),
     "mab": lambda p, lb, ref, acts, rng: EpsilonGreedyBandit(
-        _bandit_actions("mab", lb, acts), p["epsilon"], rng),
+        _bandit_actions("mab", lb, acts), p["epsilon"], rng
+    ),
     "mab-nonstationary": lambda p, lb, ref, acts, rng: NonStationaryBandit(
-        _bandit_actions("mab-nonstationary", lb, acts), p["epsilon"], p["alpha"], rng),
+        _bandit_actions("mab-nonstationary", lb, acts), p["epsilon"], p["alpha"], rng
+    ),
 }
 
 _RESTORERS: dict[str, Callable[[Mapping], Policy]] = {
@@ -164,6 +177,5 @@ def policy_from_snapshot(snap: Mapping) -> Policy:
     """
     name = snap.get("policy") if isinstance(snap, Mapping) else None
     if not isinstance(name, str) or name not in _RESTORERS:
-        raise StateError(f"not a policy snapshot (policy={name!r}); one of "
-                         f"{', '.join(_RESTORERS)}")
+        raise StateError(f"not a policy snapshot (policy={name!r}); one of {', '.join(_RESTORERS)}")
     return _RESTORERS[name](snap)

@@ -44,8 +44,9 @@ def generator_from_snapshot(state: object) -> np.random.Generator:
             bit generator refuses it.
     """
     if not isinstance(state, dict) or state.get("bit_generator") not in _BIT_GENERATORS:
-        raise StateError(f"random generator state is not a supported bit generator state: "
-                         f"{str(state)[:80]}")
+        raise StateError(
+            f"random generator state is not a supported bit generator state: {str(state)[:80]}"
+        )
     bit_gen = _BIT_GENERATORS[state["bit_generator"]]()
     try:
         bit_gen.state = state

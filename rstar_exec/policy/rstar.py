@@ -30,8 +30,9 @@ from rstar_exec.policy.views import ActionView
 
 _INF = math.inf
 SNAPSHOT_VERSION = 1
-_RSTAR_KEYS = frozenset({"policy", "version", "actions", "reference", "config", "q",
-                         "lower_bounds", "action"})
+_RSTAR_KEYS = frozenset(
+    {"policy", "version", "actions", "reference", "config", "q", "lower_bounds", "action"}
+)
 _EPSILON_RSTAR_KEYS = _RSTAR_KEYS | {"epsilon", "rng", "explored"}
 
 
@@ -62,8 +63,10 @@ class StepInfo(NamedTuple):
 
 
 def _cost_error(cost: object) -> CostError:
-    return CostError(f"measured cost must be a finite number >= 0 J/m, got {cost!r}; "
-                     "the policy state is unchanged")
+    return CostError(
+        f"measured cost must be a finite number >= 0 J/m, got {cost!r}; "
+        "the policy state is unchanged"
+    )
 
 
 class RStar:
@@ -80,11 +83,29 @@ class RStar:
         ConfigError: a bad bound, reference or action list.
     """
 
-    __slots__ = ("_actions", "_index", "_config", "_alpha", "_delta", "_neg_lam", "_rho",
-                 "_r", "_i", "_q", "_lb", "_n", "_last_explored")
+    __slots__ = (
+        "_actions",
+        "_index",
+        "_config",
+        "_alpha",
+        "_delta",
+        "_neg_lam",
+        "_rho",
+        "_r",
+        "_i",
+        "_q",
+        "_lb",
+        "_n",
+        "_last_explored",
+    )
 
-    def __init__(self, lower_bounds: Mapping[str, float], reference: str,
-                 config: RStarConfig, actions: Sequence[str] | None = None) -> None:
+    def __init__(
+        self,
+        lower_bounds: Mapping[str, float],
+        reference: str,
+        config: RStarConfig,
+        actions: Sequence[str] | None = None,
+    ) -> None:
         if not isinstance(config, RStarConfig):
             raise ConfigError(f"config must be an RStarConfig, got {config!r}")
         acts, bounds = check_lower_bounds(lower_bounds, actions)
@@ -176,9 +197,11 @@ class RStar:
             # eq. 18: active set {a : C̄_{t+1}(a) <= C} ∪ {a'}.
             if lbj <= cost or j == r:
                 # eq. 16 argmin; ties: lower C̄_{t+1}, then keep a_t, then order of A.
-                if (best < 0 or qj < best_q
-                        or (qj == best_q and (lbj < best_lb
-                                              or (lbj == best_lb and j == i)))):
+                if (
+                    best < 0
+                    or qj < best_q
+                    or (qj == best_q and (lbj < best_lb or (lbj == best_lb and j == i)))
+                ):
                     best = j
                     best_q = qj
                     best_lb = lbj
@@ -192,12 +215,17 @@ class RStar:
         action = self.update(cost, state)
         new_bound = self._lb[prev]
         r = self._r
-        return StepInfo(action=action, previous_action=self._actions[prev], cost=float(cost),
-                        switched=self._i != prev,
-                        latch_released=prev == r and self._i != r,
-                        returned_to_reference=prev != r and self._i == r,
-                        previous_bound=prev_bound if new_bound != prev_bound else None,
-                        new_bound=new_bound, explored=self._last_explored)
+        return StepInfo(
+            action=action,
+            previous_action=self._actions[prev],
+            cost=float(cost),
+            switched=self._i != prev,
+            latch_released=prev == r and self._i != r,
+            returned_to_reference=prev != r and self._i == r,
+            previous_bound=prev_bound if new_bound != prev_bound else None,
+            new_bound=new_bound,
+            explored=self._last_explored,
+        )
 
     def retarget(self, reference: str, config: RStarConfig | None = None) -> RStar:
         """Return a fresh R* for a new TRAVERSE: current bounds kept, q re-initialised."""
@@ -206,9 +234,16 @@ class RStar:
     # -- persistence -------------------------------------------------------------------
     def snapshot(self) -> dict:
         """Return the complete state as plain JSON types (floats round-trip exactly)."""
-        return {"policy": "rstar", "version": SNAPSHOT_VERSION, "actions": list(self._actions),
-                "reference": self.reference, "config": self._config.to_dict(),
-                "q": list(self._q), "lower_bounds": list(self._lb), "action": self.action}
+        return {
+            "policy": "rstar",
+            "version": SNAPSHOT_VERSION,
+            "actions": list(self._actions),
+            "reference": self.reference,
+            "config": self._config.to_dict(),
+            "q": list(self._q),
+            "lower_bounds": list(self._lb),
+            "action": self.action,
+        }
 
     @classmethod
     def from_snapshot(cls, snap: Mapping) -> RStar:
@@ -220,30 +255,44 @@ class RStar:
         return cls._restore_common(snap, "rstar", _RSTAR_KEYS)
 
     @classmethod
-    def _restore_common(cls, snap: Mapping, name: str, keys: frozenset[str],
-                        **extra: object) -> RStar:
+    def _restore_common(
+        cls, snap: Mapping, name: str, keys: frozenset[str], **extra: object
+    ) -> RStar:
         if not isinstance(snap, Mapping) or snap.get("policy") != name:
             raise StateError(f"not a {name} snapshot: {str(snap)[:80]}")
         unknown = sorted(set(map(str, snap)) - keys)
         if unknown:
             raise StateError(f"{name} snapshot has unknown keys: {', '.join(unknown)}")
         if snap.get("version") != SNAPSHOT_VERSION:
-            raise StateError(f"{name} snapshot version {snap.get('version')!r} is not "
-                             f"{SNAPSHOT_VERSION}")
+            raise StateError(
+                f"{name} snapshot version {snap.get('version')!r} is not {SNAPSHOT_VERSION}"
+            )
         try:
             acts = snap["actions"]
             cfg = snap["config"]
             if not isinstance(cfg, Mapping) or set(cfg) != {"alpha", "delta", "lam", "rho"}:
                 raise StateError(f"{name} snapshot config must hold alpha, delta, lam, rho")
             q, lb = snap["q"], snap["lower_bounds"]
-            if not (isinstance(acts, list) and isinstance(q, list) and isinstance(lb, list)
-                    and len(q) == len(acts) == len(lb)):
-                raise StateError(f"{name} snapshot: actions, q and lower_bounds must be "
-                                 "lists of one length")
-            agent = cls(dict(zip(acts, lb, strict=True)), snap["reference"],
-                        RStarConfig(**cfg), actions=acts, **extra)
-            if not all(isinstance(v, (int, float)) and not isinstance(v, bool)
-                       and math.isfinite(v) for v in q):
+            if not (
+                isinstance(acts, list)
+                and isinstance(q, list)
+                and isinstance(lb, list)
+                and len(q) == len(acts) == len(lb)
+            ):
+                raise StateError(
+                    f"{name} snapshot: actions, q and lower_bounds must be lists of one length"
+                )
+            agent = cls(
+                dict(zip(acts, lb, strict=True)),
+                snap["reference"],
+                RStarConfig(**cfg),
+                actions=acts,
+                **extra,
+            )
+            if not all(
+                isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+                for v in q
+            ):
                 raise StateError(f"{name} snapshot: q values must be finite numbers")
             if snap["action"] not in agent._index:
                 raise StateError(f"{name} snapshot: action {snap['action']!r} is not an action")
@@ -256,8 +305,10 @@ class RStar:
         return agent
 
     def __repr__(self) -> str:
-        return (f"{type(self).__name__}(action={self.action!r}, reference={self.reference!r}, "
-                f"q={dict(self.q)!r}, lower_bounds={dict(self.lower_bounds)!r})")
+        return (
+            f"{type(self).__name__}(action={self.action!r}, reference={self.reference!r}, "
+            f"q={dict(self.q)!r}, lower_bounds={dict(self.lower_bounds)!r})"
+        )
 
 
 class EpsilonRStar(RStar):
@@ -274,9 +325,15 @@ class EpsilonRStar(RStar):
 
     __slots__ = ("_epsilon", "_rng")
 
-    def __init__(self, lower_bounds: Mapping[str, float], reference: str,
-                 config: RStarConfig, epsilon: float, rng: np.random.Generator,
-                 actions: Sequence[str] | None = None) -> None:
+    def __init__(
+        self,
+        lower_bounds: Mapping[str, float],
+        reference: str,
+        config: RStarConfig,
+        epsilon: float,
+        rng: np.random.Generator,
+        actions: Sequence[str] | None = None,
+    ) -> None:
         super().__init__(lower_bounds, reference, config, actions)
         self._epsilon = check_epsilon(epsilon)
         self._rng = check_generator(rng)
@@ -299,8 +356,14 @@ class EpsilonRStar(RStar):
 
     def retarget(self, reference: str, config: RStarConfig | None = None) -> EpsilonRStar:
         """Return a fresh ε-R* for a new TRAVERSE sharing this one's generator and bounds."""
-        return EpsilonRStar(self.lower_bounds, reference, config or self._config,
-                            self._epsilon, self._rng, self._actions)
+        return EpsilonRStar(
+            self.lower_bounds,
+            reference,
+            config or self._config,
+            self._epsilon,
+            self._rng,
+            self._actions,
+        )
 
     def snapshot(self) -> dict:
         """Return the complete state, including the generator's, as JSON types."""
@@ -317,7 +380,8 @@ class EpsilonRStar(RStar):
         if not isinstance(snap, Mapping) or "rng" not in snap or "epsilon" not in snap:
             raise StateError("epsilon-rstar snapshot lacks epsilon or rng")
         rng = generator_from_snapshot(snap["rng"])
-        agent = cls._restore_common(snap, "epsilon-rstar", _EPSILON_RSTAR_KEYS,
-                                    epsilon=snap["epsilon"], rng=rng)
+        agent = cls._restore_common(
+            snap, "epsilon-rstar", _EPSILON_RSTAR_KEYS, epsilon=snap["epsilon"], rng=rng
+        )
         agent._last_explored = bool(snap.get("explored", False))
         return agent

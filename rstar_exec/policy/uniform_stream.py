@@ -29,8 +29,12 @@ class UniformStream:
         buffer_steps: steps buffered per replica; default from a 64 MB cap, in [8, 256].
     """
 
-    def __init__(self, rngs: Sequence[np.random.Generator], per_step: int = 2,
-                 buffer_steps: int | None = None) -> None:
+    def __init__(
+        self,
+        rngs: Sequence[np.random.Generator],
+        per_step: int = 2,
+        buffer_steps: int | None = None,
+    ) -> None:
         self._rngs = [check_generator(r) for r in rngs]
         n = len(self._rngs)
         if n == 0:
@@ -72,7 +76,7 @@ class UniformStream:
         if valid is None:
             p0 = int(ptr[0])
             if (ptr == p0).all():  # lockstep, the common case: a slice, no gather
-                u = self._buf[:, p0:p0 + self._per_step].T
+                u = self._buf[:, p0 : p0 + self._per_step].T
             else:
                 u = self._buf.reshape(-1)[self._row_base + ptr + self._offsets]
             ptr += self._per_step

@@ -32,7 +32,22 @@ from rstar_exec.sequence.parse import parse_sequence
 from rstar_exec.sequence.rules import RULES
 
 __all__ = [
-    "EFFECTS", "RULES", "Budgets", "CheckResult", "DictionaryPin", "Estimate", "Plan", "PlanCommand",
-    "Sequence", "SequenceCommand", "SequenceHeader", "budgets_of", "check_document",
-    "check_file", "load_sequence", "make_plan", "parse_sequence", "validate",
+    "EFFECTS",
+    "RULES",
+    "Budgets",
+    "CheckResult",
+    "DictionaryPin",
+    "Estimate",
+    "Plan",
+    "PlanCommand",
+    "Sequence",
+    "SequenceCommand",
+    "SequenceHeader",
+    "budgets_of",
+    "check_document",
+    "check_file",
+    "load_sequence",
+    "make_plan",
+    "parse_sequence",
+    "validate",
 ]

@@ -51,28 +51,38 @@ def load_sequence(path: str | Path, dictionary: Dictionary) -> Sequence:
 def budgets_of(sequence: Sequence, dictionary: Dictionary) -> tuple[float, float]:
     """Return the sol's (energy J, duration s) budgets: stated, else the dictionary's."""
     c = dictionary.constants
-    energy = sequence.budgets.energy_j if sequence.budgets.energy_j is not None \
+    energy = (
+        sequence.budgets.energy_j
+        if sequence.budgets.energy_j is not None
         else c.sol_energy_budget_j
-    duration = sequence.budgets.duration_s if sequence.budgets.duration_s is not None \
+    )
+    duration = (
+        sequence.budgets.duration_s
+        if sequence.budgets.duration_s is not None
         else c.sol_duration_budget_s
+    )
     return energy, duration
 
 
-def validate(sequence: Sequence, dictionary: Dictionary,
-             graph: FeasibilityGraph | None = None) -> list[Diagnostic]:
+def validate(
+    sequence: Sequence, dictionary: Dictionary, graph: FeasibilityGraph | None = None
+) -> list[Diagnostic]:
     """Return every semantic problem of a typed sequence (pin, hazards, graph, budgets)."""
     diags, _ = _semantic(sequence, dictionary, graph)
     return diags
 
 
-def _semantic(sequence: Sequence, dictionary: Dictionary, graph: FeasibilityGraph | None
-              ) -> tuple[list[Diagnostic], Estimate | None]:
-    diags = [*check_pin(sequence, dictionary), *check_hazards(sequence, dictionary),
-             *check_after_stop(sequence)]
+def _semantic(
+    sequence: Sequence, dictionary: Dictionary, graph: FeasibilityGraph | None
+) -> tuple[list[Diagnostic], Estimate | None]:
+    diags = [
+        *check_pin(sequence, dictionary),
+        *check_hazards(sequence, dictionary),
+        *check_after_stop(sequence),
+    ]
     estimate = None
     if graph is not None and sequence.complete:
-        walk_diags, estimate = track(sequence, dictionary, graph, *budgets_of(sequence,
-                                                                             dictionary))
+        walk_diags, estimate = track(sequence, dictionary, graph, *budgets_of(sequence, dictionary))
         diags.extend(walk_diags)
     return sorted(diags, key=sort_key), estimate
 
@@ -85,8 +95,10 @@ def make_plan(sequence: Sequence, dictionary: Dictionary, graph: FeasibilityGrap
     """
     diags, estimate = _semantic(sequence, dictionary, graph)
     if any(d.severity == "error" for d in diags) or estimate is None:
-        raise InputError(diags or [sequence.document.diagnostic((), "sequence-incomplete",
-                                                                "some commands failed")])
+        raise InputError(
+            diags
+            or [sequence.document.diagnostic((), "sequence-incomplete", "some commands failed")]
+        )
     return _plan(sequence, dictionary, estimate)
 
 
@@ -95,20 +107,35 @@ def _plan(sequence: Sequence, dictionary: Dictionary, estimate: Estimate) -> Pla
     defs = dictionary.commands
     # c.args is already a read-only view of a dict nobody else holds: share it
     commands = tuple(
-        PlanCommand(index=c.index, line=c.line, name=c.name, opcode=defs[c.name].opcode,
-                    category=defs[c.name].category, args=c.args, ack_hazard=c.ack_hazard)
-        for c in sequence.commands)
-    return Plan(sequence=sequence.name, sol=sequence.sol, source=sequence.path,
-                dictionary_name=dictionary.name, dictionary_version=dictionary.version,
-                dictionary_sha256=dictionary.sha256, start_posture=estimate.start_posture,
-                energy_budget_j=energy, duration_budget_s=duration,
-                estimated_energy_j=estimate.energy_j,
-                estimated_duration_s=estimate.duration_s, commands=commands,
-                end_posture=estimate.end_posture)
+        PlanCommand(
+            index=c.index,
+            line=c.line,
+            name=c.name,
+            opcode=defs[c.name].opcode,
+            category=defs[c.name].category,
+            args=c.args,
+            ack_hazard=c.ack_hazard,
+        )
+        for c in sequence.commands
+    )
+    return Plan(
+        sequence=sequence.name,
+        sol=sequence.sol,
+        source=sequence.path,
+        dictionary_name=dictionary.name,
+        dictionary_version=dictionary.version,
+        dictionary_sha256=dictionary.sha256,
+        start_posture=estimate.start_posture,
+        energy_budget_j=energy,
+        duration_budget_s=duration,
+        estimated_energy_j=estimate.energy_j,
+        estimated_duration_s=estimate.duration_s,
+        commands=commands,
+        end_posture=estimate.end_posture,
+    )
 
 
-def check_document(doc: Document, dictionary: Dictionary,
-                   graph: FeasibilityGraph) -> CheckResult:
+def check_document(doc: Document, dictionary: Dictionary, graph: FeasibilityGraph) -> CheckResult:
     """Run every check on a read document (the pure core of ``rstar validate``)."""
     sequence, diags = parse_sequence(doc, dictionary)
     estimate = None
@@ -117,14 +144,16 @@ def check_document(doc: Document, dictionary: Dictionary,
         diags = [*diags, *more]
     diags = sorted(diags, key=sort_key)
     plan = None
-    if sequence is not None and estimate is not None and \
-            not any(d.severity == "error" for d in diags):
+    if (
+        sequence is not None
+        and estimate is not None
+        and not any(d.severity == "error" for d in diags)
+    ):
         plan = _plan(sequence, dictionary, estimate)
     return CheckResult(doc.path, tuple(diags), plan)
 
 
-def check_file(path: str | Path, dictionary: Dictionary,
-               graph: FeasibilityGraph) -> CheckResult:
+def check_file(path: str | Path, dictionary: Dictionary, graph: FeasibilityGraph) -> CheckResult:
     """Read and check one sequence file; a file the YAML door refuses gives its diagnostic."""
     try:
         doc = load_file(path)

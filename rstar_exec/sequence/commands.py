@@ -43,8 +43,10 @@ def _args_model(cmd_name: str, args: dict[str, ArgDef]) -> type[BaseModel]:
     for name, arg in args.items():
         default = ... if arg.required else arg.default
         units = f" [{arg.units}]" if arg.units else ""
-        fields[_py_name(name)] = (_field_type(arg), Field(
-            default, alias=name, description=(arg.description or arg.describe()) + units))
+        fields[_py_name(name)] = (
+            _field_type(arg),
+            Field(default, alias=name, description=(arg.description or arg.describe()) + units),
+        )
     config = ConfigDict(extra="forbid", frozen=True, strict=True, populate_by_name=False)
     return create_model(f"{cmd_name}_Args", __config__=config, **fields)
 
@@ -72,15 +74,17 @@ def build_models(dictionary: Dictionary) -> CommandModels:
             "args": (args_model, ... if required else Field(default_factory=args_model)),
         }
         if cmd.hazardous:
-            fields[ACK_FIELD] = (Annotated[str, Field(min_length=ACK_MIN_CHARS,
-                                                      max_length=500)] | None, None)
-        by_name[name] = create_model(name, __config__=_CONFIG, __doc__=cmd.description or None,
-                                     **fields)
+            fields[ACK_FIELD] = (
+                Annotated[str, Field(min_length=ACK_MIN_CHARS, max_length=500)] | None,
+                None,
+            )
+        by_name[name] = create_model(
+            name, __config__=_CONFIG, __doc__=cmd.description or None, **fields
+        )
     models = tuple(by_name.values())
     union = Union[models] if len(models) > 1 else models[0]  # noqa: UP007 - built at run time
     item = Annotated[union, Field(discriminator="cmd")]
-    return CommandModels(by_name, args_by_name, TypeAdapter(item),
-                         TypeAdapter(list[item]))  # type: ignore[valid-type]
+    return CommandModels(by_name, args_by_name, TypeAdapter(item), TypeAdapter(list[item]))  # type: ignore[valid-type]
 
 
 _CACHE: dict[str, CommandModels] = {}

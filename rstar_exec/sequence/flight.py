@@ -76,8 +76,11 @@ def _goto(walk: _Walk, cmd: SequenceCommand) -> Diagnostic | None:
     before = walk.posture
     if walk.move(target):
         return None
-    why = ("is not a posture of the graph" if target not in walk.graph.postures
-           else f"cannot be reached from {before}")
+    why = (
+        "is not a posture of the graph"
+        if target not in walk.graph.postures
+        else f"cannot be reached from {before}"
+    )
     return _at(walk, cmd, "posture-unreachable", f"GOTO_POSTURE {target}: {target} {why}")
 
 
@@ -89,13 +92,20 @@ def _mobility(walk: _Walk, cmd: SequenceCommand) -> Diagnostic | None:
         primitive = walk.graph.mobility_primitive(mode)
         stance = walk.graph.mode_posture(mode)
     except GraphError:
-        return _at(walk, cmd, "mode-unreachable",
-                   f"{cmd.name} in {mode}: the graph has no mobility primitive for {mode}")
+        return _at(
+            walk,
+            cmd,
+            "mode-unreachable",
+            f"{cmd.name} in {mode}: the graph has no mobility primitive for {mode}",
+        )
     before = walk.posture
     if not walk.move(stance):
-        return _at(walk, cmd, "mode-unreachable",
-                   f"{cmd.name} in {mode}: its posture {stance} cannot be reached from "
-                   f"{before}")
+        return _at(
+            walk,
+            cmd,
+            "mode-unreachable",
+            f"{cmd.name} in {mode}: its posture {stance} cannot be reached from {before}",
+        )
     # The executive takes whole unit steps until the goal is met (rstar.md, Algorithm 1).
     steps = math.ceil(distance / primitive.distance_m - 1e-9)
     walk.energy_j += steps * primitive.energy_j
@@ -121,22 +131,32 @@ EFFECTS: dict[str, Callable[[_Walk, SequenceCommand], Diagnostic | None]] = {
 }
 
 
-def _preconditions(walk: _Walk, cmd: SequenceCommand, dictionary: Dictionary
-                   ) -> Diagnostic | None:
+def _preconditions(walk: _Walk, cmd: SequenceCommand, dictionary: Dictionary) -> Diagnostic | None:
     # The dictionary allows one precondition posture; the executive goes there first.
     for pre in dictionary.commands[cmd.name].preconditions:
         before = walk.posture
         if not walk.move(pre.posture):
-            why = ("which is not in the graph" if pre.posture not in walk.graph.postures
-                   else f"which cannot be reached from {before}")
-            return _at(walk, cmd, "precondition-unreachable",
-                       f"{cmd.name} needs posture {pre.posture}, {why}")
+            why = (
+                "which is not in the graph"
+                if pre.posture not in walk.graph.postures
+                else f"which cannot be reached from {before}"
+            )
+            return _at(
+                walk,
+                cmd,
+                "precondition-unreachable",
+                f"{cmd.name} needs posture {pre.posture}, {why}",
+            )
     return None
 
 
-def track(sequence: Sequence, dictionary: Dictionary, graph: FeasibilityGraph,
-          energy_budget_j: float, duration_budget_s: float
-          ) -> tuple[list[Diagnostic], Estimate]:
+def track(
+    sequence: Sequence,
+    dictionary: Dictionary,
+    graph: FeasibilityGraph,
+    energy_budget_j: float,
+    duration_budget_s: float,
+) -> tuple[list[Diagnostic], Estimate]:
     """Walk the sequence through the graph, reporting feasibility and budget rules.
 
     Args:
@@ -152,9 +172,12 @@ def track(sequence: Sequence, dictionary: Dictionary, graph: FeasibilityGraph,
     doc = sequence.document
     start = sequence.start_posture or graph.safe_posture
     if start not in graph.postures:
-        diag = doc.diagnostic(("start_posture",), "start-posture-unknown",
-                              f"start posture {start} is not a posture of the graph; "
-                              f"known: {', '.join(graph.postures)}")
+        diag = doc.diagnostic(
+            ("start_posture",),
+            "start-posture-unknown",
+            f"start posture {start} is not a posture of the graph; "
+            f"known: {', '.join(graph.postures)}",
+        )
         return [diag], Estimate(start, 0.0, 0.0, start)
     walk = _Walk(sequence, graph, start)
     out: list[Diagnostic] = []
@@ -173,26 +196,44 @@ def track(sequence: Sequence, dictionary: Dictionary, graph: FeasibilityGraph,
             break
     if sequence.commands and not graph.reachable(walk.posture, graph.safe_posture):
         last = sequence.commands[-1]
-        out.append(_at(walk, last, "unsafe-end",
-                       f"the sequence ends in {walk.posture}, from which the safe posture "
-                       f"{graph.safe_posture} cannot be reached"))
+        out.append(
+            _at(
+                walk,
+                last,
+                "unsafe-end",
+                f"the sequence ends in {walk.posture}, from which the safe posture "
+                f"{graph.safe_posture} cannot be reached",
+            )
+        )
     out.extend(_budget_diagnostics(walk, energy_budget_j, duration_budget_s))
     return out, Estimate(start, walk.energy_j, walk.duration_s, walk.posture)
 
 
-def _budget_diagnostics(walk: _Walk, energy_budget_j: float, duration_budget_s: float
-                        ) -> list[Diagnostic]:
+def _budget_diagnostics(
+    walk: _Walk, energy_budget_j: float, duration_budget_s: float
+) -> list[Diagnostic]:
     out: list[Diagnostic] = []
     stated = walk.sequence.budgets
     if walk.energy_over_at is not None:
         source = "the sequence's" if stated.energy_j is not None else "the dictionary's default"
-        out.append(_at(walk, walk.energy_over_at, "energy-budget",
-                       f"estimated energy {walk.energy_j:,.0f} J exceeds {source} sol budget "
-                       f"of {energy_budget_j:,.0f} J (first exceeded at this command)"))
+        out.append(
+            _at(
+                walk,
+                walk.energy_over_at,
+                "energy-budget",
+                f"estimated energy {walk.energy_j:,.0f} J exceeds {source} sol budget "
+                f"of {energy_budget_j:,.0f} J (first exceeded at this command)",
+            )
+        )
     if walk.duration_over_at is not None:
-        source = ("the sequence's" if stated.duration_s is not None
-                  else "the dictionary's default")
-        out.append(_at(walk, walk.duration_over_at, "duration-budget",
-                       f"estimated duration {walk.duration_s:,.0f} s exceeds {source} sol "
-                       f"budget of {duration_budget_s:,.0f} s (first exceeded at this command)"))
+        source = "the sequence's" if stated.duration_s is not None else "the dictionary's default"
+        out.append(
+            _at(
+                walk,
+                walk.duration_over_at,
+                "duration-budget",
+                f"estimated duration {walk.duration_s:,.0f} s exceeds {source} sol "
+                f"budget of {duration_budget_s:,.0f} s (first exceeded at this command)",
+            )
+        )
     return out

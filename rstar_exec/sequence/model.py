@@ -25,8 +25,7 @@ from pydantic import BaseModel, ConfigDict, Field
 
 from rstar_exec.yamlio import Document
 
-SequenceName = Annotated[str, Field(min_length=1, max_length=64,
-                                    pattern=r"^[a-z0-9][a-z0-9._-]*$")]
+SequenceName = Annotated[str, Field(min_length=1, max_length=64, pattern=r"^[a-z0-9][a-z0-9._-]*$")]
 PostureName = Annotated[str, Field(min_length=1, max_length=64, pattern=r"^[A-Z][A-Z0-9_]*$")]
 Budget = Annotated[float, Field(gt=0.0, le=1e9, allow_inf_nan=False)]
 
@@ -150,14 +149,23 @@ class Plan:
     def to_dict(self) -> dict[str, Any]:
         """Return a JSON-ready summary (commands as name, line and args)."""
         return {
-            "sequence": self.sequence, "sol": self.sol, "source": self.source,
-            "dictionary": {"name": self.dictionary_name, "version": self.dictionary_version,
-                           "sha256": self.dictionary_sha256},
-            "start_posture": self.start_posture, "end_posture": self.end_posture,
-            "budgets": {"energy_j": self.energy_budget_j,
-                        "duration_s": self.duration_budget_s},
-            "estimate": {"energy_j": self.estimated_energy_j,
-                         "duration_s": self.estimated_duration_s},
-            "commands": [{"index": c.index, "line": c.line, "cmd": c.name,
-                          "args": dict(c.args)} for c in self.commands],
+            "sequence": self.sequence,
+            "sol": self.sol,
+            "source": self.source,
+            "dictionary": {
+                "name": self.dictionary_name,
+                "version": self.dictionary_version,
+                "sha256": self.dictionary_sha256,
+            },
+            "start_posture": self.start_posture,
+            "end_posture": self.end_posture,
+            "budgets": {"energy_j": self.energy_budget_j, "duration_s": self.duration_budget_s},
+            "estimate": {
+                "energy_j": self.estimated_energy_j,
+                "duration_s": self.estimated_duration_s,
+            },
+            "commands": [
+                {"index": c.index, "line": c.line, "cmd": c.name, "args": dict(c.args)}
+                for c in self.commands
+            ],
         }

@@ -45,34 +45,47 @@ def _header_diagnostics(doc: Document, exc: ValidationError) -> list[Diagnostic]
         loc = tuple(err["loc"])
         dotted = ".".join(str(p) for p in loc)
         if err["type"] == "missing":
-            out.append(doc.diagnostic(loc[:-1], "missing-field",
-                                      f"required field '{dotted}' is missing"))
+            out.append(
+                doc.diagnostic(loc[:-1], "missing-field", f"required field '{dotted}' is missing")
+            )
         elif err["type"] == "extra_forbidden":
             allowed = SequenceHeader.model_fields if len(loc) == 1 else ()
-            out.append(doc.diagnostic(loc, "unknown-field", f"unknown field '{dotted}'"
-                                      + did_you_mean(str(loc[-1]), allowed), key=True))
+            out.append(
+                doc.diagnostic(
+                    loc,
+                    "unknown-field",
+                    f"unknown field '{dotted}'" + did_you_mean(str(loc[-1]), allowed),
+                    key=True,
+                )
+            )
         else:
             msg = err["msg"].removeprefix("Value error, ")
-            out.append(doc.diagnostic(loc, "field-invalid",
-                                      f"{dotted}: {msg} (got {_show(err.get('input'))})"))
+            out.append(
+                doc.diagnostic(
+                    loc, "field-invalid", f"{dotted}: {msg} (got {_show(err.get('input'))})"
+                )
+            )
     return out
 
 
-def _command_diagnostic(doc: Document, dictionary: Dictionary, index: int, entry: Any,
-                        err: dict[str, Any]) -> Diagnostic:
+def _command_diagnostic(
+    doc: Document, dictionary: Dictionary, index: int, entry: Any, err: dict[str, Any]
+) -> Diagnostic:
     base = ("commands", index)
     loc = tuple(err["loc"])
     kind = err["type"]
     name = entry.get("cmd") if isinstance(entry, dict) else None
     if kind == "union_tag_invalid":
         hint = did_you_mean(str(name), dictionary.commands)
-        return doc.diagnostic((*base, "cmd"), "unknown-command",
-                              f"unknown command {_show(name)}{hint}")
+        return doc.diagnostic(
+            (*base, "cmd"), "unknown-command", f"unknown command {_show(name)}{hint}"
+        )
     if kind == "union_tag_not_found":
         return doc.diagnostic(base, "missing-field", "command entry has no 'cmd' field")
     if kind in _SHAPE and len(loc) <= 1:
-        return doc.diagnostic(base, "command-shape",
-                              "a command entry must be a mapping with 'cmd' and 'args'")
+        return doc.diagnostic(
+            base, "command-shape", "a command entry must be a mapping with 'cmd' and 'args'"
+        )
     command = dictionary.commands[name]
     rest = loc[1:]  # drop the union tag
     if not rest:  # pragma: no cover - pydantic always names a field below the tag
@@ -80,21 +93,35 @@ def _command_diagnostic(doc: Document, dictionary: Dictionary, index: int, entry
     if rest[0] != "args":
         field = str(rest[0])
         if field == ACK_FIELD and kind == "extra_forbidden":
-            return doc.diagnostic((*base, field), "unknown-field",
-                                  f"{name} is not hazardous: remove '{ACK_FIELD}'", key=True)
+            return doc.diagnostic(
+                (*base, field),
+                "unknown-field",
+                f"{name} is not hazardous: remove '{ACK_FIELD}'",
+                key=True,
+            )
         if field == ACK_FIELD:
-            return doc.diagnostic((*base, field), "hazard-unacknowledged",
-                                  f"{name}: '{ACK_FIELD}' must say why it is safe "
-                                  f"(a string of at least {ACK_MIN_CHARS} characters)")
-        return doc.diagnostic((*base, field), "unknown-field",
-                              f"unknown field '{field}' in a {name} entry"
-                              + did_you_mean(field, ("cmd", "args", ACK_FIELD)), key=True)
+            return doc.diagnostic(
+                (*base, field),
+                "hazard-unacknowledged",
+                f"{name}: '{ACK_FIELD}' must say why it is safe "
+                f"(a string of at least {ACK_MIN_CHARS} characters)",
+            )
+        return doc.diagnostic(
+            (*base, field),
+            "unknown-field",
+            f"unknown field '{field}' in a {name} entry"
+            + did_you_mean(field, ("cmd", "args", ACK_FIELD)),
+            key=True,
+        )
     if len(rest) == 1:
         if kind == "missing":
             needed = ", ".join(a.name for a in command.args.values() if a.required)
             return doc.diagnostic(base, "missing-argument", f"{name} needs args: {needed}")
-        return doc.diagnostic((*base, "args"), "command-shape",
-                              f"{name}: 'args' must be a mapping of argument names to values")
+        return doc.diagnostic(
+            (*base, "args"),
+            "command-shape",
+            f"{name}: 'args' must be a mapping of argument names to values",
+        )
     arg_name = str(rest[1])
     where = (*base, "args", arg_name)
     arg = command.args.get(arg_name)
@@ -102,28 +129,42 @@ def _command_diagnostic(doc: Document, dictionary: Dictionary, index: int, entry
     if kind == "extra_forbidden" or arg is None:
         hint = did_you_mean(arg_name, command.args)
         known = ", ".join(command.args) or "none"
-        return doc.diagnostic(where, "unknown-argument",
-                              f"{name} has no argument '{arg_name}'{hint} (arguments: {known})",
-                              key=True)
+        return doc.diagnostic(
+            where,
+            "unknown-argument",
+            f"{name} has no argument '{arg_name}'{hint} (arguments: {known})",
+            key=True,
+        )
     if kind == "missing":
-        return doc.diagnostic((*base, "args"), "missing-argument",
-                              f"{name} needs argument '{arg_name}' ({arg.describe()})")
+        return doc.diagnostic(
+            (*base, "args"),
+            "missing-argument",
+            f"{name} needs argument '{arg_name}' ({arg.describe()})",
+        )
     if kind in _RANGE or kind == "string_too_long":
-        return doc.diagnostic(where, "out-of-range",
-                              f"{name}.{arg_name} = {_show(value)} is out of range: "
-                              f"{arg.describe()}")
+        return doc.diagnostic(
+            where,
+            "out-of-range",
+            f"{name}.{arg_name} = {_show(value)} is out of range: {arg.describe()}",
+        )
     if kind == "literal_error" and isinstance(value, str):
         hint = did_you_mean(str(value), arg.values)
-        return doc.diagnostic(where, "not-in-enum",
-                              f"{name}.{arg_name} = {_show(value)} is not one of "
-                              f"{', '.join(arg.values)}{hint}")
-    return doc.diagnostic(where, "argument-type",
-                          f"{name}.{arg_name} = {_show(value)} ({type(value).__name__}) is not "
-                          f"a valid {arg.describe()}")
+        return doc.diagnostic(
+            where,
+            "not-in-enum",
+            f"{name}.{arg_name} = {_show(value)} is not one of {', '.join(arg.values)}{hint}",
+        )
+    return doc.diagnostic(
+        where,
+        "argument-type",
+        f"{name}.{arg_name} = {_show(value)} ({type(value).__name__}) is not "
+        f"a valid {arg.describe()}",
+    )
 
 
-def parse_sequence(doc: Document, dictionary: Dictionary
-                   ) -> tuple[Sequence | None, list[Diagnostic]]:
+def parse_sequence(
+    doc: Document, dictionary: Dictionary
+) -> tuple[Sequence | None, list[Diagnostic]]:
     """Check a sequence document's header and every command against the dictionary.
 
     Returns:
@@ -142,22 +183,35 @@ def parse_sequence(doc: Document, dictionary: Dictionary
         return None, diags
     cap = dictionary.constants.max_sequence_commands
     if len(raw_commands) > cap:
-        diags.append(doc.diagnostic(("commands",), "too-many-commands",
-                                    f"{len(raw_commands):,} commands exceed the dictionary's "
-                                    f"cap of {cap:,}"))
+        diags.append(
+            doc.diagnostic(
+                ("commands",),
+                "too-many-commands",
+                f"{len(raw_commands):,} commands exceed the dictionary's cap of {cap:,}",
+            )
+        )
         return None, diags
     commands, ok = _parse_commands(doc, dictionary, raw_commands, diags)
     if header is None:
         return None, diags
     sequence = Sequence(
-        path=doc.path, name=header.sequence, sol=header.sol, pin=header.dictionary,
-        description=header.description, start_posture=header.start_posture,
-        budgets=header.budgets, commands=tuple(commands), complete=ok, document=doc)
+        path=doc.path,
+        name=header.sequence,
+        sol=header.sol,
+        pin=header.dictionary,
+        description=header.description,
+        start_posture=header.start_posture,
+        budgets=header.budgets,
+        commands=tuple(commands),
+        complete=ok,
+        document=doc,
+    )
     return sequence, diags
 
 
-def _parse_commands(doc: Document, dictionary: Dictionary, raw: list[Any],
-                    diags: list[Diagnostic]) -> tuple[list[SequenceCommand], bool]:
+def _parse_commands(
+    doc: Document, dictionary: Dictionary, raw: list[Any], diags: list[Diagnostic]
+) -> tuple[list[SequenceCommand], bool]:
     models = models_for(dictionary)
     try:  # fast path: the whole list in one pydantic call
         instances = models.list_adapter.validate_python(raw)
@@ -173,15 +227,24 @@ def _parse_commands(doc: Document, dictionary: Dictionary, raw: list[Any],
                 instance = models.item_adapter.validate_python(entry)
             except ValidationError as exc:
                 ok = False
-                diags.extend(_command_diagnostic(doc, dictionary, index, entry, err)
-                             for err in exc.errors(include_url=False))
+                diags.extend(
+                    _command_diagnostic(doc, dictionary, index, entry, err)
+                    for err in exc.errors(include_url=False)
+                )
                 continue
         # one serializer call: cmd, args by dictionary name with defaults, ack_hazard
         fields = instance.model_dump(by_alias=True)
         line, column = doc.locate(("commands", index))
-        commands.append(SequenceCommand(
-            index=index, line=line, column=column, name=fields["cmd"],
-            args=MappingProxyType(fields["args"]), ack_hazard=fields.get(ACK_FIELD)))
+        commands.append(
+            SequenceCommand(
+                index=index,
+                line=line,
+                column=column,
+                name=fields["cmd"],
+                args=MappingProxyType(fields["args"]),
+                ack_hazard=fields.get(ACK_FIELD),
+            )
+        )
     return commands, ok
 
 

@@ -31,8 +31,13 @@ class BlockDraws:
         block: rows drawn per replica at a time.
     """
 
-    def __init__(self, rngs: Sequence[np.random.Generator], width: int, draw_block: DrawBlock,
-                 block: int = 64) -> None:
+    def __init__(
+        self,
+        rngs: Sequence[np.random.Generator],
+        width: int,
+        draw_block: DrawBlock,
+        block: int = 64,
+    ) -> None:
         self._rngs = list(rngs)
         self.n = len(self._rngs)
         self.width = width
@@ -44,8 +49,9 @@ class BlockDraws:
         """Make at least ``steps`` rows per replica available and return all rows."""
         while steps > self.data.shape[1]:
             more = np.stack([self._draw(g, self._block) for g in self._rngs])
-            self.data = np.concatenate([self.data, more.reshape(self.n, self._block,
-                                                                self.width)], axis=1)
+            self.data = np.concatenate(
+                [self.data, more.reshape(self.n, self._block, self.width)], axis=1
+            )
         return self.data
 
 

@@ -78,8 +78,9 @@ class Drift(_Strict):
     magnitude: Annotated[float, Field(ge=-1e3, le=1e3, allow_inf_nan=False)]
 
 
-NoiseComponent = Annotated[Additive | Multiplicative | Outliers | Dropout | Drift,
-                           Field(discriminator="kind")]
+NoiseComponent = Annotated[
+    Additive | Multiplicative | Outliers | Dropout | Drift, Field(discriminator="kind")
+]
 
 
 class NoiseLevel(_Strict):
@@ -125,8 +126,11 @@ class NoiseStream:
     """
 
     def __init__(self, rngs: Sequence[np.random.Generator] | BlockDraws, block: int = 64) -> None:
-        source = rngs if isinstance(rngs, BlockDraws) else BlockDraws(rngs, _PER_STEP,
-                                                                      uniform_rows, block)
+        source = (
+            rngs
+            if isinstance(rngs, BlockDraws)
+            else BlockDraws(rngs, _PER_STEP, uniform_rows, block)
+        )
         self.n = source.n
         self._cursor = Cursor(source)
 
@@ -135,8 +139,9 @@ class NoiseStream:
         return self._cursor.next(active)
 
 
-def perturb(level: NoiseLevel, cost: np.ndarray, draws: np.ndarray,
-            distance_m: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def perturb(
+    level: NoiseLevel, cost: np.ndarray, draws: np.ndarray, distance_m: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
     """Apply a noise level to measured costs.
 
     Args:
@@ -187,8 +192,9 @@ class ScalarNoiseStream:
         return row
 
 
-def perturb_scalar(level: NoiseLevel, cost: float, draws: Sequence[float],
-                   distance_m: float) -> float | None:
+def perturb_scalar(
+    level: NoiseLevel, cost: float, draws: Sequence[float], distance_m: float
+) -> float | None:
     """Apply a noise level to one measured cost, as :func:`perturb` does; None: no measurement."""
     if not math.isfinite(cost):
         return None

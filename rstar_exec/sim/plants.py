@@ -44,8 +44,9 @@ def plant_names() -> tuple[str, ...]:
     return tuple(PLANTS)
 
 
-def make_plant(name: str, scenario: Scenario, graph: FeasibilityGraph, seed: Seed,
-               **opts: Any) -> Plant:
+def make_plant(
+    name: str, scenario: Scenario, graph: FeasibilityGraph, seed: Seed, **opts: Any
+) -> Plant:
     """Build the plant called ``name`` on ``scenario`` and ``graph``, seeded with ``seed``.
 
     Args:

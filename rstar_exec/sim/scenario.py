@@ -94,11 +94,15 @@ class PullSlip(_Strict):
     at_m: Metres
     force_n: Annotated[float, Field(gt=0.0, le=5000.0, allow_inf_nan=False)]
     duration_s: Annotated[float, Field(gt=0.0, le=3600.0, allow_inf_nan=False)]
-    progress: ModeProgress = Field(description="surrogate: fraction of nominal progress "
-                                               "made while pulled (negative: dragged back)")
+    progress: ModeProgress = Field(
+        description="surrogate: fraction of nominal progress "
+        "made while pulled (negative: dragged back)"
+    )
     energy_factor: dict[ModeName, Factor] | None = Field(
-        default=None, description="surrogate: energy per step while pulled as a multiple of "
-                                  "the nominal (None: 1 for every mode, power unchanged)")
+        default=None,
+        description="surrogate: energy per step while pulled as a multiple of "
+        "the nominal (None: 1 for every mode, power unchanged)",
+    )
 
     def energy_factor_of(self, mode: str) -> float:
         """Return the pulled energy multiple of ``mode`` (1.0 when none is stated)."""
@@ -125,8 +129,7 @@ class Fault(_Strict):
     kind: FaultKind
     at_m: Metres
     count: Annotated[int, Field(ge=1, le=1_000_000)] | None = 1
-    modes: tuple[ModeName, ...] = Field(default=MODES, min_length=1, max_length=4,
-                                        strict=False)
+    modes: tuple[ModeName, ...] = Field(default=MODES, min_length=1, max_length=4, strict=False)
 
 
 class PlantNoise(_Strict):
@@ -190,8 +193,9 @@ class Scenario(_Strict):
         """Return the nominal J/m of ``mode`` at ``x``: surface factor x graph C-bar + climb."""
         seg = self.segment_at(x)
         figures = self.surfaces[seg.surface].modes[mode]  # type: ignore[index]
-        return (figures.cost_factor * nominal_lower_bound(graph, mode)
-                + self.climb_cost_j_per_m(seg.slope_deg))
+        return figures.cost_factor * nominal_lower_bound(graph, mode) + self.climb_cost_j_per_m(
+            seg.slope_deg
+        )
 
 
 def nominal_lower_bound(graph: FeasibilityGraph, mode: str) -> float:
@@ -207,40 +211,79 @@ def _semantic_checks(sc: Scenario, doc: Document) -> list[Diagnostic]:
     for name, surf in sc.surfaces.items():
         missing = [m for m in MODES if m not in surf.modes]
         if missing:
-            diags.append(doc.diagnostic(("surfaces", name, "modes"), "scenario-surface-modes",
-                                        f"surface '{name}' lacks figures for {', '.join(missing)}",
-                                        key=True))
+            diags.append(
+                doc.diagnostic(
+                    ("surfaces", name, "modes"),
+                    "scenario-surface-modes",
+                    f"surface '{name}' lacks figures for {', '.join(missing)}",
+                    key=True,
+                )
+            )
     if sc.segments[0].from_m != 0.0:
-        diags.append(doc.diagnostic(("segments", 0, "from_m"), "scenario-segments-start",
-                                    "the first segment must start at from_m: 0"))
+        diags.append(
+            doc.diagnostic(
+                ("segments", 0, "from_m"),
+                "scenario-segments-start",
+                "the first segment must start at from_m: 0",
+            )
+        )
     for i, seg in enumerate(sc.segments):
         if seg.surface not in sc.surfaces:
             known = ", ".join(sorted(sc.surfaces))
-            diags.append(doc.diagnostic(("segments", i, "surface"), "scenario-unknown-surface",
-                                        f"unknown surface '{seg.surface}' (known: {known})"))
+            diags.append(
+                doc.diagnostic(
+                    ("segments", i, "surface"),
+                    "scenario-unknown-surface",
+                    f"unknown surface '{seg.surface}' (known: {known})",
+                )
+            )
         if i and seg.from_m <= sc.segments[i - 1].from_m:
-            diags.append(doc.diagnostic(("segments", i, "from_m"), "scenario-segments-order",
-                                        f"from_m {seg.from_m} must exceed the previous "
-                                        f"segment's {sc.segments[i - 1].from_m}"))
+            diags.append(
+                doc.diagnostic(
+                    ("segments", i, "from_m"),
+                    "scenario-segments-order",
+                    f"from_m {seg.from_m} must exceed the previous "
+                    f"segment's {sc.segments[i - 1].from_m}",
+                )
+            )
         if seg.from_m >= sc.length_m:
-            diags.append(doc.diagnostic(("segments", i, "from_m"), "scenario-beyond-length",
-                                        f"segment starts at {seg.from_m} m, at or beyond "
-                                        f"length_m {sc.length_m}"))
+            diags.append(
+                doc.diagnostic(
+                    ("segments", i, "from_m"),
+                    "scenario-beyond-length",
+                    f"segment starts at {seg.from_m} m, at or beyond length_m {sc.length_m}",
+                )
+            )
     for kind, items in (("slips", sc.slips), ("faults", sc.faults)):
         for i, item in enumerate(items):
             if item.at_m > sc.length_m:
-                diags.append(doc.diagnostic((kind, i, "at_m"), "scenario-beyond-length",
-                                            f"at_m {item.at_m} is beyond length_m {sc.length_m}"))
+                diags.append(
+                    doc.diagnostic(
+                        (kind, i, "at_m"),
+                        "scenario-beyond-length",
+                        f"at_m {item.at_m} is beyond length_m {sc.length_m}",
+                    )
+                )
     for i, slip in enumerate(sc.slips):
         missing = [m for m in MODES if m not in slip.progress]
         if missing:
-            diags.append(doc.diagnostic(("slips", i, "progress"), "scenario-slip-modes",
-                                        f"slip progress lacks {', '.join(missing)}"))
+            diags.append(
+                doc.diagnostic(
+                    ("slips", i, "progress"),
+                    "scenario-slip-modes",
+                    f"slip progress lacks {', '.join(missing)}",
+                )
+            )
         factors = getattr(slip, "energy_factor", None)
         missing = [m for m in MODES if factors is not None and m not in factors]
         if missing:
-            diags.append(doc.diagnostic(("slips", i, "energy_factor"), "scenario-slip-modes",
-                                        f"slip energy_factor lacks {', '.join(missing)}"))
+            diags.append(
+                doc.diagnostic(
+                    ("slips", i, "energy_factor"),
+                    "scenario-slip-modes",
+                    f"slip energy_factor lacks {', '.join(missing)}",
+                )
+            )
     return diags
 
 
@@ -286,14 +329,24 @@ def load_scenario(name_or_path: str | Path | None = None) -> Scenario:
     if name_or_path is None:
         name_or_path = DEFAULT_SCENARIO
     text = str(name_or_path)
-    is_name = isinstance(name_or_path, str) and "/" not in text and not text.endswith(
-        (".yaml", ".yml"))
+    is_name = (
+        isinstance(name_or_path, str) and "/" not in text and not text.endswith((".yaml", ".yml"))
+    )
     if is_name:
         if text not in shipped_scenarios():
-            raise InputError([Diagnostic(text, 1, 1, "scenario-unknown",
-                                         f"no shipped scenario '{text}' (shipped: "
-                                         f"{', '.join(shipped_scenarios())}); give a path "
-                                         f"to a .yaml file for your own")])
+            raise InputError(
+                [
+                    Diagnostic(
+                        text,
+                        1,
+                        1,
+                        "scenario-unknown",
+                        f"no shipped scenario '{text}' (shipped: "
+                        f"{', '.join(shipped_scenarios())}); give a path "
+                        f"to a .yaml file for your own",
+                    )
+                ]
+            )
         path: Path = SCENARIO_DIR / f"{text}.yaml"
     else:
         path = Path(name_or_path)

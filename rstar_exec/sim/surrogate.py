@@ -58,8 +58,15 @@ class SurrogatePlant:
         position_m: the starting true position along the heading.
     """
 
-    def __init__(self, scenario: Scenario, graph: FeasibilityGraph, rng: np.random.Generator,
-                 *, posture: str | None = None, position_m: float = 0.0) -> None:
+    def __init__(
+        self,
+        scenario: Scenario,
+        graph: FeasibilityGraph,
+        rng: np.random.Generator,
+        *,
+        posture: str | None = None,
+        position_m: float = 0.0,
+    ) -> None:
         tb = resolve(scenario, graph)
         self._tables = tb
         self._rng = rng
@@ -73,13 +80,23 @@ class SurrogatePlant:
         self._speed = tb.speed_factor.tolist()
         self._unit_d = tb.unit_distance_m.tolist()
         self._unit_t = tb.unit_duration_s.tolist()
-        self._pulls = list(zip(tb.pull_at.tolist(), tb.pull_duration.tolist(),
-                               tb.pull_progress.tolist(), tb.pull_energy.tolist(),
-                               strict=True))
-        self._patches = list(zip(tb.patch_at.tolist(), tb.patch_end.tolist(),
-                                 tb.patch_progress.tolist(), strict=True))
-        self._faults = list(zip(tb.fault_code.tolist(), tb.fault_at.tolist(),
-                                tb.fault_modes.tolist(), strict=True))
+        self._pulls = list(
+            zip(
+                tb.pull_at.tolist(),
+                tb.pull_duration.tolist(),
+                tb.pull_progress.tolist(),
+                tb.pull_energy.tolist(),
+                strict=True,
+            )
+        )
+        self._patches = list(
+            zip(
+                tb.patch_at.tolist(), tb.patch_end.tolist(), tb.patch_progress.tolist(), strict=True
+            )
+        )
+        self._faults = list(
+            zip(tb.fault_code.tolist(), tb.fault_at.tolist(), tb.fault_modes.tolist(), strict=True)
+        )
         self._armed = [math.nan] * len(self._pulls)
         self._fault_left = [int(c) for c in tb.fault_count]
 
@@ -90,9 +107,13 @@ class SurrogatePlant:
 
     def snapshot(self) -> dict:
         """Return the plant's state (not its generator) as JSON values, for a resume."""
-        return {"posture": self.posture, "position_m": self.position_m, "time_s": self.time_s,
-                "armed": [None if math.isnan(a) else a for a in self._armed],
-                "fault_left": list(self._fault_left)}
+        return {
+            "posture": self.posture,
+            "position_m": self.position_m,
+            "time_s": self.time_s,
+            "armed": [None if math.isnan(a) else a for a in self._armed],
+            "fault_left": list(self._fault_left),
+        }
 
     def restore(self, snap: dict) -> None:
         """Return to a :meth:`snapshot` of a plant on the same scenario.
@@ -107,9 +128,12 @@ class SurrogatePlant:
             left = [int(c) for c in snap["fault_left"]]
         except (KeyError, TypeError, ValueError) as exc:
             raise ValueError(f"not a surrogate snapshot: {exc}") from None
-        if (not isinstance(posture, str) or len(armed) != len(self._armed)
-                or len(left) != len(self._fault_left)
-                or not all(math.isfinite(v) for v in (position, clock))):
+        if (
+            not isinstance(posture, str)
+            or len(armed) != len(self._armed)
+            or len(left) != len(self._fault_left)
+            or not all(math.isfinite(v) for v in (position, clock))
+        ):
             raise ValueError("surrogate snapshot of another scenario or corrupt")
         self.posture, self.position_m, self.time_s = posture, position, clock
         self._armed, self._fault_left = armed, left
@@ -125,8 +149,7 @@ class SurrogatePlant:
         if primitive.kind == "transition":
             self.time_s += primitive.duration_s
             self.posture = primitive.to_posture
-            return Outcome(0.0, primitive.energy_j, primitive.duration_s,
-                           self._telemetry(0.0, 1.0))
+            return Outcome(0.0, primitive.energy_j, primitive.duration_s, self._telemetry(0.0, 1.0))
         return self._mobility(_MODE_INDEX[primitive.mode or ""])
 
     def _mobility(self, j: int) -> Outcome:
@@ -160,30 +183,39 @@ class SurrogatePlant:
                 break
         if code in _NO_PROGRESS:
             true = 0.0
-        sigma = math.sqrt((tb.odometry_rel * d_nom) ** 2 + tb.odometry_abs_m ** 2)
+        sigma = math.sqrt((tb.odometry_rel * d_nom) ** 2 + tb.odometry_abs_m**2)
         measured = true + sigma * z1
         self.position_m = x + true
         self.time_s = t + dur
         reported_energy = math.nan if code == _NAN_POWER else energy
         if code == _NAN_ODOMETRY:
             measured = math.nan
-        return Outcome(measured, reported_energy, dur, self._telemetry(true, progress),
-                       fault=FAULT_CODES[code] if code in _NO_PROGRESS else None)
+        return Outcome(
+            measured,
+            reported_energy,
+            dur,
+            self._telemetry(true, progress),
+            fault=FAULT_CODES[code] if code in _NO_PROGRESS else None,
+        )
 
     def _telemetry(self, true: float, progress: float) -> dict[str, float]:
-        return {"position_m": self.position_m, "true_distance_m": true,
-                "slip_progress": progress, "time_s": self.time_s}
+        return {
+            "position_m": self.position_m,
+            "true_distance_m": true,
+            "slip_progress": progress,
+            "time_s": self.time_s,
+        }
 
 
 @dataclass(frozen=True, slots=True)
 class BatchOutcome:
     """What one mobility step did in every replica (inactive replicas: zeros, code 0)."""
 
-    distance_m: np.ndarray       # measured (NaN: no odometry)
-    energy_j: np.ndarray         # reported (NaN: no power measurement)
+    distance_m: np.ndarray  # measured (NaN: no odometry)
+    energy_j: np.ndarray  # reported (NaN: no power measurement)
     duration_s: np.ndarray
     true_distance_m: np.ndarray
-    fault: np.ndarray            # int codes into FAULT_CODES; 0 = none
+    fault: np.ndarray  # int codes into FAULT_CODES; 0 = none
 
 
 class BatchSurrogate:
@@ -200,11 +232,16 @@ class BatchSurrogate:
         block: normals drawn per replica at a time (with generators).
     """
 
-    def __init__(self, scenario: Scenario, graph: FeasibilityGraph,
-                 rngs: Sequence[np.random.Generator] | BlockDraws, *, block: int = 64) -> None:
+    def __init__(
+        self,
+        scenario: Scenario,
+        graph: FeasibilityGraph,
+        rngs: Sequence[np.random.Generator] | BlockDraws,
+        *,
+        block: int = 64,
+    ) -> None:
         self.tables = resolve(scenario, graph)
-        source = rngs if isinstance(rngs, BlockDraws) else BlockDraws(rngs, 2, normal_pairs,
-                                                                      block)
+        source = rngs if isinstance(rngs, BlockDraws) else BlockDraws(rngs, 2, normal_pairs, block)
         self.n = source.n
         self._draws = Cursor(source)
         self.position_m = np.zeros(self.n)
@@ -231,8 +268,9 @@ class BatchSurrogate:
             arm = active & np.isnan(self._armed[:, p]) & (x >= tb.pull_at[p])
             self._armed[:, p] = np.where(arm, t, self._armed[:, p])
             a = self._armed[:, p]
-            overlap = np.maximum(np.minimum(t + dur, a + tb.pull_duration[p]) - np.maximum(t, a),
-                                 0.0)
+            overlap = np.maximum(
+                np.minimum(t + dur, a + tb.pull_duration[p]) - np.maximum(t, a), 0.0
+            )
             gain = (overlap / dur) * (tb.pull_progress[p, mode] - 1.0)
             progress = np.where(np.isnan(a), progress, progress + gain)
             extra = (overlap / dur) * (tb.pull_energy[p, mode] - 1.0)
@@ -245,13 +283,17 @@ class BatchSurrogate:
         code = np.zeros(self.n, dtype=np.int64)
         undecided = active.copy()
         for f in range(len(tb.fault_at)):
-            hit = (undecided & (x >= tb.fault_at[f]) & tb.fault_modes[f, mode]
-                   & (self._fault_left[:, f] != 0))
+            hit = (
+                undecided
+                & (x >= tb.fault_at[f])
+                & tb.fault_modes[f, mode]
+                & (self._fault_left[:, f] != 0)
+            )
             code = np.where(hit, tb.fault_code[f], code)
             self._fault_left[:, f] -= hit & (self._fault_left[:, f] > 0)
             undecided &= ~hit
         true = np.where(np.isin(code, _NO_PROGRESS), 0.0, true)
-        sigma = np.sqrt((tb.odometry_rel * d_nom) ** 2 + tb.odometry_abs_m ** 2)
+        sigma = np.sqrt((tb.odometry_rel * d_nom) ** 2 + tb.odometry_abs_m**2)
         measured = true + sigma * z[:, 1]
         measured = np.where(code == _NAN_ODOMETRY, np.nan, measured)
         energy_rep = np.where(code == _NAN_POWER, np.nan, energy)

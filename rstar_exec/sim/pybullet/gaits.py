@@ -116,14 +116,15 @@ class Motion:
 def _link_pitch(q0: np.ndarray, q1: np.ndarray, limb: int) -> float:
     """Return how far the wheel link of ``limb`` turns about its wheel axis, q0 -> q1."""
     name = LIMBS[limb]
-    r0 = limb_pose(name, q0[8 * limb:8 * limb + 7])[1]
-    r1 = limb_pose(name, q1[8 * limb:8 * limb + 7])[1]
+    r0 = limb_pose(name, q0[8 * limb : 8 * limb + 7])[1]
+    r1 = limb_pose(name, q1[8 * limb : 8 * limb + 7])[1]
     rel = r0.T @ r1
     return float(np.arctan2(rel[0, 2], rel[0, 0]))
 
 
-def counter_rotated(phases: tuple[Phase, ...],
-                    rolls: tuple[np.ndarray | None, ...] | None = None) -> tuple[Phase, ...]:
+def counter_rotated(
+    phases: tuple[Phase, ...], rolls: tuple[np.ndarray | None, ...] | None = None
+) -> tuple[Phase, ...]:
     """Return the phases with the held wheels' counter-rotation in their wheel slots.
 
     A braked wheel turns with its link: when the limb's motion pitches the wheel link,
@@ -180,9 +181,6 @@ def _settle(q: np.ndarray, charged: np.ndarray, modes: np.ndarray = _ALL_HOLD) -
     return Phase(SETTLE_S, q, q, modes, _ZERO4, charged)
 
 
-
-
-
 def transition(q_from: np.ndarray, q_to: np.ndarray, duration_s: float) -> Motion:
     """Return a posture transition: limb joints interpolate; rear wheels held, front free.
 
@@ -190,8 +188,13 @@ def transition(q_from: np.ndarray, q_to: np.ndarray, duration_s: float) -> Motio
     the free front pair rolls to take up the change of wheelbase.
     """
     c = _charged(True)
-    return Motion(counter_rotated((Phase(duration_s, q_from, q_to, ANCHORED, _ZERO4, c),
-                                   _settle(q_to, c, ANCHORED))), q_to, TRANSITION_KI)
+    return Motion(
+        counter_rotated(
+            (Phase(duration_s, q_from, q_to, ANCHORED, _ZERO4, c), _settle(q_to, c, ANCHORED))
+        ),
+        q_to,
+        TRANSITION_KI,
+    )
 
 
 def drive(q: np.ndarray, distance_m: float, duration_s: float) -> Motion:
@@ -216,7 +219,7 @@ def _steer_straight(q: np.ndarray, limbs: tuple[int, ...]) -> np.ndarray:
     """
     out = np.zeros(N_JOINTS)
     for i in limbs:
-        q7 = q[8 * i:8 * i + 7].copy()
+        q7 = q[8 * i : 8 * i + 7].copy()
 
         def heading_x(d: float, _i: int = i, _q7: np.ndarray = q7) -> float:
             return float(limb_pose(LIMBS[_i], np.r_[_q7[:6], _q7[6] + d])[1][0, 1])
@@ -235,8 +238,9 @@ def _steer_straight(q: np.ndarray, limbs: tuple[int, ...]) -> np.ndarray:
 
 
 @functools.lru_cache(maxsize=32)
-def _inchworm_keyframes(q_key: tuple[float, ...], distance_m: float
-                        ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def _inchworm_keyframes(
+    q_key: tuple[float, ...], distance_m: float
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Return the contracted stance and the front and rear pairs' straight-ahead steers."""
     q_ext = np.array(q_key)
     half = 0.5 * INCHWORM_STROKE_GAIN * distance_m
@@ -264,15 +268,24 @@ def inchworm(q_ext: np.ndarray, distance_m: float, duration_s: float) -> Motion:
     rear_hold = _modes(FR=WHEEL_DRIVE, FL=WHEEL_DRIVE, RR=WHEEL_HOLD, RL=WHEEL_HOLD)
     settle = _modes(FR=WHEEL_FREE, FL=WHEEL_FREE, RR=WHEEL_HOLD, RL=WHEEL_HOLD)
     st, sr, sf = INCHWORM_STEER_S, steer_rear, steer_front
-    phases = (Phase(st, q_ext, q_ext + sr, _ALL_HOLD, _ZERO4, c),
-              Phase(stroke, q_ext + sr, q_c + sr, front_hold, _ZERO4, c),
-              Phase(st, q_c + sr, q_c, _ALL_HOLD, _ZERO4, c),
-              Phase(st, q_c, q_c + sf, _ALL_HOLD, _ZERO4, c),
-              Phase(stroke, q_c + sf, q_ext + sf, rear_hold, _ZERO4, c),
-              Phase(st, q_ext + sf, q_ext, _ALL_HOLD, _ZERO4, c),
-              _settle(q_ext, c, settle))
-    rolls = (None, _roll_angles(q_ext + sr, q_c + sr, FRONT), None, None,
-             _roll_angles(q_c + sf, q_ext + sf, REAR), None, None)
+    phases = (
+        Phase(st, q_ext, q_ext + sr, _ALL_HOLD, _ZERO4, c),
+        Phase(stroke, q_ext + sr, q_c + sr, front_hold, _ZERO4, c),
+        Phase(st, q_c + sr, q_c, _ALL_HOLD, _ZERO4, c),
+        Phase(st, q_c, q_c + sf, _ALL_HOLD, _ZERO4, c),
+        Phase(stroke, q_c + sf, q_ext + sf, rear_hold, _ZERO4, c),
+        Phase(st, q_ext + sf, q_ext, _ALL_HOLD, _ZERO4, c),
+        _settle(q_ext, c, settle),
+    )
+    rolls = (
+        None,
+        _roll_angles(q_ext + sr, q_c + sr, FRONT),
+        None,
+        None,
+        _roll_angles(q_c + sf, q_ext + sf, REAR),
+        None,
+        None,
+    )
     return Motion(counter_rotated(phases, rolls), q_ext)
 
 
@@ -287,9 +300,12 @@ def _roll_angles(q0: np.ndarray, q1: np.ndarray, held: tuple[int, int]) -> np.nd
     base0 = np.mean(w0[list(FRONT), 0]) - np.mean(w0[list(REAR), 0])
     base1 = np.mean(w1[list(FRONT), 0]) - np.mean(w1[list(REAR), 0])
     ground = (base1 - base0) if held == REAR else (base0 - base1)
-    return np.array([0.0 if i in held else
-                     WHEEL_SIGN[i] * ground / WHEEL_RADIUS - _link_pitch(q0, q1, i)
-                     for i in range(4)])
+    return np.array(
+        [
+            0.0 if i in held else WHEEL_SIGN[i] * ground / WHEEL_RADIUS - _link_pitch(q0, q1, i)
+            for i in range(4)
+        ]
+    )
 
 
 def _shifted(q: np.ndarray, dx: np.ndarray) -> np.ndarray:
@@ -297,15 +313,15 @@ def _shifted(q: np.ndarray, dx: np.ndarray) -> np.ndarray:
     out = q.copy()
     feet = wheel_centres(q)
     for i, limb in enumerate(LIMBS):
-        q7 = q[8 * i:8 * i + 7]
-        out[8 * i:8 * i + 7] = limb_ik(limb, feet[i] + np.array([dx[i], 0.0, 0.0]), q7,
-                                       orientation=limb_pose(limb, q7)[1])
+        q7 = q[8 * i : 8 * i + 7]
+        out[8 * i : 8 * i + 7] = limb_ik(
+            limb, feet[i] + np.array([dx[i], 0.0, 0.0]), q7, orientation=limb_pose(limb, q7)[1]
+        )
     return out
 
 
 @functools.lru_cache(maxsize=32)
-def _scull_keyframes(q_key: tuple[float, ...], distance_m: float
-                     ) -> tuple[np.ndarray, np.ndarray]:
+def _scull_keyframes(q_key: tuple[float, ...], distance_m: float) -> tuple[np.ndarray, np.ndarray]:
     q = np.array(q_key)
     # each held sweep pushes a, 2a, a: 4a in all, less what the held pair gives up to
     # scrub (measured), so the stroke is sized to make the unit distance
@@ -326,15 +342,22 @@ def scull(q_crouch: np.ndarray, distance_m: float, duration_s: float) -> Motion:
     hold2 = _modes(FR=WHEEL_FREE, RL=WHEEL_FREE, RR=WHEEL_HOLD, FL=WHEEL_HOLD)
     c = _charged(True)
     t = (duration_s - SETTLE_S) / 4.0
-    return Motion((Phase(t, q_crouch, q_a, hold1, _ZERO4, c),
-                   Phase(2 * t, q_a, q_b, hold2, _ZERO4, c),
-                   Phase(t, q_b, q_crouch, hold1, _ZERO4, c), _settle(q_crouch, c, hold1)),
-                  q_crouch, SCULL_KI)
+    return Motion(
+        (
+            Phase(t, q_crouch, q_a, hold1, _ZERO4, c),
+            Phase(2 * t, q_a, q_b, hold2, _ZERO4, c),
+            Phase(t, q_b, q_crouch, hold1, _ZERO4, c),
+            _settle(q_crouch, c, hold1),
+        ),
+        q_crouch,
+        SCULL_KI,
+    )
 
 
 @functools.lru_cache(maxsize=32)
-def _walk_keyframes(q_key: tuple[float, ...], distance_m: float
-                    ) -> tuple[tuple[np.ndarray, float], ...]:
+def _walk_keyframes(
+    q_key: tuple[float, ...], distance_m: float
+) -> tuple[tuple[np.ndarray, float], ...]:
     """Return the crawl's keyframes (32-joint configuration, relative duration)."""
     q_stance = np.array(q_key)
     feet = wheel_centres(q_stance)  # torso frame, body at the origin
@@ -343,15 +366,16 @@ def _walk_keyframes(q_key: tuple[float, ...], distance_m: float
     z = feet[:, 2].copy()
     frames: list[tuple[np.ndarray, float]] = []
     q = q_stance.copy()
-    goal = [limb_pose(limb, q_stance[8 * i:8 * i + 7])[1] for i, limb in enumerate(LIMBS)]
+    goal = [limb_pose(limb, q_stance[8 * i : 8 * i + 7])[1] for i, limb in enumerate(LIMBS)]
 
     def pose(lift: int | None, weight: float) -> None:
         nonlocal q
         out = q.copy()
         for i, limb in enumerate(LIMBS):
             target = np.array([*(ground[i] - body), z[i] + (WALK_LIFT_M if i == lift else 0.0)])
-            out[8 * i:8 * i + 7] = limb_ik(limb, target, q[8 * i:8 * i + 7],
-                                           orientation=goal[i])
+            out[8 * i : 8 * i + 7] = limb_ik(
+                limb, target, q[8 * i : 8 * i + 7], orientation=goal[i]
+            )
         q = out
         frames.append((out, weight))
 

@@ -51,8 +51,17 @@ def limb_pose(limb: str, q7: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     p = np.array([mx, my, MOUNT_Z]) + r @ np.array([0.0, -MOUNT_TO_J1, 0.0])
     l1, l2, l3, l4 = LINK_LENGTHS
     down = np.array([0.0, 0.0, -1.0])
-    for k, (axis, length) in enumerate(((_HIP, 0.0), (_PITCH, l1), (_ROLL, 0.0), (_PITCH, l2),
-                                        (_ROLL, 0.0), (_PITCH, l3), (_ROLL, l4))):
+    for k, (axis, length) in enumerate(
+        (
+            (_HIP, 0.0),
+            (_PITCH, l1),
+            (_ROLL, 0.0),
+            (_PITCH, l2),
+            (_ROLL, 0.0),
+            (_PITCH, l3),
+            (_ROLL, l4),
+        )
+    ):
         r = r @ _rot(axis, float(q7[k]))
         p = p + r @ (down * length)
     return p, r
@@ -60,12 +69,19 @@ def limb_pose(limb: str, q7: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 def wheel_centres(q32: np.ndarray) -> np.ndarray:
     """Return the four wheel centres (4 x 3) in the torso frame for a 32-joint vector."""
-    return np.array([limb_fk(limb, q32[8 * i:8 * i + 7])[0] for i, limb in enumerate(LIMBS)])
+    return np.array([limb_fk(limb, q32[8 * i : 8 * i + 7])[0] for i, limb in enumerate(LIMBS)])
 
 
-def limb_ik(limb: str, target: np.ndarray, seed7: np.ndarray, *, iterations: int = 80,
-            damping: float = 0.02, tol: float = 1e-5,
-            orientation: np.ndarray | None = None) -> np.ndarray:
+def limb_ik(
+    limb: str,
+    target: np.ndarray,
+    seed7: np.ndarray,
+    *,
+    iterations: int = 80,
+    damping: float = 0.02,
+    tol: float = 1e-5,
+    orientation: np.ndarray | None = None,
+) -> np.ndarray:
     """Return joint angles placing the wheel centre of ``limb`` at ``target`` (torso frame).
 
     Damped least squares on a finite-difference Jacobian. The wheel link keeps the
@@ -100,6 +116,7 @@ def limb_ik(limb: str, target: np.ndarray, seed7: np.ndarray, *, iterations: int
         q = q + step + 0.1 * null @ (np.asarray(seed7) - q)
     residual = float(np.linalg.norm(target - limb_fk(limb, q)[0]))
     if residual > 5e-3:
-        raise ValueError(f"{limb}: foothold {target.round(3).tolist()} out of reach "
-                         f"(residual {residual:.3f} m)")
+        raise ValueError(
+            f"{limb}: foothold {target.round(3).tolist()} out of reach (residual {residual:.3f} m)"
+        )
     return q

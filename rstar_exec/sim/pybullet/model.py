@@ -34,7 +34,10 @@ JOINTS_PER_LIMB = 8  # seven revolute joints and the wheel
 N_JOINTS = 32
 
 MOUNT_XY: dict[str, tuple[float, float]] = {
-    "FR": (0.293, -0.209), "RR": (-0.293, -0.209), "RL": (-0.293, 0.209), "FL": (0.293, 0.209),
+    "FR": (0.293, -0.209),
+    "RR": (-0.293, -0.209),
+    "RL": (-0.293, 0.209),
+    "FL": (0.293, 0.209),
 }
 MOUNT_YAW_DEG: dict[str, float] = {"FR": -15.0, "RR": 15.0, "RL": 165.0, "FL": 195.0}
 MOUNT_Z = -0.037  # the reference model is built upside down and flipped: +0.037 becomes -0.037
@@ -57,8 +60,11 @@ WHEEL_MASS = 1.50
 ARMATURE = 0.05  # kg m^2, reflected rotor inertia added about each limb joint's axis
 WHEEL_ARMATURE = 0.10  # kg m^2, the wheel drive's reflected rotor inertia
 
-ROBOT_MASS = TORSO_MASS + SLED_MASS + 4 * (
-    3 * PITCH_LINK_MASS + 3 * ROLL_LINK_MASS + WHEEL_MOUNT_MASS + WHEEL_MASS)
+ROBOT_MASS = (
+    TORSO_MASS
+    + SLED_MASS
+    + 4 * (3 * PITCH_LINK_MASS + 3 * ROLL_LINK_MASS + WHEEL_MOUNT_MASS + WHEEL_MASS)
+)
 
 
 @dataclass(frozen=True, slots=True)
@@ -83,8 +89,11 @@ class _Joint:
 
 def joint_names() -> tuple[str, ...]:
     """Return the 32 actuated joint names in the shared order (limb by limb, j1..j7, wheel)."""
-    return tuple(f"{limb}_{'wheel' if k == 8 else f'j{k}'}" for limb in LIMBS
-                 for k in range(1, JOINTS_PER_LIMB + 1))
+    return tuple(
+        f"{limb}_{'wheel' if k == 8 else f'j{k}'}"
+        for limb in LIMBS
+        for k in range(1, JOINTS_PER_LIMB + 1)
+    )
 
 
 def _rod_inertia(mass: float, length: float, radius: float) -> tuple[float, float, float]:
@@ -118,13 +127,15 @@ def _limb(limb: str) -> tuple[list[_Link], list[_Joint]]:
     ]
     for k, axis, offset, mass, length, radius in chain:
         name = f"{limb}_l{k}"
-        ix, iy, iz = _rod_inertia(mass, length, radius) if length else (
-            (0.4 * mass * radius**2,) * 3)
+        ix, iy, iz = (
+            _rod_inertia(mass, length, radius) if length else ((0.4 * mass * radius**2,) * 3)
+        )
         # the armature is added about all three axes: about the joint axis alone it would
         # break the triangle inequality of a slender link, and Bullet zeroes such a tensor
         inertia = (ix + arm, iy + arm, iz + arm)
-        links.append(_Link(name, mass, (0.0, 0.0, -length / 2), inertia,
-                           "capsule" if length else "", length))
+        links.append(
+            _Link(name, mass, (0.0, 0.0, -length / 2), inertia, "capsule" if length else "", length)
+        )
         xyz = (mx + ox, my + oy, MOUNT_Z) if k == 1 else (0.0, 0.0, -offset)
         rpy = (0.0, 0.0, yaw) if k == 1 else (0.0, 0.0, 0.0)
         joints.append(_Joint(f"{limb}_j{k}", parent, name, xyz, rpy, axis))
@@ -132,10 +143,21 @@ def _limb(limb: str) -> tuple[list[_Link], list[_Joint]]:
     w_axis = 0.5 * WHEEL_MASS * WHEEL_RADIUS**2 + WHEEL_ARMATURE
     w_across = WHEEL_MASS * (3 * WHEEL_RADIUS**2 + WHEEL_WIDTH**2) / 12.0
     w_across += WHEEL_ARMATURE  # as for the links: keep the tensor physical
-    links.append(_Link(f"{limb}_wheel", WHEEL_MASS, (0.0, 0.0, 0.0), (w_across, w_axis, w_across),
-                       "wheel", 0.0))
-    joints.append(_Joint(f"{limb}_wheel", parent, f"{limb}_wheel", (0.0, 0.0, -l4),
-                         (0.0, 0.0, 0.0), (0.0, 1.0, 0.0)))
+    links.append(
+        _Link(
+            f"{limb}_wheel", WHEEL_MASS, (0.0, 0.0, 0.0), (w_across, w_axis, w_across), "wheel", 0.0
+        )
+    )
+    joints.append(
+        _Joint(
+            f"{limb}_wheel",
+            parent,
+            f"{limb}_wheel",
+            (0.0, 0.0, -l4),
+            (0.0, 0.0, 0.0),
+            (0.0, 1.0, 0.0),
+        )
+    )
     return links, joints
 
 
@@ -143,15 +165,22 @@ def _base_inertial() -> tuple[float, tuple[float, float, float], tuple[float, fl
     """Return mass, centre of mass and (diagonal) inertia of torso + sled, parallel axes."""
     sled_z = SLED_BOTTOM_Z + SLED_BOX[2] / 2
     mass = TORSO_MASS + SLED_MASS
-    com = tuple((TORSO_MASS * c + SLED_MASS * s) / mass
-                for c, s in zip(TORSO_COM, (0.0, 0.0, sled_z), strict=True))
+    com = tuple(
+        (TORSO_MASS * c + SLED_MASS * s) / mass
+        for c, s in zip(TORSO_COM, (0.0, 0.0, sled_z), strict=True)
+    )
     sx, sy, sz = SLED_BOX
-    sled_i = (SLED_MASS * (sy**2 + sz**2) / 12, SLED_MASS * (sx**2 + sz**2) / 12,
-              SLED_MASS * (sx**2 + sy**2) / 12)
+    sled_i = (
+        SLED_MASS * (sy**2 + sz**2) / 12,
+        SLED_MASS * (sx**2 + sz**2) / 12,
+        SLED_MASS * (sx**2 + sy**2) / 12,
+    )
     dz_t, dz_s = TORSO_COM[2] - com[2], sled_z - com[2]
-    inertia = (TORSO_INERTIA[0] + TORSO_MASS * dz_t**2 + sled_i[0] + SLED_MASS * dz_s**2,
-               TORSO_INERTIA[1] + TORSO_MASS * dz_t**2 + sled_i[1] + SLED_MASS * dz_s**2,
-               TORSO_INERTIA[2] + sled_i[2])
+    inertia = (
+        TORSO_INERTIA[0] + TORSO_MASS * dz_t**2 + sled_i[0] + SLED_MASS * dz_s**2,
+        TORSO_INERTIA[1] + TORSO_MASS * dz_t**2 + sled_i[1] + SLED_MASS * dz_s**2,
+        TORSO_INERTIA[2] + sled_i[2],
+    )
     return mass, com, inertia  # type: ignore[return-value]
 
 
@@ -161,44 +190,59 @@ def _f(v: tuple[float, ...]) -> str:
 
 def _inertial_xml(mass: float, com: tuple[float, ...], inertia: tuple[float, ...]) -> str:
     ixx, iyy, izz = inertia
-    return (f'<inertial><origin xyz="{_f(com)}" rpy="0 0 0"/><mass value="{mass:.6g}"/>'
-            f'<inertia ixx="{ixx:.6g}" iyy="{iyy:.6g}" izz="{izz:.6g}" ixy="0" ixz="0" iyz="0"/>'
-            f"</inertial>")
+    return (
+        f'<inertial><origin xyz="{_f(com)}" rpy="0 0 0"/><mass value="{mass:.6g}"/>'
+        f'<inertia ixx="{ixx:.6g}" iyy="{iyy:.6g}" izz="{izz:.6g}" ixy="0" ixz="0" iyz="0"/>'
+        f"</inertial>"
+    )
 
 
 def urdf_text() -> str:
     """Return the robot's URDF (deterministic text: same bytes on every call)."""
     mass, com, inertia = _base_inertial()
     sled_z = SLED_BOTTOM_Z + SLED_BOX[2] / 2
-    parts = ['<?xml version="1.0"?>', '<robot name="robosimian_like">',
-             '<link name="torso">', _inertial_xml(mass, com, inertia),
-             f'<collision><origin xyz="0 0 0"/><geometry><box size="{_f(TORSO_BOX)}"/>'
-             f"</geometry></collision>",
-             f'<collision><origin xyz="0 0 {sled_z:.6g}"/><geometry>'
-             f'<box size="{_f(SLED_BOX)}"/></geometry></collision>',
-             f'<visual><origin xyz="0 0 0"/><geometry><box size="{_f(TORSO_BOX)}"/>'
-             f"</geometry></visual>", "</link>"]
+    parts = [
+        '<?xml version="1.0"?>',
+        '<robot name="robosimian_like">',
+        '<link name="torso">',
+        _inertial_xml(mass, com, inertia),
+        f'<collision><origin xyz="0 0 0"/><geometry><box size="{_f(TORSO_BOX)}"/>'
+        f"</geometry></collision>",
+        f'<collision><origin xyz="0 0 {sled_z:.6g}"/><geometry>'
+        f'<box size="{_f(SLED_BOX)}"/></geometry></collision>',
+        f'<visual><origin xyz="0 0 0"/><geometry><box size="{_f(TORSO_BOX)}"/></geometry></visual>',
+        "</link>",
+    ]
     for limb in LIMBS:
         links, joints = _limb(limb)
         for link, joint in zip(links, joints, strict=True):
             geo = ""
             if link.collision == "capsule":
-                g = (f'<origin xyz="0 0 {-link.length / 2:.6g}"/><geometry>'
-                     f'<capsule radius="0.05" length="{max(link.length - 0.1, 0.01):.6g}"/>'
-                     f"</geometry>")
+                g = (
+                    f'<origin xyz="0 0 {-link.length / 2:.6g}"/><geometry>'
+                    f'<capsule radius="0.05" length="{max(link.length - 0.1, 0.01):.6g}"/>'
+                    f"</geometry>"
+                )
                 geo = f"<collision>{g}</collision><visual>{g}</visual>"
             elif link.collision == "wheel":
                 g = f'<geometry><sphere radius="{WHEEL_RADIUS}"/></geometry>'
                 geo = f"<collision>{g}</collision><visual>{g}</visual>"
-            parts.append(f'<link name="{link.name}">'
-                         f"{_inertial_xml(link.mass, link.com, link.inertia)}{geo}</link>")
+            parts.append(
+                f'<link name="{link.name}">'
+                f"{_inertial_xml(link.mass, link.com, link.inertia)}{geo}</link>"
+            )
             kind = "continuous" if joint.name.endswith("wheel") else "revolute"
-            limit = ('<limit lower="-6.2832" upper="6.2832" effort="1000" velocity="10"/>'
-                     if kind == "revolute" else '<limit effort="1000" velocity="100"/>')
-            parts.append(f'<joint name="{joint.name}" type="{kind}"><parent link="{joint.parent}"/>'
-                         f'<child link="{joint.child}"/><origin xyz="{_f(joint.xyz)}" '
-                         f'rpy="{_f(joint.rpy)}"/><axis xyz="{_f(joint.axis)}"/>{limit}'
-                         f'<dynamics damping="0" friction="0"/></joint>')
+            limit = (
+                '<limit lower="-6.2832" upper="6.2832" effort="1000" velocity="10"/>'
+                if kind == "revolute"
+                else '<limit effort="1000" velocity="100"/>'
+            )
+            parts.append(
+                f'<joint name="{joint.name}" type="{kind}"><parent link="{joint.parent}"/>'
+                f'<child link="{joint.child}"/><origin xyz="{_f(joint.xyz)}" '
+                f'rpy="{_f(joint.rpy)}"/><axis xyz="{_f(joint.axis)}"/>{limit}'
+                f'<dynamics damping="0" friction="0"/></joint>'
+            )
     parts.append("</robot>")
     return "\n".join(parts) + "\n"
 

@@ -79,15 +79,25 @@ class MotorModel:
 WHEEL_DRIVE, WHEEL_HOLD, WHEEL_FREE = 0, 1, 2
 
 
-def pd_torques(motor: MotorModel, q: np.ndarray, qd: np.ndarray, q_ref: np.ndarray,
-               qd_ref: np.ndarray, integral: np.ndarray, wheel_mode: np.ndarray,
-               wheel_hold: np.ndarray, kd: np.ndarray | None = None) -> np.ndarray:
+def pd_torques(
+    motor: MotorModel,
+    q: np.ndarray,
+    qd: np.ndarray,
+    q_ref: np.ndarray,
+    qd_ref: np.ndarray,
+    integral: np.ndarray,
+    wheel_mode: np.ndarray,
+    wheel_hold: np.ndarray,
+    kd: np.ndarray | None = None,
+) -> np.ndarray:
     """Return the 32 commanded torques.
 
     Args:
         motor: gains and limits.
-        q, qd: measured joint angles and speeds (32).
-        q_ref, qd_ref: reference angles and speeds (32; wheel slots of ``q_ref`` unused).
+        q: measured joint angles (32).
+        qd: measured joint speeds (32).
+        q_ref: reference angles (32; wheel slots unused).
+        qd_ref: reference speeds (32).
         integral: the limb joints' integral-term state (32), already updated.
         wheel_mode: per wheel (4) one of WHEEL_DRIVE, WHEEL_HOLD, WHEEL_FREE.
         wheel_hold: per wheel (4) the anchor angle of a held wheel.
@@ -99,15 +109,22 @@ def pd_torques(motor: MotorModel, q: np.ndarray, qd: np.ndarray, q_ref: np.ndarr
     np.clip(tau, -motor.tau_max, motor.tau_max, out=tau)
     wq, wqd = q[WHEEL_SLOTS], qd[WHEEL_SLOTS]
     w_ref = qd_ref[WHEEL_SLOTS]
-    drive = np.clip(motor.wheel_kb * (w_ref - wqd) + motor.wheel_tau_ff * np.sign(w_ref),
-                    -motor.wheel_tau_max, motor.wheel_tau_max)
+    drive = np.clip(
+        motor.wheel_kb * (w_ref - wqd) + motor.wheel_tau_ff * np.sign(w_ref),
+        -motor.wheel_tau_max,
+        motor.wheel_tau_max,
+    )
     # a held wheel keeps its anchor plus the gait's counter-rotation of the wheel link's
     # pitch (q_ref's wheel slots), so it stays put on the ground while its limb moves
-    hold = np.clip(motor.wheel_kp_hold * (wheel_hold + q_ref[WHEEL_SLOTS] - wq)
-                   + motor.wheel_kb * (qd_ref[WHEEL_SLOTS] - wqd),
-                   -motor.brake_tau_max, motor.brake_tau_max)
-    tau[WHEEL_SLOTS] = np.where(wheel_mode == WHEEL_DRIVE, drive,
-                                np.where(wheel_mode == WHEEL_HOLD, hold, 0.0))
+    hold = np.clip(
+        motor.wheel_kp_hold * (wheel_hold + q_ref[WHEEL_SLOTS] - wq)
+        + motor.wheel_kb * (qd_ref[WHEEL_SLOTS] - wqd),
+        -motor.brake_tau_max,
+        motor.brake_tau_max,
+    )
+    tau[WHEEL_SLOTS] = np.where(
+        wheel_mode == WHEEL_DRIVE, drive, np.where(wheel_mode == WHEEL_HOLD, hold, 0.0)
+    )
     return tau
 
 
@@ -125,8 +142,9 @@ class EnergyMeter:
         """Return the charged electrical energy: positive work + copper loss."""
         return self.positive_work_j + self.copper_loss_j
 
-    def add(self, tau: np.ndarray, omega: np.ndarray, charged: np.ndarray, k_cu: np.ndarray,
-            dt: float) -> None:
+    def add(
+        self, tau: np.ndarray, omega: np.ndarray, charged: np.ndarray, k_cu: np.ndarray, dt: float
+    ) -> None:
         """Add one step: torque ``tau`` held for ``dt`` while the joints turned at ``omega``.
 
         ``omega`` is the speed after the step: with the semi-implicit integrator the angle

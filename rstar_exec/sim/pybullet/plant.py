@@ -37,8 +37,12 @@ START_SETTLE_S = 3.0  # long enough for the pitch integrators to take up the wei
 # so that a campaign's many plants in one process share one client (never reload).
 _WORLDS: dict[tuple, tuple[PhysicsWorld, int]] = {}
 
-_GAITS = {"DRIVE": gaits.drive, "INCHWORM": gaits.inchworm, "SCULL": gaits.scull,
-          "WALK": gaits.walk}
+_GAITS = {
+    "DRIVE": gaits.drive,
+    "INCHWORM": gaits.inchworm,
+    "SCULL": gaits.scull,
+    "WALK": gaits.walk,
+}
 
 
 def _world(config: WorldConfig, friction: float, q0: np.ndarray) -> tuple[PhysicsWorld, int]:
@@ -69,10 +73,17 @@ class PybulletPlant:
         posture: the starting posture (None: the graph's safe posture).
     """
 
-    def __init__(self, scenario: Scenario, graph: FeasibilityGraph,
-                 seed: int | np.random.SeedSequence = 0, *, gui: bool = False,
-                 dt: float = 0.002, posture: str | None = None,
-                 solver_iterations: int = 30) -> None:
+    def __init__(
+        self,
+        scenario: Scenario,
+        graph: FeasibilityGraph,
+        seed: int | np.random.SeedSequence = 0,
+        *,
+        gui: bool = False,
+        dt: float = 0.002,
+        posture: str | None = None,
+        solver_iterations: int = 30,
+    ) -> None:
         if not (0.0002 <= dt <= 0.004):
             raise PlantError(f"dt {dt} s is outside [0.0002, 0.004] (PD stability, notes)")
         self.scenario = scenario
@@ -107,11 +118,18 @@ class PybulletPlant:
         pose and speeds, close to but not bit-identical with an uninterrupted one (the
         contact solver's warm start is not in the snapshot; pybullet-notes).
         """
-        return {"kind": "pybullet", "scenario": self.scenario.scenario,
-                "posture": self.posture, "time_s": self.time_s, "steps": self.steps,
-                "x_origin": self._x_origin, "wheel_hold": self._wheel_hold.tolist(),
-                "armed": [None if math.isnan(a) else a for a in self._armed],
-                "fault_left": list(self._fault_left), "robot": self.world.full_state()}
+        return {
+            "kind": "pybullet",
+            "scenario": self.scenario.scenario,
+            "posture": self.posture,
+            "time_s": self.time_s,
+            "steps": self.steps,
+            "x_origin": self._x_origin,
+            "wheel_hold": self._wheel_hold.tolist(),
+            "armed": [None if math.isnan(a) else a for a in self._armed],
+            "fault_left": list(self._fault_left),
+            "robot": self.world.full_state(),
+        }
 
     def restore(self, snap: dict) -> None:
         """Return to a :meth:`snapshot` of a plant on the same scenario and graph.
@@ -131,9 +149,13 @@ class PybulletPlant:
             robot = snap["robot"]
         except (KeyError, TypeError, ValueError) as exc:
             raise ValueError(f"not a pybullet snapshot: {exc}") from None
-        if (posture not in self.graph.postures or hold.shape != (4,)
-                or len(armed) != len(self._armed) or len(left) != len(self._fault_left)
-                or not all(math.isfinite(v) for v in (clock, x0, *hold))):
+        if (
+            posture not in self.graph.postures
+            or hold.shape != (4,)
+            or len(armed) != len(self._armed)
+            or len(left) != len(self._fault_left)
+            or not all(math.isfinite(v) for v in (clock, x0, *hold))
+        ):
             raise ValueError("pybullet snapshot of another scenario or corrupt")
         self.world.set_full_state(robot)  # validates before it changes anything
         self.posture, self.time_s, self.steps, self._x_origin = posture, clock, steps, x0
@@ -167,8 +189,7 @@ class PybulletPlant:
                 if math.isnan(self._armed[i]) and x >= slip.at_m:
                     self._armed[i] = self.time_s
                 if not math.isnan(self._armed[i]):
-                    pulls.append((self._armed[i], self._armed[i] + slip.duration_s,
-                                  slip.force_n))
+                    pulls.append((self._armed[i], self._armed[i] + slip.duration_s, slip.force_n))
         return pulls
 
     def _fault(self, x: float, mode: str) -> str | None:
@@ -182,8 +203,7 @@ class PybulletPlant:
     def execute(self, primitive: Primitive) -> Outcome:
         """Run one primitive from the current posture as a real motion and measure it."""
         if primitive.from_posture != self.posture:
-            return Outcome(0.0, 0.0, 0.0, {"position_m": self.position_m},
-                           fault="posture-mismatch")
+            return Outcome(0.0, 0.0, 0.0, {"position_m": self.position_m}, fault="posture-mismatch")
         x0 = self.position_m
         seg = self.scenario.segment_at(x0)
         self.world.set_friction(self.scenario.surfaces[seg.surface].friction)
@@ -199,6 +219,7 @@ class PybulletPlant:
                 modes = modes.copy()
                 modes[0] = WHEEL_HOLD
                 return q, qd, modes, charged
+
         pulls = self._pull(x0)
 
         def force(t: float) -> float:
@@ -206,8 +227,14 @@ class PybulletPlant:
 
         meter = EnergyMeter()
         self.world.t = self.time_s  # pulls are timed on the plant's clock
-        q, _ = self.world.run(reference, motion.duration_s, meter, self._wheel_hold,
-                              force if pulls else None, motion.ki)
+        q, _ = self.world.run(
+            reference,
+            motion.duration_s,
+            meter,
+            self._wheel_hold,
+            force if pulls else None,
+            motion.ki,
+        )
         n = int(round(motion.duration_s / self.config.dt))
         self.steps += n
         duration = n * self.config.dt
@@ -233,11 +260,19 @@ class PybulletPlant:
             if injected == "nan-power":
                 energy = math.nan
         telemetry = {
-            "position_m": self.position_m, "true_distance_m": true, "time_s": self.time_s,
-            "positive_work_j": meter.positive_work_j, "net_work_j": meter.net_work_j,
-            "copper_loss_j": meter.copper_loss_j, "braked_work_j": meter.braked_work_j,
-            "pull_n": max((f for a, b, f in pulls
-                           if a < self.time_s and b > self.time_s - duration), default=0.0),
-            "tilt_rad": tilt, "joint_error_rad": err, "sim_steps": float(n),
+            "position_m": self.position_m,
+            "true_distance_m": true,
+            "time_s": self.time_s,
+            "positive_work_j": meter.positive_work_j,
+            "net_work_j": meter.net_work_j,
+            "copper_loss_j": meter.copper_loss_j,
+            "braked_work_j": meter.braked_work_j,
+            "pull_n": max(
+                (f for a, b, f in pulls if a < self.time_s and b > self.time_s - duration),
+                default=0.0,
+            ),
+            "tilt_rad": tilt,
+            "joint_error_rad": err,
+            "sim_steps": float(n),
         }
         return Outcome(measured, energy, duration, telemetry, fault=fault)

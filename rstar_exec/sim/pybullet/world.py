@@ -66,45 +66,75 @@ class PhysicsWorld:
         self._p = p
         self.config = config
         self.cid = -1
-        if config.gui and sys.platform.startswith("linux") and not (
-                os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
+        if (
+            config.gui
+            and sys.platform.startswith("linux")
+            and not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
+        ):
             # pybullet's GUI calls exit() when there is no X server: refuse first
             raise PlantError("no display for the PyBullet viewer (DISPLAY is not set)")
         self.cid = p.connect(p.GUI if config.gui else p.DIRECT)
         if self.cid < 0:
             raise PlantError("could not connect to PyBullet")
         c = self.cid
-        p.setPhysicsEngineParameter(fixedTimeStep=config.dt, numSubSteps=0,
-                                    numSolverIterations=config.solver_iterations,
-                                    deterministicOverlappingPairs=1, physicsClientId=c)
+        p.setPhysicsEngineParameter(
+            fixedTimeStep=config.dt,
+            numSubSteps=0,
+            numSolverIterations=config.solver_iterations,
+            deterministicOverlappingPairs=1,
+            physicsClientId=c,
+        )
         p.setGravity(0, 0, -GRAVITY, physicsClientId=c)
         plane = p.createCollisionShape(p.GEOM_PLANE, physicsClientId=c)
         self.ground = p.createMultiBody(0, plane, physicsClientId=c)
-        p.changeDynamics(self.ground, -1, lateralFriction=GROUND_FRICTION, restitution=0.0,
-                         rollingFriction=0.0, spinningFriction=0.0, physicsClientId=c)
+        p.changeDynamics(
+            self.ground,
+            -1,
+            lateralFriction=GROUND_FRICTION,
+            restitution=0.0,
+            rollingFriction=0.0,
+            spinningFriction=0.0,
+            physicsClientId=c,
+        )
         try:
-            self.robot = p.loadURDF(str(write_urdf()), basePosition=(0, 0, 1.2),
-                                    flags=p.URDF_USE_INERTIA_FROM_FILE, physicsClientId=c)
+            self.robot = p.loadURDF(
+                str(write_urdf()),
+                basePosition=(0, 0, 1.2),
+                flags=p.URDF_USE_INERTIA_FROM_FILE,
+                physicsClientId=c,
+            )
         except p.error as exc:  # pragma: no cover - depends on the file system
             raise PlantError(f"could not load the robot: {exc}") from None
-        names = [p.getJointInfo(self.robot, j, physicsClientId=c)[1].decode()
-                 for j in range(p.getNumJoints(self.robot, physicsClientId=c))]
+        names = [
+            p.getJointInfo(self.robot, j, physicsClientId=c)[1].decode()
+            for j in range(p.getNumJoints(self.robot, physicsClientId=c))
+        ]
         if tuple(names) != joint_names():
             raise PlantError("robot joints are not in the shared order")
         self.joints = list(range(N_JOINTS))
         # activationState goes in a call of its own: given together with lateralFriction,
         # pybullet 3.2.7 silently drops the friction (measured: links kept the default 0.5)
-        p.changeDynamics(self.robot, -1, activationState=p.ACTIVATION_STATE_DISABLE_SLEEPING,
-                         physicsClientId=c)
+        p.changeDynamics(
+            self.robot, -1, activationState=p.ACTIVATION_STATE_DISABLE_SLEEPING, physicsClientId=c
+        )
         for link in range(-1, N_JOINTS):
-            p.changeDynamics(self.robot, link, linearDamping=0.0, angularDamping=0.0,
-                             lateralFriction=friction, restitution=0.0, physicsClientId=c)
+            p.changeDynamics(
+                self.robot,
+                link,
+                linearDamping=0.0,
+                angularDamping=0.0,
+                lateralFriction=friction,
+                restitution=0.0,
+                physicsClientId=c,
+            )
         for link in range(7, N_JOINTS, 8):
-            p.changeDynamics(self.robot, link, rollingFriction=WHEEL_ROLLING_FRICTION,
-                             physicsClientId=c)
+            p.changeDynamics(
+                self.robot, link, rollingFriction=WHEEL_ROLLING_FRICTION, physicsClientId=c
+            )
         # the default velocity motors would fight the PD: switch them off (pybullet-notes)
-        p.setJointMotorControlArray(self.robot, self.joints, p.VELOCITY_CONTROL,
-                                    forces=[0.0] * N_JOINTS, physicsClientId=c)
+        p.setJointMotorControlArray(
+            self.robot, self.joints, p.VELOCITY_CONTROL, forces=[0.0] * N_JOINTS, physicsClientId=c
+        )
         self.k_cu = copper_coefficients(config.motor)
         self.t = 0.0
         self.physics_wall_s = 0.0  # wall time spent inside stepSimulation (benchmarks)
@@ -120,12 +150,13 @@ class PhysicsWorld:
         p, c = self._p, self.cid
         for j in self.joints:
             p.resetJointState(self.robot, j, float(q[j]), 0.0, physicsClientId=c)
-        p.resetBasePositionAndOrientation(self.robot, (0, 0, 2.0), (0, 0, 0, 1),
-                                          physicsClientId=c)
-        lowest = min(p.getAABB(self.robot, link, physicsClientId=c)[0][2]
-                     for link in range(-1, N_JOINTS))
-        p.resetBasePositionAndOrientation(self.robot, (0, 0, 2.0 - lowest + 0.002),
-                                          (0, 0, 0, 1), physicsClientId=c)
+        p.resetBasePositionAndOrientation(self.robot, (0, 0, 2.0), (0, 0, 0, 1), physicsClientId=c)
+        lowest = min(
+            p.getAABB(self.robot, link, physicsClientId=c)[0][2] for link in range(-1, N_JOINTS)
+        )
+        p.resetBasePositionAndOrientation(
+            self.robot, (0, 0, 2.0 - lowest + 0.002), (0, 0, 0, 1), physicsClientId=c
+        )
 
     def save(self) -> int:
         """Return a saved-state id of the world as it is now."""
@@ -143,8 +174,12 @@ class PhysicsWorld:
         pos, orn = p.getBasePositionAndOrientation(self.robot, physicsClientId=c)
         lin, ang = p.getBaseVelocity(self.robot, physicsClientId=c)
         q, qd = self.joint_state()
-        return {"base": [*pos, *orn, *lin, *ang], "q": q.tolist(), "qd": qd.tolist(),
-                "integral": self.integral.tolist()}
+        return {
+            "base": [*pos, *orn, *lin, *ang],
+            "q": q.tolist(),
+            "qd": qd.tolist(),
+            "integral": self.integral.tolist(),
+        }
 
     def set_full_state(self, state: dict[str, list[float]]) -> None:
         """Put the robot in a :meth:`full_state` (resets: contacts re-form on the next step).
@@ -156,8 +191,12 @@ class PhysicsWorld:
         q, qd, integral = (np.array(state[k], float) for k in ("q", "qd", "integral"))
         if len(base) != 13 or not all(a.shape == (N_JOINTS,) for a in (q, qd, integral)):
             raise ValueError("robot state of the wrong shape")
-        if not (np.isfinite(base).all() and np.isfinite(q).all() and np.isfinite(qd).all()
-                and np.isfinite(integral).all()):
+        if not (
+            np.isfinite(base).all()
+            and np.isfinite(q).all()
+            and np.isfinite(qd).all()
+            and np.isfinite(integral).all()
+        ):
             raise ValueError("robot state with non-finite values")
         p, c = self._p, self.cid
         p.resetBasePositionAndOrientation(self.robot, base[0:3], base[3:7], physicsClientId=c)
@@ -179,16 +218,18 @@ class PhysicsWorld:
         """Set the robot's contact friction (the ground is 1.0: this is the contact mu)."""
         if friction != self.friction:
             for link in range(-1, N_JOINTS):
-                self._p.changeDynamics(self.robot, link, lateralFriction=friction,
-                                       physicsClientId=self.cid)
+                self._p.changeDynamics(
+                    self.robot, link, lateralFriction=friction, physicsClientId=self.cid
+                )
             self.friction = friction
 
     def set_slope(self, slope_deg: float) -> None:
         """Tilt gravity for a slope of ``slope_deg`` (uphill along +x is positive)."""
         if slope_deg != self.slope_deg:
             a = math.radians(slope_deg)
-            self._p.setGravity(-GRAVITY * math.sin(a), 0, -GRAVITY * math.cos(a),
-                               physicsClientId=self.cid)
+            self._p.setGravity(
+                -GRAVITY * math.sin(a), 0, -GRAVITY * math.cos(a), physicsClientId=self.cid
+            )
             self.slope_deg = slope_deg
 
     # -- measurement -------------------------------------------------------------------
@@ -213,8 +254,9 @@ class PhysicsWorld:
         """Return how many wheels touch the ground now."""
         n = 0
         for link in range(7, N_JOINTS, 8):
-            if self._p.getContactPoints(self.robot, self.ground, linkIndexA=link,
-                                        physicsClientId=self.cid):
+            if self._p.getContactPoints(
+                self.robot, self.ground, linkIndexA=link, physicsClientId=self.cid
+            ):
                 n += 1
         return n
 
@@ -223,10 +265,15 @@ class PhysicsWorld:
         return self._p.getAABB(self.robot, -1, physicsClientId=self.cid)[0][2]
 
     # -- stepping ----------------------------------------------------------------------
-    def run(self, reference: Reference, duration_s: float, meter: EnergyMeter,
-            wheel_hold: np.ndarray,
-            force_n: Callable[[float], float] | None = None,
-            ki: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+    def run(
+        self,
+        reference: Reference,
+        duration_s: float,
+        meter: EnergyMeter,
+        wheel_hold: np.ndarray,
+        force_n: Callable[[float], float] | None = None,
+        ki: np.ndarray | None = None,
+    ) -> tuple[np.ndarray, np.ndarray]:
         """Step for ``duration_s`` tracking ``reference``; meter the energy; return (q, qd).
 
         Args:
@@ -262,15 +309,21 @@ class PhysicsWorld:
             self.integral += ki_dt * (q_ref - q)
             np.clip(self.integral, -motor.i_limit, motor.i_limit, out=self.integral)
             self.integral[7::8] = 0.0
-            tau = pd_torques(motor, q, qd, q_ref, qd_ref, self.integral, wheel_mode, wheel_hold,
-                             kd)
-            p.setJointMotorControlArray(self.robot, self.joints, p.TORQUE_CONTROL,
-                                        forces=tau.tolist(), physicsClientId=c)
+            tau = pd_torques(motor, q, qd, q_ref, qd_ref, self.integral, wheel_mode, wheel_hold, kd)
+            p.setJointMotorControlArray(
+                self.robot, self.joints, p.TORQUE_CONTROL, forces=tau.tolist(), physicsClientId=c
+            )
             if force_n is not None:
                 f = force_n(self.t)
                 if f:
-                    p.applyExternalForce(self.robot, -1, (-f, 0.0, 0.0), (0.0, 0.0, 0.0),
-                                         p.LINK_FRAME, physicsClientId=c)
+                    p.applyExternalForce(
+                        self.robot,
+                        -1,
+                        (-f, 0.0, 0.0),
+                        (0.0, 0.0, 0.0),
+                        p.LINK_FRAME,
+                        physicsClientId=c,
+                    )
                 self.external_force_n = f
             s0 = perf_counter()
             p.stepSimulation(physicsClientId=c)
@@ -279,4 +332,3 @@ class PhysicsWorld:
             q, qd = self.joint_state()
             meter.add(tau, qd, charged, self.k_cu, dt)
         return q, qd
-
