@@ -12,7 +12,8 @@ the greedy argmax go to the first action in A.
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
+from typing import Any, Self
 
 import numpy as np
 
@@ -80,7 +81,7 @@ class _Bandit:
     @property
     def counts(self) -> Mapping[str, int]:
         """Live read-only view action -> k_a, the number of times it was taken."""
-        return ActionView(self._index, self._count)  # type: ignore[arg-type]
+        return ActionView(self._index, self._count)
 
     def _learn(self, i: int, reward: float) -> None:
         raise NotImplementedError
@@ -118,10 +119,10 @@ class _Bandit:
             self._last_explored = False
         return self._actions[self._i]
 
-    def _extra_snapshot(self) -> dict:
+    def _extra_snapshot(self) -> dict[str, Any]:
         return {}
 
-    def snapshot(self) -> dict:
+    def snapshot(self) -> dict[str, Any]:
         """Return the complete state, generator included, as plain JSON types."""
         snap = {
             "policy": self._name,
@@ -138,7 +139,11 @@ class _Bandit:
         return snap
 
     @classmethod
-    def _restore(cls, snap: Mapping, build):  # noqa: ANN001, ANN206
+    def _restore(
+        cls,
+        snap: Mapping[str, Any],
+        build: Callable[[Mapping[str, Any], np.random.Generator], Self],
+    ) -> Self:
         name = cls._name
         if not isinstance(snap, Mapping) or snap.get("policy") != name:
             raise StateError(f"not a {name} snapshot: {str(snap)[:80]}")
@@ -216,11 +221,11 @@ class EpsilonGreedyBandit(_Bandit):
         self._total[i] += reward
         self._value[i] = self._total[i] / self._count[i]
 
-    def _extra_snapshot(self) -> dict:
+    def _extra_snapshot(self) -> dict[str, Any]:
         return {"total": list(self._total)}
 
     @classmethod
-    def from_snapshot(cls, snap: Mapping) -> EpsilonGreedyBandit:
+    def from_snapshot(cls, snap: Mapping[str, Any]) -> EpsilonGreedyBandit:
         """Rebuild from :meth:`snapshot` output."""
         agent = cls._restore(snap, lambda s, rng: cls(s["actions"], s["epsilon"], rng))
         total = snap.get("total")
@@ -266,10 +271,10 @@ class NonStationaryBandit(_Bandit):
         v = self._value[i]
         self._value[i] = v + self._alpha * (reward - v)  # eq. 6
 
-    def _extra_snapshot(self) -> dict:
+    def _extra_snapshot(self) -> dict[str, Any]:
         return {"alpha": self._alpha}
 
     @classmethod
-    def from_snapshot(cls, snap: Mapping) -> NonStationaryBandit:
+    def from_snapshot(cls, snap: Mapping[str, Any]) -> NonStationaryBandit:
         """Rebuild from :meth:`snapshot` output."""
         return cls._restore(snap, lambda s, rng: cls(s["actions"], s["epsilon"], s["alpha"], rng))

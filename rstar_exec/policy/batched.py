@@ -48,17 +48,18 @@ def make_batched_policy(
         if lower_bounds is None:
             raise ConfigError(f"policy {name} needs actions (or lower_bounds for their order)")
         actions = tuple(lower_bounds)
-    builders = {
-        "rstar": lambda: BatchedRStar(n, lower_bounds, reference, _config(p), actions),
-        "epsilon-rstar": lambda: BatchedEpsilonRStar(
+    if name == "rstar":
+        assert lower_bounds is not None and reference is not None  # checked above
+        return BatchedRStar(n, lower_bounds, reference, _config(p), actions)
+    if name == "epsilon-rstar":
+        assert lower_bounds is not None and reference is not None and rngs is not None
+        return BatchedEpsilonRStar(
             n, lower_bounds, reference, _config(p), p["epsilon"], rngs, actions
-        ),
-        "mab": lambda: BatchedEpsilonGreedyBandit(n, actions, p["epsilon"], rngs),
-        "mab-nonstationary": lambda: BatchedNonStationaryBandit(
-            n, actions, p["epsilon"], p["alpha"], rngs
-        ),
-    }
-    return builders[name]()
+        )
+    assert actions is not None and rngs is not None  # checked above
+    if name == "mab":
+        return BatchedEpsilonGreedyBandit(n, actions, p["epsilon"], rngs)
+    return BatchedNonStationaryBandit(n, actions, p["epsilon"], p["alpha"], rngs)
 
 
 __all__ = [

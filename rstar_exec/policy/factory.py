@@ -7,7 +7,7 @@ The names are a closed dict literal (never a name looked up with getattr):
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping, Sequence
-from typing import Annotated, Literal
+from typing import Annotated, Any, Literal
 
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
@@ -114,6 +114,7 @@ def make_policy(
 def _name_and_params(
     spec: PolicySpec | str, params: Mapping[str, float] | None, defaults: Mapping[str, float] | None
 ) -> tuple[str, dict[str, float]]:
+    name: str
     if isinstance(spec, PolicySpec):
         name, given = spec.name, {**spec.params(), **(params or {})}
     elif isinstance(spec, str):
@@ -161,7 +162,7 @@ _BUILDERS: dict[str, _Builder] = {
     ),
 }
 
-_RESTORERS: dict[str, Callable[[Mapping], Policy]] = {
+_RESTORERS: dict[str, Callable[[Mapping[str, Any]], Policy]] = {
     "rstar": RStar.from_snapshot,
     "epsilon-rstar": EpsilonRStar.from_snapshot,
     "mab": EpsilonGreedyBandit.from_snapshot,
@@ -169,7 +170,7 @@ _RESTORERS: dict[str, Callable[[Mapping], Policy]] = {
 }
 
 
-def policy_from_snapshot(snap: Mapping) -> Policy:
+def policy_from_snapshot(snap: Mapping[str, Any]) -> Policy:
     """Restore any policy from its ``snapshot()`` (dispatch on ``snap["policy"]``).
 
     Raises:

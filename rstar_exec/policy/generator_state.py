@@ -7,6 +7,8 @@ a restored policy continue the very same stream.
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
 from rstar_exec.errors import ConfigError, StateError
@@ -31,9 +33,11 @@ def check_generator(rng: object) -> np.random.Generator:
     return rng
 
 
-def generator_snapshot(rng: np.random.Generator) -> dict:
+def generator_snapshot(rng: np.random.Generator) -> dict[str, Any]:
     """Return the generator's state as plain JSON types (ints may exceed 64 bits)."""
-    return _plain(rng.bit_generator.state)
+    plain = _plain(rng.bit_generator.state)
+    assert isinstance(plain, dict)  # a bit generator's state is always a dict
+    return plain
 
 
 def generator_from_snapshot(state: object) -> np.random.Generator:

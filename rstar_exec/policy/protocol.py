@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import Protocol, runtime_checkable
+from typing import Any, Protocol, runtime_checkable
 
 
 @runtime_checkable
@@ -28,6 +28,6 @@ class Policy(Protocol):
         """Learn from the cost (J/m) of the step just taken; return the next action."""
         ...
 
-    def snapshot(self) -> dict:
+    def snapshot(self) -> dict[str, Any]:
         """Return the full state as plain JSON types (``from_snapshot`` restores it)."""
         ...

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping, Sequence
-from typing import NamedTuple
+from typing import Any, NamedTuple, Self
 
 import numpy as np
 
@@ -232,7 +232,7 @@ class RStar:
         return RStar(self.lower_bounds, reference, config or self._config, self._actions)
 
     # -- persistence -------------------------------------------------------------------
-    def snapshot(self) -> dict:
+    def snapshot(self) -> dict[str, Any]:
         """Return the complete state as plain JSON types (floats round-trip exactly)."""
         return {
             "policy": "rstar",
@@ -246,7 +246,7 @@ class RStar:
         }
 
     @classmethod
-    def from_snapshot(cls, snap: Mapping) -> RStar:
+    def from_snapshot(cls, snap: Mapping[str, Any]) -> RStar:
         """Rebuild a policy from :meth:`snapshot` output.
 
         Raises:
@@ -256,8 +256,8 @@ class RStar:
 
     @classmethod
     def _restore_common(
-        cls, snap: Mapping, name: str, keys: frozenset[str], **extra: object
-    ) -> RStar:
+        cls, snap: Mapping[str, Any], name: str, keys: frozenset[str], **extra: Any
+    ) -> Self:
         if not isinstance(snap, Mapping) or snap.get("policy") != name:
             raise StateError(f"not a {name} snapshot: {str(snap)[:80]}")
         unknown = sorted(set(map(str, snap)) - keys)
@@ -365,7 +365,7 @@ class EpsilonRStar(RStar):
             self._actions,
         )
 
-    def snapshot(self) -> dict:
+    def snapshot(self) -> dict[str, Any]:
         """Return the complete state, including the generator's, as JSON types."""
         snap = super().snapshot()
         snap["policy"] = "epsilon-rstar"
@@ -375,7 +375,7 @@ class EpsilonRStar(RStar):
         return snap
 
     @classmethod
-    def from_snapshot(cls, snap: Mapping) -> EpsilonRStar:
+    def from_snapshot(cls, snap: Mapping[str, Any]) -> EpsilonRStar:
         """Rebuild from :meth:`snapshot` output, generator state included."""
         if not isinstance(snap, Mapping) or "rng" not in snap or "epsilon" not in snap:
             raise StateError("epsilon-rstar snapshot lacks epsilon or rng")

@@ -80,9 +80,9 @@ class UniformStream:
             else:
                 u = self._buf.reshape(-1)[self._row_base + ptr + self._offsets]
             ptr += self._per_step
-            return u
+            return np.asarray(u)
         # Rows sitting out may be used up: clip their (ignored) read into the buffer.
         start = np.minimum(ptr, self._width - self._per_step)
         u = self._buf.reshape(-1)[self._row_base + start + self._offsets]
         ptr += np.where(valid, self._per_step, 0)
-        return u
+        return np.asarray(u)
