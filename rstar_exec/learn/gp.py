@@ -1,0 +1,238 @@
+"""Gaussian-process Q-function with the rational-quadratic ARD kernel (seed 001 §III-B).
+
+    k(x, x') = σ_f² · (1 + (x − x')ᵀ Λ⁻² (x − x') / (2α))^(−α),   Λ = diag(ℓ_1 … ℓ_D)
+
+plus i.i.d. noise σ_n² on the diagonal of the training covariance. Prediction gives the
+mean and the variance of the *latent* Q (σ_n² not added):
+``μ = k*ᵀ (K + σ_n² I)⁻¹ y``, ``σ² = k(x, x) − k*ᵀ (K + σ_n² I)⁻¹ k*``, by Cholesky.
+
+Hyperparameters ``θ = log(σ_f, α, ℓ_1..ℓ_D, σ_n)`` maximise the log marginal likelihood
+with analytic gradients (L-BFGS-B, restarts). Every gradient is ``½ tr(W ∂K/∂θ)`` with
+``W = a aᵀ − K⁻¹`` and ``a = K⁻¹ y``; for the length scales,
+
+    ∂k/∂log ℓ_d = (k / u) · (x_d − x'_d)² / ℓ_d²,   u = 1 + r² / (2α),
+
+so with ``B = W ∘ K_f / u`` and ``Z = X / ℓ``:
+``tr(W ∂K/∂log ℓ_d) = 2 Σ_i Z_id² (B 1)_i − 2 (Zᵀ B Z)_dd`` — one N × N matrix and an
+N × D product, O(N²) memory, not the N × N × D array of a generic kernel-gradient API.
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+from typing import Any, Self
+
+import numpy as np
+from scipy.linalg import cho_solve, cholesky, solve_triangular
+from scipy.optimize import minimize
+
+_LOG_BOUNDS = (math.log(1e-4), math.log(1e4))
+_JITTERS = (0.0, 1e-10, 1e-8, 1e-6, 1e-4)
+
+
+def rq_ard_kernel(X1: Any, X2: Any, sigma_f: float, alpha: float, lengthscales: Any) -> np.ndarray:
+    """Return the rational-quadratic ARD kernel matrix ``(N1, N2)`` (seed 001's kernel).
+
+    Args:
+        X1: ``(N1, D)`` inputs.
+        X2: ``(N2, D)`` inputs.
+        sigma_f: the signal standard deviation σ_f (> 0).
+        alpha: the shape α (> 0).
+        lengthscales: ℓ, a scalar or ``D`` values (> 0).
+    """
+    A = np.atleast_2d(np.asarray(X1, dtype=float))
+    B = np.atleast_2d(np.asarray(X2, dtype=float))
+    ell = np.broadcast_to(np.asarray(lengthscales, dtype=float), (A.shape[1],))
+    if sigma_f <= 0 or alpha <= 0 or not (ell > 0).all():
+        raise ValueError("sigma_f, alpha and every length scale must be > 0")
+    return sigma_f**2 * (1.0 + _sqdist(A / ell, B / ell) / (2.0 * alpha)) ** (-alpha)
+
+
+def _sqdist(A: np.ndarray, B: np.ndarray) -> np.ndarray:
+    d2 = (A * A).sum(1)[:, None] + (B * B).sum(1)[None, :] - 2.0 * A @ B.T
+    return np.asarray(np.maximum(d2, 0.0))
+
+
+def _cholesky(K: np.ndarray) -> tuple[np.ndarray, float]:
+    scale = float(np.mean(np.diag(K))) or 1.0
+    for jitter in _JITTERS:
+        try:
+            return cholesky(K + jitter * scale * np.eye(K.shape[0]), lower=True), jitter * scale
+        except np.linalg.LinAlgError:
+            continue
+    raise np.linalg.LinAlgError("covariance not positive definite even with jitter 1e-4")
+
+
+def log_marginal_likelihood(
+    theta: np.ndarray, X: np.ndarray, y: np.ndarray
+) -> tuple[float, np.ndarray]:
+    """Return the log marginal likelihood and its gradient in ``θ = log(σ_f, α, ℓ…, σ_n)``."""
+    n, d = X.shape
+    sf, al, sn = math.exp(theta[0]), math.exp(theta[1]), math.exp(theta[-1])
+    ell = np.exp(theta[2:-1])
+    Z = X / ell
+    r2 = _sqdist(Z, Z)
+    u = 1.0 + r2 / (2.0 * al)
+    Kf = sf**2 * u ** (-al)
+    K = Kf + sn**2 * np.eye(n)
+    L, _ = _cholesky(K)
+    a = cho_solve((L, True), y)
+    lml = -0.5 * y @ a - np.log(np.diag(L)).sum() - 0.5 * n * math.log(2 * math.pi)
+    W = np.outer(a, a) - cho_solve((L, True), np.eye(n))
+    grad = np.empty(theta.size)
+    grad[0] = 0.5 * np.sum(W * (2.0 * Kf))  # ∂K/∂log σ_f = 2 K_f
+    dk_dlogal = Kf * (-al * np.log(u) + r2 / (2.0 * u))
+    grad[1] = 0.5 * np.sum(W * dk_dlogal)
+    Bm = W * Kf / u
+    grad[2 : 2 + d] = 0.5 * (
+        2.0 * (Z * Z * Bm.sum(1)[:, None]).sum(0) - 2.0 * (Z * (Bm @ Z)).sum(0)
+    )
+    grad[-1] = 0.5 * np.trace(W) * 2.0 * sn**2  # ∂K/∂log σ_n = 2 σ_n² I
+    return float(lml), grad
+
+
+def stratified_subsample(y: np.ndarray, max_points: int, seed: int) -> np.ndarray:
+    """Return at most ``max_points`` indices, drawn evenly across the quantiles of ``y``."""
+    n = y.size
+    if n <= max_points:
+        return np.arange(n)
+    order = np.argsort(y, kind="stable")
+    strata = np.array_split(order, max_points // 10 or 1)
+    rng = np.random.default_rng(seed)
+    per = max_points / n
+    picked = [
+        rng.choice(s, size=max(1, round(per * s.size)), replace=False) for s in strata if s.size
+    ]
+    idx = np.sort(np.concatenate(picked))
+    return idx[:max_points]
+
+
+class GaussianProcessQ:
+    """A zero-mean GP regressor with the RQ-ARD kernel; plugs into ``fitted_q_iteration``.
+
+    scikit-learn estimator conventions: constructor parameters only, ``fit`` returns self.
+
+    Args:
+        sigma_f: σ_f (the start value when ``optimize``).
+        alpha: α.
+        lengthscales: ℓ, scalar or one per feature.
+        sigma_n: the noise standard deviation σ_n.
+        optimize: maximise the log marginal likelihood from the given values.
+        restarts: extra L-BFGS-B starts, perturbed from the given values (seeded).
+        max_points: fit on at most this many samples (a stratified subsample).
+        seed: seeds the restarts and the subsample.
+    """
+
+    def __init__(
+        self,
+        sigma_f: float = 1.0,
+        alpha: float = 1.0,
+        lengthscales: Any = 1.0,
+        sigma_n: float = 0.1,
+        optimize: bool = False,
+        restarts: int = 2,
+        max_points: int = 2000,
+        seed: int = 0,
+    ) -> None:
+        self.sigma_f = sigma_f
+        self.alpha = alpha
+        self.lengthscales = lengthscales
+        self.sigma_n = sigma_n
+        self.optimize = optimize
+        self.restarts = restarts
+        self.max_points = max_points
+        self.seed = seed
+
+    def get_params(self, deep: bool = True) -> dict[str, Any]:
+        """Return the constructor parameters (scikit-learn convention)."""
+        keys = ("sigma_f", "alpha", "lengthscales", "sigma_n", "optimize", "restarts")
+        return {k: getattr(self, k) for k in (*keys, "max_points", "seed")}
+
+    def fit(self, X: Any, y: Any) -> Self:
+        """Fit on ``(X, y)``; with ``optimize`` the hyperparameters first.
+
+        Raises:
+            ValueError: bad shapes, non-finite values or non-positive hyperparameters.
+        """
+        Xa = np.asarray(X, dtype=float)
+        ya = np.asarray(y, dtype=float).reshape(-1)
+        if Xa.ndim != 2 or Xa.shape[0] != ya.size or ya.size == 0:
+            raise ValueError(f"X must be (N, D) with N = len(y) > 0, got {Xa.shape}, {ya.size}")
+        if not (np.isfinite(Xa).all() and np.isfinite(ya).all()):
+            raise ValueError("X and y must be finite (reconstruct missing cells first)")
+        self.subsample_ = stratified_subsample(ya, self.max_points, self.seed)
+        self.X_train_ = Xa[self.subsample_]
+        self.n_features_in_ = Xa.shape[1]
+        ell = np.broadcast_to(np.asarray(self.lengthscales, float), (Xa.shape[1],)).copy()
+        raw = np.concatenate([[self.sigma_f, self.alpha], ell, [self.sigma_n]])
+        if not (np.isfinite(raw).all() and (raw > 0).all()):
+            raise ValueError("sigma_f, alpha, lengthscales and sigma_n must be finite and > 0")
+        theta = np.log(raw)
+        if self.optimize:
+            theta = self._optimise(theta, self.X_train_, ya[self.subsample_])
+        self.theta_ = theta
+        self.sigma_f_, self.alpha_ = math.exp(theta[0]), math.exp(theta[1])
+        self.lengthscales_ = np.exp(theta[2:-1])
+        self.sigma_n_ = math.exp(theta[-1])
+        K = rq_ard_kernel(
+            self.X_train_, self.X_train_, self.sigma_f_, self.alpha_, self.lengthscales_
+        )
+        K[np.diag_indices_from(K)] += self.sigma_n_**2
+        self.L_, self.jitter_ = _cholesky(K)
+        if self.jitter_:
+            warnings.warn(f"GP covariance needed jitter {self.jitter_:.1e}", stacklevel=2)
+        return self.refit(ya)
+
+    def refit(self, y: Any) -> Self:
+        """New targets on the same samples, hyperparameters and factorisation held."""
+        ya = np.asarray(y, dtype=float).reshape(-1)
+        if not hasattr(self, "L_"):
+            raise ValueError("refit needs a fit first")
+        if not np.isfinite(ya).all():
+            raise ValueError("y must be finite")
+        self.y_train_ = ya[self.subsample_]
+        self.a_ = cho_solve((self.L_, True), self.y_train_)
+        self.log_marginal_likelihood_ = float(
+            -0.5 * self.y_train_ @ self.a_
+            - np.log(np.diag(self.L_)).sum()
+            - 0.5 * self.y_train_.size * math.log(2 * math.pi)
+        )
+        return self
+
+    def _optimise(self, theta0: np.ndarray, X: np.ndarray, y: np.ndarray) -> np.ndarray:
+        def nll(th: np.ndarray) -> tuple[float, np.ndarray]:
+            try:
+                v, g = log_marginal_likelihood(th, X, y)
+            except np.linalg.LinAlgError:
+                return 1e25, np.zeros_like(th)
+            return -v, -g
+
+        rng = np.random.default_rng(self.seed)
+        starts = [theta0] + [
+            theta0 + rng.normal(0.0, 1.0, theta0.size) for _ in range(self.restarts)
+        ]
+        bounds = [_LOG_BOUNDS] * theta0.size
+        best, best_val = theta0, math.inf
+        for start in starts:
+            res = minimize(
+                nll, np.clip(start, *_LOG_BOUNDS), jac=True, method="L-BFGS-B", bounds=bounds
+            )
+            if np.isfinite(res.fun) and res.fun < best_val:
+                best, best_val = res.x, float(res.fun)
+        return np.asarray(best)
+
+    def predict(self, X: Any, return_var: bool = False) -> Any:
+        """Return the latent mean, or ``(mean, var)`` with ``return_var`` (σ_n² not added)."""
+        if not hasattr(self, "a_"):
+            raise ValueError("GaussianProcessQ is not fitted")
+        Xa = np.atleast_2d(np.asarray(X, dtype=float))
+        if Xa.shape[1] != self.n_features_in_:
+            raise ValueError(f"X has {Xa.shape[1]} features, the model {self.n_features_in_}")
+        Ks = rq_ard_kernel(Xa, self.X_train_, self.sigma_f_, self.alpha_, self.lengthscales_)
+        mean = Ks @ self.a_
+        if not return_var:
+            return mean
+        V = solve_triangular(self.L_, Ks.T, lower=True)
+        var = np.maximum(self.sigma_f_**2 - (V * V).sum(0), 0.0)
+        return mean, var
