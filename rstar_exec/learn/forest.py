@@ -1,0 +1,172 @@
+"""Conditional models of missing-able features by regression forests (seed 001 §III-C).
+
+For every feature ``i`` that can be missing (a DEM cell), ``p(x_i | x_J)`` with ``J`` all
+other features is a forest of binary regression trees. Splits follow the seed's greedy
+rule ``argmin_(j,s) |R1|·var(x_i, R1) + |R2|·var(x_i, R2)`` — scikit-learn's
+``DecisionTreeRegressor`` with the squared error criterion is exactly that rule, so the
+trees are grown with it and read back through ``tree_``.
+
+What scikit-learn does *not* do is the seed's rule for unknown values: "if the value of
+the splitting feature is unknown, the sample descends into both sub-trees" (scikit-learn
+sends a NaN to one learned side). So after growing, the leaves are filled here: every
+training sample is routed through the tree with that both-ways rule and adds to the
+histogram of every leaf it reaches (a fixed grid of ``bins`` over the feature's training
+range) — with weight ``1/k`` in each of the ``k`` leaves it reaches, our choice where the
+seed is silent, so that occluded samples do not swamp the leaves. At prediction, a sample's conditional is the mean of the histograms of the leaves
+it reaches in a tree, averaged over the trees.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class FlatTree:
+    """One tree as arrays: the split column (absolute, −1 at a leaf), threshold, children."""
+
+    feature: np.ndarray
+    threshold: np.ndarray
+    left: np.ndarray
+    right: np.ndarray
+    hist: np.ndarray  # (n_nodes, bins), rows of leaves normalised to sum 1, others 0
+
+    def reach(self, X: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Return every (row, leaf) pair a row reaches, NaN splits descending both ways."""
+        rows_out: list[np.ndarray] = []
+        leaves_out: list[np.ndarray] = []
+        stack = [(0, np.arange(X.shape[0]))]
+        while stack:
+            node, rows = stack.pop()
+            if rows.size == 0:
+                continue
+            f = self.feature[node]
+            if f < 0:
+                rows_out.append(rows)
+                leaves_out.append(np.full(rows.size, node))
+                continue
+            v = X[rows, f]
+            unknown = np.isnan(v)
+            stack.append((int(self.right[node]), rows[(v > self.threshold[node]) | unknown]))
+            stack.append((int(self.left[node]), rows[(v <= self.threshold[node]) | unknown]))
+        if not rows_out:
+            return np.zeros(0, np.intp), np.zeros(0, np.intp)
+        return np.concatenate(rows_out), np.concatenate(leaves_out)
+
+    def conditional(self, X: np.ndarray) -> np.ndarray:
+        """Return each row's mean leaf histogram over the leaves it reaches, ``(N, bins)``."""
+        rows, leaves = self.reach(X)
+        out = np.zeros((X.shape[0], self.hist.shape[1]))
+        np.add.at(out, rows, self.hist[leaves])
+        counts = np.bincount(rows, minlength=X.shape[0])
+        return out / np.maximum(counts, 1)[:, None]
+
+
+def _flatten(sk_tree: Any, columns: np.ndarray, bins: int) -> FlatTree:
+    t = sk_tree.tree_
+    leaf = t.children_left < 0
+    feature = np.where(leaf, -1, columns[np.maximum(t.feature, 0)])
+    return FlatTree(
+        feature.astype(np.intp),
+        t.threshold.astype(float),
+        t.children_left.astype(np.intp),
+        t.children_right.astype(np.intp),
+        np.zeros((t.node_count, bins)),
+    )
+
+
+@dataclass(frozen=True)
+class FeatureConditional:
+    """``p(x_i | x_J)`` for one feature: its trees and the histogram grid of ``x_i``."""
+
+    feature: int
+    edges: np.ndarray  # (bins + 1,) over the training range of x_i
+    trees: tuple[FlatTree, ...]
+
+    @property
+    def bins(self) -> int:
+        """The number of histogram bins."""
+        return int(self.edges.size - 1)
+
+    @property
+    def centres(self) -> np.ndarray:
+        """The centre of every bin."""
+        return np.asarray(0.5 * (self.edges[1:] + self.edges[:-1]))
+
+    def probabilities(self, X: Any) -> np.ndarray:
+        """Return the conditional histogram of ``x_i`` for every row, ``(N, bins)``, rows sum 1."""
+        Xa = np.atleast_2d(np.asarray(X, dtype=float))
+        p = np.mean([t.conditional(Xa) for t in self.trees], axis=0)
+        total = p.sum(axis=1, keepdims=True)
+        return np.asarray(np.where(total > 0, p / np.where(total > 0, total, 1), 1.0 / self.bins))
+
+
+def fit_conditional(
+    X: np.ndarray,
+    feature: int,
+    *,
+    n_trees: int = 24,
+    bins: int = 32,
+    max_depth: int = 10,
+    min_samples_leaf: int = 20,
+    max_samples: int | None = 20_000,
+    max_features: float | str | None = "sqrt",
+    seed: int = 0,
+) -> FeatureConditional:
+    """Grow the forest of ``p(x_feature | all other columns)`` on rows where it is known.
+
+    Args:
+        X: training samples, ``(N, D)``, NaN where a value is missing (synthetic
+            occlusions included, so the trees learn to route around them).
+        feature: the column ``i`` to model.
+        n_trees: trees per forest (the seed: 24).
+        bins: histogram bins over the training range of ``x_i``.
+        max_depth: the trees' depth limit.
+        min_samples_leaf: the least samples in a leaf.
+        max_samples: each tree's bootstrap sample size (None: N).
+        max_features: columns tried per split (scikit-learn's meaning).
+        seed: seeds the bootstrap and the trees.
+
+    Raises:
+        ValueError: no row where the feature is known, or a constant feature.
+    """
+    from sklearn.tree import DecisionTreeRegressor  # heavy: only when a forest is grown
+
+    Xa = np.asarray(X, dtype=float)
+    known = ~np.isnan(Xa[:, feature])
+    if not known.any():
+        raise ValueError(f"feature {feature} is never known in the training data")
+    target = Xa[known, feature]
+    low, high = float(target.min()), float(target.max())
+    if high <= low:
+        high = low + 1e-9  # a constant feature: one populated bin is still a distribution
+    edges = np.linspace(low, high, bins + 1)
+    columns = np.array([j for j in range(Xa.shape[1]) if j != feature], dtype=np.intp)
+    inputs = Xa[known][:, columns]
+    rng = np.random.default_rng(seed)
+    n = inputs.shape[0]
+    size = n if max_samples is None else min(n, max_samples)
+    cell = np.clip(np.searchsorted(edges, target, side="right") - 1, 0, bins - 1)
+    trees = []
+    for k in range(n_trees):
+        idx = rng.integers(0, n, size=size)
+        sk = DecisionTreeRegressor(
+            max_depth=max_depth,
+            min_samples_leaf=min_samples_leaf,
+            max_features=max_features,
+            random_state=int(rng.integers(0, 2**31 - 1)) + k,
+        ).fit(inputs[idx], target[idx])
+        flat = _flatten(sk, columns, bins)
+        rows, leaves = flat.reach(Xa[known][idx])  # both-ways: every leaf each sample reaches
+        # A sample reaching k leaves adds 1/k to each (total weight 1 per tree, as C4.5
+        # splits an unknown case across branches); with weight 1 in every leaf, the
+        # occluded samples would swamp each leaf's histogram.
+        k_reached = np.bincount(rows, minlength=size)
+        np.add.at(flat.hist, (leaves, cell[idx][rows]), 1.0 / k_reached[rows])
+        sums = flat.hist.sum(axis=1, keepdims=True)
+        np.divide(flat.hist, sums, out=flat.hist, where=sums > 0)
+        trees.append(flat)
+    return FeatureConditional(feature, edges, tuple(trees))
