@@ -12,8 +12,9 @@ sends a NaN to one learned side). So after growing, the leaves are filled here: 
 training sample is routed through the tree with that both-ways rule and adds to the
 histogram of every leaf it reaches (a fixed grid of ``bins`` over the feature's training
 range) — with weight ``1/k`` in each of the ``k`` leaves it reaches, our choice where the
-seed is silent, so that occluded samples do not swamp the leaves. At prediction, a sample's conditional is the mean of the histograms of the leaves
-it reaches in a tree, averaged over the trees.
+seed is silent, so that occluded samples do not swamp the leaves. At prediction, a
+sample's conditional is the mean of the histograms of the leaves it reaches in a tree,
+averaged over the trees.
 """
 
 from __future__ import annotations
