@@ -1,0 +1,109 @@
+"""The reward of one unit step for the terrain-aware selectors (seeds 000 and 001).
+
+A weighted sum (seed 000 §III, seed 001 §III-A), weights in one config file
+(``rstar_exec/learn/data/reward.yaml``, loaded once at the edge):
+
+1. operator label ``ℓ ∈ {−1, 0, +1}``: −1 dangerous (a fault, tip-over, stuck, or the
+   expert's mark), +1 marked acceptable, 0 unmarked — weight ``label``;
+2. tilt: ``−tilt · Σ_{θ ∈ {pitch, roll}} (exp(|θ|/θ0) − 1)`` for ``|θ| > θ_thr``, 0 below;
+3. mode change: ``−switch_per_kj · E_transition / 1000`` (the transition path's energy);
+4. progress: ``progress_per_m · Δx`` (metres gained along the heading);
+5. roughness: ``−roughness_s_per_m · sqrt(v_y² + v_z²)`` (seed 000 §IV-A);
+6. energy (ours): ``−energy_per_kj_per_m · C / 1000``, C the step's J/m, what R* minimises.
+
+Every component is kept, so a dataset can be re-weighted without recollecting.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Literal
+
+from pydantic import BaseModel, ConfigDict, Field, ValidationError
+
+from rstar_exec.dictionary.located_errors import located
+from rstar_exec.errors import InputError
+from rstar_exec.yamlio import load_file
+
+DEFAULT_REWARD_FILE = Path(__file__).parent / "data" / "reward.yaml"
+
+_W = Field(ge=0.0, le=1e6, allow_inf_nan=False)
+
+
+class RewardConfig(BaseModel):
+    """The reward weights (frozen, strict)."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True, strict=True)
+
+    version: Literal[1] = Field(description="format version of the reward file")
+    label: float = _W
+    tilt: float = _W
+    tilt_scale_deg: float = Field(gt=0.0, le=90.0, allow_inf_nan=False)
+    tilt_threshold_deg: float = Field(ge=0.0, le=90.0, allow_inf_nan=False)
+    switch_per_kj: float = _W
+    progress_per_m: float = _W
+    roughness_s_per_m: float = _W
+    energy_per_kj_per_m: float = _W
+
+
+def load_reward_config(path: Path | str | None = None) -> RewardConfig:
+    """Read a reward file (``reward:`` mapping) through the YAML door.
+
+    Raises:
+        InputError: located diagnostics for every problem of the file.
+    """
+    p = Path(path) if path is not None else DEFAULT_REWARD_FILE
+    doc = load_file(p)
+    data = doc.data
+    if not isinstance(data, dict) or set(data) != {"reward"}:
+        raise InputError([doc.diagnostic((), "schema", "the file must hold one 'reward:' mapping")])
+    try:
+        return RewardConfig.model_validate(data["reward"])
+    except ValidationError as exc:
+        raise InputError(located(doc, exc, prefix=("reward",))) from None
+
+
+@dataclass(frozen=True, slots=True)
+class StepFacts:
+    """What one unit step did, as the reward needs it."""
+
+    label: int
+    pitch_deg: float
+    roll_deg: float
+    transition_j: float
+    progress_m: float
+    lateral_speed: float
+    vertical_speed: float
+    cost_j_per_m: float
+
+
+COMPONENTS = ("label", "tilt", "switch", "progress", "roughness", "energy")
+"""The reward's components, in the order :func:`reward_components` returns them."""
+
+
+def _tilt(theta_deg: float, cfg: RewardConfig) -> float:
+    a = abs(theta_deg)
+    if a <= cfg.tilt_threshold_deg:
+        return 0.0
+    return math.expm1(min(a / cfg.tilt_scale_deg, 700.0))
+
+
+def reward_components(step: StepFacts, cfg: RewardConfig) -> tuple[float, ...]:
+    """Return the six weighted components (see :data:`COMPONENTS`); the reward is their sum."""
+    if step.label not in (-1, 0, 1):
+        raise ValueError(f"label must be -1, 0 or +1, got {step.label!r}")
+    return (
+        cfg.label * step.label,
+        -cfg.tilt * (_tilt(step.pitch_deg, cfg) + _tilt(step.roll_deg, cfg)),
+        -cfg.switch_per_kj * step.transition_j / 1000.0,
+        cfg.progress_per_m * step.progress_m,
+        -cfg.roughness_s_per_m * math.hypot(step.lateral_speed, step.vertical_speed),
+        -cfg.energy_per_kj_per_m * step.cost_j_per_m / 1000.0,
+    )
+
+
+def reward(step: StepFacts, cfg: RewardConfig) -> float:
+    """Return the step's reward: the sum of :func:`reward_components`."""
+    return math.fsum(reward_components(step, cfg))
