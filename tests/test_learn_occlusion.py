@@ -146,3 +146,14 @@ def test_zero_variance_components_and_the_mixture_density():
     dens = g.density(grid)[:, 0]
     assert float(np.trapezoid(dens, grid)) == pytest.approx(1.0, abs=1e-6)
     assert float(np.trapezoid(dens * grid, grid)) == pytest.approx(1.0, abs=1e-6)
+
+
+def test_packed_descent_equals_the_general_descent_on_known_rows():
+    rng = np.random.default_rng(5)
+    X = rng.normal(size=(1500, 4))
+    X[:, 2] = X[:, 0] - X[:, 1] + 0.1 * rng.normal(size=1500)
+    model = fit_conditional(X, 2, n_trees=6, bins=12, max_depth=5, min_samples_leaf=5, seed=1)
+    Q = rng.normal(size=(40, 4))
+    general = model.probabilities(Q)
+    for row, expected in zip(Q, general, strict=True):
+        np.testing.assert_allclose(model.probability_known(row), expected, atol=1e-12)

@@ -80,12 +80,83 @@ def _flatten(sk_tree: Any, columns: np.ndarray, bins: int) -> FlatTree:
 
 
 @dataclass(frozen=True)
+class PackedForest:
+    """All trees of a forest in padded ``(T, max_nodes)`` arrays, for a vectorised descent."""
+
+    feature: np.ndarray
+    threshold: np.ndarray
+    left: np.ndarray
+    right: np.ndarray
+    hist: np.ndarray  # (T, max_nodes, bins)
+    depth: int
+
+    @classmethod
+    def pack(cls, trees: tuple[FlatTree, ...]) -> PackedForest:
+        """Stack the trees; padding nodes are leaves with an empty histogram."""
+        n = max(t.feature.size for t in trees)
+        bins = trees[0].hist.shape[1]
+
+        def pad(a: np.ndarray, fill: float) -> np.ndarray:
+            return np.concatenate([a, np.full(n - a.size, fill, dtype=a.dtype)])
+
+        feature = np.stack([pad(t.feature, -1) for t in trees])
+        hist = np.zeros((len(trees), n, bins))
+        for k, t in enumerate(trees):
+            hist[k, : t.hist.shape[0]] = t.hist
+        depth = max(_depth(t) for t in trees)
+        return cls(
+            feature,
+            np.stack([pad(t.threshold, 0.0) for t in trees]),
+            np.stack([pad(t.left, 0) for t in trees]),
+            np.stack([pad(t.right, 0) for t in trees]),
+            hist,
+            depth,
+        )
+
+    def conditional(self, x: np.ndarray) -> np.ndarray:
+        """Mean leaf histogram over the trees for one fully known row ``x`` (no NaN)."""
+        t = np.arange(self.feature.shape[0])
+        node = np.zeros(t.size, dtype=np.intp)
+        for _ in range(self.depth):
+            f = self.feature[t, node]
+            inner = f >= 0
+            go_left = x[np.where(inner, f, 0)] <= self.threshold[t, node]
+            node = np.where(inner, np.where(go_left, self.left[t, node], self.right[t, node]), node)
+        return np.asarray(self.hist[t, node].mean(axis=0))
+
+
+def _depth(tree: FlatTree) -> int:
+    depth, frontier = 0, [0]
+    while frontier:
+        nxt = [c for n in frontier if tree.feature[n] >= 0 for c in (tree.left[n], tree.right[n])]
+        if not nxt:
+            break
+        depth, frontier = depth + 1, [int(c) for c in nxt]
+    return depth
+
+
+@dataclass(frozen=True)
 class FeatureConditional:
     """``p(x_i | x_J)`` for one feature: its trees and the histogram grid of ``x_i``."""
 
     feature: int
     edges: np.ndarray  # (bins + 1,) over the training range of x_i
     trees: tuple[FlatTree, ...]
+
+    @property
+    def packed(self) -> PackedForest:
+        """The trees packed for the fast descent (built on first use, then kept)."""
+        cached = self.__dict__.get("_packed")
+        if cached is None:
+            cached = PackedForest.pack(self.trees)
+            object.__setattr__(self, "_packed", cached)
+        return cached
+
+    def probability_known(self, x: np.ndarray) -> np.ndarray:
+        """The conditional histogram for one row with no missing value (the Gibbs sweep)."""
+        p = self.packed.conditional(x)
+        total = p.sum()
+        return p / total if total > 0 else np.full(self.bins, 1.0 / self.bins)
 
     @property
     def bins(self) -> int:

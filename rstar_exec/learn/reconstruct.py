@@ -73,11 +73,10 @@ def gibbs_reconstruct(
         m = models[i]
         state[i] = m.centres[int(np.argmax(m.probabilities(start)[0]))]
     kept = np.empty((samples, state.size))
-    row = state[None, :]
     for sweep in range(burn_in + samples):
         for i in missing:
             m = models[i]
-            state[i] = _draw(m.probabilities(row)[0], m, rng)
+            state[i] = _draw(m.probability_known(state), m, rng)
         if sweep >= burn_in:
             kept[sweep - burn_in] = state
     return GibbsResult(kept, kept.mean(axis=0), missing)
