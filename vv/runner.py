@@ -17,6 +17,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from rstar_exec.errors import ConfigError
 from rstar_exec.sim.noise import NoiseLevel
 from rstar_exec.sim.scenario import Scenario
 from vv.bounds import BoundResult, evaluate_bounds
@@ -125,7 +126,13 @@ def _run_local(tasks: Sequence[Task], workers: int, progress: Progress) -> list[
 
 
 def _run_dask(tasks: Sequence[Task], address: str, progress: Progress) -> list[list[ChunkSummary]]:
-    from distributed import Client
+    try:  # the [dask] extra: only --scheduler needs it, so only here is it imported
+        from distributed import Client
+    except ImportError as exc:
+        raise ConfigError(
+            "--scheduler needs Dask's distributed package, which is not installed: "
+            "pip install 'rstar-exec[dask]'"
+        ) from exc
 
     with Client(address, set_as_default=False, timeout="10s") as client:
         futures = client.map(run_task, list(tasks), pure=False)
