@@ -54,26 +54,29 @@ def show_command(dictionary_path: str | None, fmt: str) -> int:
     "out_dir",
     type=click.Path(file_okay=False),
     default=None,
-    help="Write dictionary.schema.json and sequence.schema.json here "
-    "(default: print both as one JSON object).",
+    help="Write dictionary.schema.json, dictionary-listing.schema.json and "
+    "sequence.schema.json here (default: print all three as one JSON object).",
 )
 def schema_command(dictionary_path: str | None, out_dir: str | None) -> int:
-    """Export JSON Schemas of the dictionary format and of the sequence format."""
+    """Export JSON Schemas (draft 2020-12) of the dictionary and sequence formats.
+
+    dictionary.schema.json checks a dictionary file; dictionary-listing.schema.json the
+    output of `rstar dictionary show --format json`; sequence.schema.json a sequence
+    written against this dictionary (types, ranges, enums, hazards, the pin).
+    """
     from rstar_exec.dictionary import load_dictionary
     from rstar_exec.dictionary.schema import dictionary_schema, sequence_schema
 
     dictionary = load_dictionary(dictionary_path)
     schemas = {
         "dictionary.schema.json": dictionary_schema(),
+        "dictionary-listing.schema.json": dictionary_schema(listing=True),
         "sequence.schema.json": sequence_schema(dictionary),
     }
     if out_dir is None:
         click.echo(
             json.dumps(
-                {
-                    "dictionary": schemas["dictionary.schema.json"],
-                    "sequence": schemas["sequence.schema.json"],
-                },
+                {name.removesuffix(".schema.json"): schema for name, schema in schemas.items()},
                 indent=2,
             )
         )

@@ -38,13 +38,14 @@ def test_show_json_is_the_canonical_content(capsys: pytest.CaptureFixture[str]) 
     assert body == D.model_dump(mode="json")
 
 
-def test_schema_out_writes_both(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+def test_schema_out_writes_all_three(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     code, out, _ = _run(["dictionary", "schema", "--out", str(tmp_path / "s")], capsys)
     assert code == 0
     dschema = json.loads((tmp_path / "s" / "dictionary.schema.json").read_text())
     sschema = json.loads((tmp_path / "s" / "sequence.schema.json").read_text())
     assert out.split() == [
         str(tmp_path / "s" / "dictionary.schema.json"),
+        str(tmp_path / "s" / "dictionary-listing.schema.json"),
         str(tmp_path / "s" / "sequence.schema.json"),
     ]
     assert {"name", "version", "constants", "commands"} <= set(dschema["required"])
@@ -57,15 +58,16 @@ def test_schema_out_writes_both(tmp_path: Path, capsys: pytest.CaptureFixture[st
     assert traverse_args["distance_m"]["minimum"] == 0.01
     assert traverse_args["distance_m"]["maximum"] == 100.0
     assert "lambda" in defs["RSTAR_SET_PARAMS_Args"]["properties"]  # the alias, not a_lambda
-    items = sschema["properties"]["commands"]["items"]
-    assert items["discriminator"]["propertyName"] == "cmd"
-    assert "ack_hazard" in defs["RSTAR_RESET_BOUNDS"]["properties"]
+    command = defs[sschema["properties"]["commands"]["items"]["$ref"].split("/")[-1]]
+    assert "discriminator" not in command  # OpenAPI's keyword: JSON Schema validators ignore it
+    assert [b["if"]["properties"]["cmd"]["const"] for b in command["allOf"]] == list(D.commands)
+    assert "ack_hazard" in defs["RSTAR_RESET_BOUNDS"]["required"]
     assert "ack_hazard" not in defs["STOP"]["properties"]
 
 
 def test_schema_stdout(capsys: pytest.CaptureFixture[str]) -> None:
     code, out, _ = _run(["dictionary", "schema"], capsys)
-    assert code == 0 and set(json.loads(out)) == {"dictionary", "sequence"}
+    assert code == 0 and set(json.loads(out)) == {"dictionary", "dictionary-listing", "sequence"}
 
 
 def test_schema_out_onto_a_file_fails_cleanly(
