@@ -1,6 +1,6 @@
 """µs per scalar ``RStar.update`` (4 and 100 modes) against a plain-dict implementation.
 
-The baseline is the same equations (rstar.md steps 1-5) written the obvious way with
+The baseline is the same equations (docs/algorithms.md steps 1-5) written the obvious way with
 dicts and ``min(key=...)``, run in the same process on the same cost stream; the ratio
 ``RStar / plain`` is the figure (aim <= 1). Run: ``python benchmarks/bench_policy_scalar.py``.
 """
@@ -28,7 +28,7 @@ def plain_agent(bounds: dict[str, float], reference: str) -> dict:
 
 
 def plain_update(st: dict, cost: float) -> str:
-    """rstar.md steps 1-5 with dicts (eq. 17, 19, 11, 18, 16 and the tie-breaks)."""
+    """docs/algorithms.md steps 1-5 with dicts (eq. 17, 19, 11, 18, 16 and the tie-breaks)."""
     q, lb, a, ref = st["q"], st["lb"], st["a"], st["ref"]
     alpha, delta, lam, rho = CFG.alpha, CFG.delta, CFG.lam, CFG.rho
     dev = cost - lb[a]

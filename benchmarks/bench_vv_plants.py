@@ -1,6 +1,6 @@
 """Surrogate vs PyBullet on the same scenario: J/m and speed of each mode's unit primitive.
 
-Both plants read the same scenario file (ARCHITECTURE.md), so the V&V harness can run a
+Both plants read the same scenario file (docs/architecture.md), so the V&V harness can run a
 campaign on the surrogate thousands of times and on PyBullet a handful; this prints how
 far apart they are, mode by mode, on firm ground: the calibration the surrogate's
 figures (the graph's nominal C-bar) would need to stand for the physics robot.

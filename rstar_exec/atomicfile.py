@@ -2,7 +2,7 @@
 
 One implementation for every writer (state, reports, schemas, DOT files): a temporary file
 in the same directory, flush, ``os.fsync``, ``os.replace``, then fsync the directory so
-the rename itself survives a power cut (STYLE.md, "Files that must survive a crash").
+the rename itself survives a power cut (docs/architecture.md, "Design rules the code follows").
 """
 
 from __future__ import annotations

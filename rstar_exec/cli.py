@@ -1,6 +1,6 @@
 """The ``rstar`` command line: parses, calls the layers, prints, sets the exit code.
 
-Exit codes are part of the contract (ARCHITECTURE.md): 0 success, 1 invalid input or a
+Exit codes are part of the contract (docs/architecture.md): 0 success, 1 invalid input or a
 violated bound, 2 usage error, 3 a sol that ended in a fault / safe stop, 4 an internal
 error (a bug; the message says so, never a traceback). Sub-commands live in the
 ``cli_*`` modules beside this one, one per verb; they keep heavy imports (matplotlib,

@@ -1,4 +1,4 @@
-"""The dictionary's R* parameter limits keep the latch property that rstar.md promises."""
+"""The dictionary's R* parameter limits keep the latch property that docs/algorithms.md promises."""
 
 from __future__ import annotations
 
@@ -16,7 +16,7 @@ def _alpha_max() -> float:
 
 @pytest.mark.parametrize("reference", ["DRIVE", "INCHWORM", "SCULL", "WALK"])
 def test_in_band_costs_keep_the_latch_at_the_largest_uplinkable_alpha(reference: str) -> None:
-    # rstar.md: under costs within delta of the bounds the reference is kept forever. With
+    # docs/algorithms.md: under costs within delta of the bounds the reference is kept forever. With
     # alpha > 0.5, q(a') underflows to exactly 0 and a cheaper mode wins the tie (the
     # policy tests pin that); the dictionary's cap is what makes the property hold on board.
     k = load_dictionary().constants

@@ -115,3 +115,14 @@ def test_the_readme_quick_start_commands_are_the_ones_ci_and_users_run() -> None
     assert len(readme.splitlines()) < 220, (
         "the README keeps to the essentials; detail goes to docs/"
     )
+
+
+def test_no_source_file_points_at_the_engineers_briefing() -> None:
+    # Code, data and scripts too: comments cite docs/ pages, never paths outside the repo.
+    strict = re.compile(r"\.\./shared|shared/(reference|seeds)")
+    sources = [ROOT / "pyproject.toml", ROOT / ".ci" / "run"]
+    for folder in ("rstar_exec", "vv", "tests", "benchmarks", "sequences"):
+        sources += [p for p in (ROOT / folder).rglob("*") if p.suffix in {".py", ".yaml"}]
+    me = Path(__file__).resolve()
+    hits = [str(p.relative_to(ROOT)) for p in sources if p != me and strict.search(p.read_text())]
+    assert not hits, f"files pointing outside the repository: {hits}"

@@ -1,4 +1,4 @@
-"""Golden R* traces computed by hand from rstar.md (the arithmetic is in the comments).
+"""Golden R* traces computed by hand from docs/algorithms.md (the arithmetic is in the comments).
 
 All numbers are dyadic fractions, so every float below is exact and compared with ==.
 Unless a test says otherwise: α = 0.5, δ = 1, λ = 4, ρ = 0.5 and

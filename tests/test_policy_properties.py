@@ -1,4 +1,4 @@
-"""Hypothesis properties of R* from rstar.md, and a stateful test against a tiny model."""
+"""Hypothesis properties of R* from docs/algorithms.md, and a stateful test against a tiny model."""
 
 from __future__ import annotations
 
@@ -44,7 +44,7 @@ def agents(draw: st.DrawFn, cfg: st.SearchStrategy[RStarConfig] = configs) -> RS
 def model_step(
     q: dict, lb: dict, a: str, ref: str, cfg: RStarConfig, cost: float, order: tuple[str, ...]
 ) -> str:
-    """rstar.md steps 1-5, written plainly: the model the implementation is held to."""
+    """docs/algorithms.md steps 1-5, written plainly: the model the implementation is held to."""
     dev = cost - lb[a]
     c = {m: (-cfg.lam if m == ref else 0.0) for m in order}
     c[a] = dev if abs(dev) > cfg.delta else 0.0

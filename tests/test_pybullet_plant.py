@@ -130,7 +130,7 @@ def test_driving_is_by_far_the_cheapest(costs) -> None:
 
 
 def test_cost_ordering_is_the_papers(costs) -> None:
-    # seed 002 / robosimian.md on firm ground: driving cheapest, walking dearest,
+    # seed 002 / docs/robot.md on firm ground: driving cheapest, walking dearest,
     # inch-worming and sculling in between (their order between them is not stated)
     j = {m: c[0] for m, c in costs.items()}
     assert j["DRIVE"] < j["INCHWORM"] < j["WALK"], j
@@ -201,7 +201,7 @@ def test_rope_pull_drags_a_driving_robot_back_and_rstar_switches() -> None:
     cost = out.energy_j / max(out.distance_m, k.xi_min_m)
     # the pulled drive step costs more than every limb mode's best case but walking's ...
     assert bounds["INCHWORM"] < cost and bounds["SCULL"] < cost
-    # ... so eq. 16 leaves DRIVE for the active mode with the lowest C-bar (rstar.md ties)
+    # ... so eq. 16 leaves DRIVE for the active mode with the lowest C-bar (docs/algorithms.md ties)
     active = [m for m in GRAPH.modes if m != "DRIVE" and bounds[m] <= cost]
     assert agent.update(cost) == min(active, key=bounds.__getitem__) == "SCULL"
 
@@ -243,7 +243,7 @@ def test_energy_converges_when_the_time_step_halves() -> None:
 
 
 def test_inchworming_keeps_progressing_under_a_pull_that_drags_driving_back() -> None:
-    # robosimian.md / seed 002: one wheel pair always holds; driving wheels are back-driven
+    # docs/robot.md / seed 002: one wheel pair always holds; driving wheels are back-driven
     sc = load_scenario("slip-rope")
     slips = (sc.slips[0].model_copy(update={"at_m": 0.0, "duration_s": 6.0}),)
     pulled = sc.model_copy(update={"slips": slips})

@@ -49,7 +49,7 @@ class PolicyEntry(_Strict):
 
 
 class Loop(_Strict):
-    """Figures of the traverse loop (rstar.md, "What the loop around it does")."""
+    """Figures of the traverse loop (docs/algorithms.md, "The loop around it")."""
 
     xi_min_m: Annotated[float, Field(gt=0.0, le=1.0, allow_inf_nan=False)] = 0.005
     max_steps_per_leg: Annotated[int, Field(ge=1, le=100_000)] = 2000

@@ -1,4 +1,4 @@
-"""The traverse loop of rstar.md ("What the loop around it does"), batched and scalar.
+"""The traverse loop of docs/algorithms.md, "The loop around it", batched and scalar.
 
 For each reference leg (a TRAVERSE of ``distance_m`` in ``mode``): while the distance
 travelled is short of the goal, run one unit primitive of the current mode, form

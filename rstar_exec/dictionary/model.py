@@ -245,7 +245,7 @@ PositiveFloat = Annotated[float, Field(gt=0.0, le=1e9, allow_inf_nan=False)]
 
 
 class Constants(_Strict):
-    """Constants shared by the executive and the checker (seed 002 symbols in rstar.md)."""
+    """Constants shared by the executive and the checker (symbols: docs/algorithms.md)."""
 
     xi_min_m: Annotated[float, Field(gt=0.0, le=1.0, allow_inf_nan=False)]
     no_progress_distance_m: Annotated[float, Field(gt=0.0, le=10.0, allow_inf_nan=False)]

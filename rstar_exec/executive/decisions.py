@@ -37,7 +37,7 @@ def unit_cost(energy_j: float, distance_m: float, xi_min_m: float) -> float:
     """Return the measured cost of a unit step, ``C = energy / max(ξ, ξ_min)`` (J/m).
 
     A step that made no progress, or went backwards, is charged over ``ξ_min`` so the cost
-    stays finite and positive (rstar.md, "What the loop around it does").
+    stays finite and positive (docs/algorithms.md, "The loop around it").
     """
     return energy_j / max(distance_m, xi_min_m)
 

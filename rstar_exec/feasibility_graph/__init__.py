@@ -20,7 +20,7 @@ from rstar_exec.feasibility_graph.loader import (
 from rstar_exec.feasibility_graph.model import N_JOINTS, Posture, Primitive
 from rstar_exec.feasibility_graph.planner import WEIGHTS, GraphPath
 
-Path = GraphPath  # the name interfaces.md gives the path value
+Path = GraphPath  # the name docs/feasibility-graph.md gives the path value
 
 __all__ = [
     "N_JOINTS",

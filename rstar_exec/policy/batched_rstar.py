@@ -153,7 +153,7 @@ class BatchedRStar:
 
     # -- the step ----------------------------------------------------------------------
     def _greedy(self, costs: np.ndarray, valid: np.ndarray | None) -> np.ndarray:
-        """Steps 1-5 of rstar.md for every replica; commits q and C̄ of valid replicas."""
+        """Steps 1-5 of docs/algorithms.md for every replica; commits q and C̄ of valid replicas."""
         cfg = self._config
         i = self._a
         n = self._n

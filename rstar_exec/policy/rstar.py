@@ -1,6 +1,6 @@
 """R* (p-R*, seed 002 Algorithm 1) and ε-R*, scalar form: the code that runs on board.
 
-The exact update and every tie-break are those of ``shared/reference/rstar.md``. The
+The exact update and every tie-break are those of ``docs/algorithms.md``. The
 per-step path (:meth:`RStar.update`) uses plain floats and lists only: no numpy, no
 validation of the configuration (done once at construction), no allocation beyond the
 returned name.

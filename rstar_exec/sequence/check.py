@@ -1,6 +1,6 @@
 """The whole static check of one sequence, from file to verdict and :class:`Plan`.
 
-Order (ARCHITECTURE.md): YAML door, dictionary types, pin and hazards, then the
+Order (docs/architecture.md): YAML door, dictionary types, pin and hazards, then the
 feasibility walk and the resource flight rules. Every problem found is reported; the
 checks that need every command typed (the walk, the budgets) are skipped when some
 entry already failed, since their figures would be wrong.

@@ -106,7 +106,7 @@ def _mobility(walk: _Walk, cmd: SequenceCommand) -> Diagnostic | None:
             "mode-unreachable",
             f"{cmd.name} in {mode}: its posture {stance} cannot be reached from {before}",
         )
-    # The executive takes whole unit steps until the goal is met (rstar.md, Algorithm 1).
+    # The executive takes whole unit steps until the goal is met (docs/algorithms.md, Algorithm 1).
     steps = math.ceil(distance / primitive.distance_m - 1e-9)
     walk.energy_j += steps * primitive.energy_j
     walk.duration_s += steps * primitive.duration_s

@@ -41,7 +41,7 @@ if TYPE_CHECKING:
     from rstar_exec.feasibility_graph import FeasibilityGraph
 
 MODES: tuple[str, ...] = ("DRIVE", "INCHWORM", "SCULL", "WALK")
-"""The mobility modes, in the policy's action order (interfaces.md)."""
+"""The mobility modes, in the policy's action order (docs/algorithms.md)."""
 
 SCENARIO_DIR = Path(__file__).with_name("scenarios")
 DEFAULT_SCENARIO = "flat"
@@ -141,7 +141,7 @@ class PlantNoise(_Strict):
 
 
 class Robot(_Strict):
-    """Figures of the robot the surrogate needs (robosimian.md)."""
+    """Figures of the robot the surrogate needs (docs/robot.md)."""
 
     weight_n: Annotated[float, Field(gt=0.0, le=1e5, allow_inf_nan=False)] = 1215.0
     climb_efficiency: Annotated[float, Field(gt=0.0, le=1.0, allow_inf_nan=False)] = 0.5

@@ -12,7 +12,7 @@ description: >-
   scull, walk) and the R* on-board mode selector of seed 002.
 
 constants:
-  xi_min_m: 0.005              # rstar.md: C = energy / max(xi, xi_min)
+  xi_min_m: 0.005              # docs/algorithms.md: C = energy / max(xi, xi_min)
   no_progress_distance_m: 0.05 # fault: less than this gained over no_progress_time_s
   no_progress_time_s: 120.0
   sol_energy_budget_j: 100000.0 # default sol budgets when a sequence states none (README)

@@ -3,7 +3,7 @@
 # Postures are nodes, primitives are edges. Joint targets: 32 values, limb by limb
 # FR, RR, RL, FL, joints 1-7 then the wheel slot 8 (0 in a posture), radians.
 # Symmetry for joints 1-7: FL = -FR and RR = -RL; RL = FR except in SCULL_STANCE, whose
-# rear limbs have their own crouch values (reference/robosimian.md).
+# rear limbs have their own crouch values (docs/robot.md).
 # Energies and C-bar are the PyBullet robot's, measured on firm ground (the line below says
 # when; re-run `python benchmarks/calibrate_pybullet.py --write` after a gait change); the
 # durations are the gaits' commanded times. A mobility primitive's energy_j is

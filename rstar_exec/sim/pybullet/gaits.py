@@ -3,7 +3,7 @@
 A :class:`Motion` is a list of phases; each phase interpolates the 28 limb joints from one
 configuration to another with a smooth-step profile and gives every wheel a mode (driven
 at a speed profile, held by its brake, or free to roll). One mobility primitive is one
-unit step (robosimian.md describes the recorded gaits; the simplifications are stated):
+unit step (docs/robot.md describes the recorded gaits; the simplifications are stated):
 
 - drive: limbs braked in the stance, wheels ramp up in 0.25 s, cruise, ramp down in
   0.24 s (right wheels negative, left positive), sized so one primitive rolls its unit
@@ -58,7 +58,7 @@ INCHWORM_STROKE_GAIN = 1.0  # straight strokes, steered wheels: no scrub to make
 INCHWORM_STEER_S = 0.25  # each steer of the rolling pair, in place (0.13 rad, <= 0.8 rad/s)
 WALK_LIFT_M = 0.06
 WALK_SWAY_M = 0.12  # lateral body sway away from the stepping side (reference: +-77 mm)
-INCHWORM_EXTENDED = (0.195, 1.739, -0.924, -0.442, 0.912, -1.467, 2.858)  # robosimian.md
+INCHWORM_EXTENDED = (0.195, 1.739, -0.924, -0.442, 0.912, -1.467, 2.858)  # docs/robot.md
 HOME = (0.262, 1.571, -0.524, -1.571, 1.571, -0.524, 1.571)
 
 

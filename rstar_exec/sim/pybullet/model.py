@@ -1,6 +1,6 @@
 """The RoboSimian-style robot, described in code: kinematics, masses, and its URDF.
 
-Facts from ``reference/robosimian.md``: a 46.66 kg torso (plus a 2.77 kg belly sled), four
+Facts from ``docs/robot.md``: a 46.66 kg torso (plus a 2.77 kg belly sled), four
 identical 7-DoF limbs of 18.65 kg mounted at (+-0.293, +-0.209) with mount yaws -15, +15,
 165 and 195 degrees, co-located joint pairs (j1/j2, j3/j4, j5/j6) with roll joints about
 the link's long axis and pitch joints across it, link offsets 0.3095, 0.3095, 0.2253,
@@ -28,7 +28,7 @@ from pathlib import Path
 from rstar_exec.atomicfile import write_atomic
 
 LIMBS: tuple[str, ...] = ("FR", "RR", "RL", "FL")
-"""Limb order of every 32-value joint vector (robosimian.md)."""
+"""Limb order of every 32-value joint vector (docs/robot.md)."""
 
 JOINTS_PER_LIMB = 8  # seven revolute joints and the wheel
 N_JOINTS = 32
@@ -251,7 +251,7 @@ def write_urdf(directory: str | Path | None = None) -> Path:
     """Write the URDF once per content, atomically, and return its path.
 
     The file name carries the text's hash, so processes that race write identical bytes
-    to a unique temporary file and ``os.replace`` it (pybullet-notes: a shared path raced).
+    to a unique temporary file and ``os.replace`` it (docs/robot.md: a shared path raced).
     """
     import hashlib
 

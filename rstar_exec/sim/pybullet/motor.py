@@ -1,7 +1,7 @@
 """PD torque control and the motor/energy model (pure numpy: no simulator in here).
 
 Every joint runs in ``TORQUE_CONTROL`` with this PD, so the torque integrated for energy
-is exactly the torque applied (pybullet-notes: the built-in motors' reported torques move
+is exactly the torque applied (docs/robot.md: the built-in motors' reported torques move
 with the solver settings).
 
 Motor model, per joint, a voltage-driven DC motor behind its gearbox: electrical power

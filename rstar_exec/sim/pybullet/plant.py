@@ -2,7 +2,7 @@
 
 One world per process and settings, built once and re-used: a new plant restores the
 saved start state (``restoreState``, microseconds) instead of reloading the model
-(pybullet-notes). Each ``execute`` runs one feasibility-graph edge as a real motion and
+(docs/robot.md). Each ``execute`` runs one feasibility-graph edge as a real motion and
 reports body displacement along +x (with the scenario's seeded odometry noise) and the
 electrical energy of the torques commanded (``motor.py``).
 """
@@ -116,7 +116,7 @@ class PybulletPlant:
 
         Restoring it resets joint and base states: a resumed run continues from the same
         pose and speeds, close to but not bit-identical with an uninterrupted one (the
-        contact solver's warm start is not in the snapshot; pybullet-notes).
+        contact solver's warm start is not in the snapshot; docs/robot.md).
         """
         return {
             "kind": "pybullet",

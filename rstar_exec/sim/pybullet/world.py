@@ -1,6 +1,6 @@
 """One PyBullet world: the ground, the robot, and the stepping loop with PD and metering.
 
-The world is built once per plant (one DIRECT client per process, pybullet-notes) and
+The world is built once per plant (one DIRECT client per process, docs/robot.md) and
 re-used across runs with ``saveState``/``restoreState``; motor commands are re-sent on
 every step anyway (torque commands last one step), so a restore loses nothing.
 
@@ -131,7 +131,7 @@ class PhysicsWorld:
             p.changeDynamics(
                 self.robot, link, rollingFriction=WHEEL_ROLLING_FRICTION, physicsClientId=c
             )
-        # the default velocity motors would fight the PD: switch them off (pybullet-notes)
+        # the default velocity motors would fight the PD: switch them off (docs/robot.md)
         p.setJointMotorControlArray(
             self.robot, self.joints, p.VELOCITY_CONTROL, forces=[0.0] * N_JOINTS, physicsClientId=c
         )

@@ -1,7 +1,7 @@
 # Firm, level ground all the way: every mode at the feasibility graph's nominal figures.
 scenario: flat
 description: >-
-  Firm, level ground (friction 0.8, robosimian.md). Every surface figure is a multiple of
+  Firm, level ground (friction 0.8, docs/robot.md). Every surface figure is a multiple of
   the feasibility graph's nominal one, so on this scenario each mode costs exactly its
   graph lower bound C-bar (J/m) and moves at its unit primitive's speed.
 length_m: 100.0

@@ -11,7 +11,7 @@ description: >-
   while pulled) and energy factor (its energy per step while pulled, as a multiple of
   nominal), both measured on the PyBullet robot. Wheels slip and the robot is dragged back
   when driving (negative), its back-driven wheel motors burning copper; inch-worming keeps
-  progressing because one wheel pair always holds (robosimian.md).
+  progressing because one wheel pair always holds (docs/robot.md).
 length_m: 3.0
 surfaces:
   firm:
