@@ -8,6 +8,7 @@ from pathlib import Path
 import click
 
 from rstar_exec.atomicfile import write_atomic
+from rstar_exec.cli_fprime import dictionary_export_command
 
 _DICT_OPTION = click.option(
     "--dictionary",
@@ -91,5 +92,8 @@ def schema_command(dictionary_path: str | None, out_dir: str | None) -> int:
         click.echo(str(target / name))
     return 0
 
+
+# `rstar dictionary export` (F Prime JSON) lives with the other F Prime verbs.
+dictionary_group.add_command(dictionary_export_command)
 
 COMMANDS: list[click.Command] = [dictionary_group]

@@ -84,12 +84,12 @@ def uplink_command(
     from rstar_exec.dictionary import load_dictionary
     from rstar_exec.executive import session
     from rstar_exec.feasibility_graph import load_graph
-    from rstar_exec.sequence import check_file
+    from rstar_exec.interop.fprime_check import check_path
     from rstar_exec.sim.scenario import load_scenario
 
     dictionary = load_dictionary()
     graph = load_graph()
-    result = check_file(sequence, dictionary, graph)
+    result = check_path(sequence, dictionary, graph)  # YAML, or F Prime .bin
     if not result.ok or result.plan is None:
         emit_diagnostics(result.diagnostics, err=True)
         click.echo(f"rstar uplink: {sequence} refused; nothing was executed", err=True)

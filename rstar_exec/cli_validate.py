@@ -47,7 +47,7 @@ def validate_command(
     from rstar_exec.cli import EXIT_INVALID, EXIT_OK, emit_diagnostics
     from rstar_exec.dictionary import load_dictionary
     from rstar_exec.feasibility_graph import load_graph
-    from rstar_exec.sequence import check_file
+    from rstar_exec.interop.fprime_check import check_path
 
     # A dictionary or graph that fails to load raises InputError: cli.main prints it, exit 1.
     dictionary = load_dictionary(dictionary_path)
@@ -55,7 +55,7 @@ def validate_command(
     diagnostics = []
     verdicts = []
     for path in sequences:
-        result = check_file(path, dictionary, graph)
+        result = check_path(path, dictionary, graph)  # YAML, or F Prime .bin
         diagnostics.extend(result.diagnostics)
         verdicts.append(_verdict(path, result))
     errors = sum(d.severity == "error" for d in diagnostics)
