@@ -75,6 +75,8 @@ def uplink_command(
 ) -> int:
     """Validate SEQUENCE, then run it as one sol on the robot.
 
+    SEQUENCE is a YAML sequence or an F Prime binary F.bin (with its companion F.bin.yaml).
+
     Writes OUT/events.jsonl and OUT/telemetry.csv as it goes, OUT/summary.json and
     OUT/energy_vs_distance.png at the end. Exit 0: sequence completed; 1: refused
     (invalid sequence, scenario or options: nothing moved, nothing written); 3: a fault

@@ -41,6 +41,7 @@ def validate_command(
 ) -> int:
     """Check SEQUENCES statically; exit 0 if every one is valid, 1 if any is not.
 
+    A SEQUENCE is YAML, or an F Prime binary F.bin (read with its companion F.bin.yaml).
     Every problem of every file is reported as path:line:col: error[RULE]: message
     (or a JSON list with --format json). Nothing is executed.
     """

@@ -396,3 +396,15 @@ def test_the_core_never_imports_fprime() -> None:
     )
     proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
     assert proc.returncode == 0, proc.stderr
+
+
+def test_the_companion_header_is_the_yaml_header() -> None:
+    from rstar_exec.interop.fprime_check import Companion
+    from rstar_exec.sequence.model import SequenceHeader
+
+    ours = dict(Companion.model_fields)
+    assert ours.pop("fprime_companion") and ours.pop("acks")
+    theirs = {k: v for k, v in SequenceHeader.model_fields.items() if k != "commands"}
+    assert list(ours) == list(theirs)
+    for name, field in ours.items():
+        assert repr(field) == repr(theirs[name]), name

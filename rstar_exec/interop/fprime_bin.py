@@ -138,7 +138,7 @@ def _check_frame(path: str, data: bytes, max_records: int) -> int:
     size, count, _base, _context = struct.unpack_from(HEADER_FORMAT, data, 0)
     present = len(data) - HEADER_SIZE
     if size != present:
-        if size > present:
+        if present < size <= MAX_FILE_BYTES:
             number, offset = _cut_at(data, len(data))
             raise _Refused(
                 _diag(

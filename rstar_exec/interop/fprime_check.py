@@ -68,7 +68,11 @@ class Ack(BaseModel):
 
 
 class Companion(BaseModel):
-    """What a binary sequence cannot carry: its header fields and hazard acknowledgements."""
+    """What a binary sequence cannot carry: its header fields and hazard acknowledgements.
+
+    The header fields repeat :class:`~rstar_exec.sequence.model.SequenceHeader`'s, type
+    for type (a test holds them equal), so a companion accepts what a YAML header does.
+    """
 
     model_config = ConfigDict(extra="forbid", frozen=True, strict=True)
 
@@ -195,6 +199,7 @@ def _document(
         commands.append(entry)
         positions[("commands", i)] = (1, rec.offset + 1)
         positions[("commands", i, "cmd")] = (1, rec.offset + 1)
+        positions[("commands", i, "args")] = (1, rec.offset + 1)
         for name, offset in rec.arg_offsets.items():
             positions[("commands", i, "args", name)] = (1, offset + 1)
     return Document(path, {**header, "commands": commands}, positions, {})
