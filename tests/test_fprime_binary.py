@@ -408,3 +408,60 @@ def test_the_companion_header_is_the_yaml_header() -> None:
     assert list(ours) == list(theirs)
     for name, field in ours.items():
         assert repr(field) == repr(theirs[name]), name
+
+
+@pytest.mark.parametrize(
+    ("body", "line"),
+    [
+        (b'{"event": "SEQUENCE_STARTED", "time_s": 0.0, "message": "x"}\nnot json\n', 2),
+        (b'{"event": "NO_SUCH_EVENT", "time_s": 0.0, "message": "x"}\n', 1),
+        (b'{"event": "FAULT", "time_s": -1, "message": "x"}\n', 1),
+        (b"[1, 2]\n", 1),
+        (b"[" * 100_000 + b"\n", 1),
+    ],
+    ids=["not-json", "unknown-event", "negative-time", "not-object", "deep"],
+)
+def test_events_export_refuses_what_is_not_our_log(
+    body: bytes, line: int, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    path = tmp_path / "events.jsonl"
+    path.write_bytes(body)
+    out = tmp_path / "event.log"
+    code, stdout, err = run(
+        ["events", "export", str(path), "--format", "fprime", "--out", str(out)], capsys
+    )
+    assert code == 1 and "Traceback" not in stdout + err
+    assert f"{path}:{line}:1: error[events-record]" in err
+    assert not out.exists()
+
+
+def test_sequence_export_refuses_an_invalid_sequence(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    seq = tmp_path / "bad.yaml"
+    seq.write_text(
+        "sequence: bad\nsol: 1\ndictionary: {name: robosimian, version: 1}\n"
+        "commands:\n  - {cmd: TRAVERSE, args: {distance_m: 500.0, mode: DRIVE}}\n"
+    )
+    out = tmp_path / "bad.seq"
+    code, stdout, err = run(
+        ["sequence", "export", str(seq), "--format", "fprime-seq", "--out", str(out)], capsys
+    )
+    assert code == 1 and "error[out-of-range]" in err and "nothing written" in err
+    assert not out.exists() and not (tmp_path / "bad.bin.yaml").exists()
+
+
+def test_sequence_export_to_stdout_is_one_line_per_command(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    code, stdout, err = run(["sequence", "export", str(SOL2), "--format", "fprime-seq"], capsys)
+    assert code == 0
+    commands = [x for x in stdout.splitlines() if not x.startswith(";")]
+    assert commands[0] == "R00:00:00 robosimian.executive.RSTAR_RESET_BOUNDS"
+    assert (
+        commands[1]
+        == "R00:00:00 robosimian.executive.RSTAR_SET_PARAMS 0.05, -1e+300, 600.0, -1e+300"
+    )
+    assert commands[-1] == 'R00:00:00 robosimian.executive.DOWNLINK ALL, 2, "rstar retune"'
+    assert len(commands) == len(shipped_plan(SOL2).commands)
+    assert "companion" in err  # hazardous: it says the acknowledgement needs --out

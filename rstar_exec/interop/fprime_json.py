@@ -39,7 +39,7 @@ def _num(x: float) -> str:
 def arg_annotation(wire: WireArg) -> str:
     """Return a parameter's annotation: description, range, units, optional, default."""
     arg: ArgDef = wire.arg
-    parts = [arg.description] if arg.description else []
+    parts = [arg.description.strip().rstrip(".")] if arg.description else []
     if arg.type in ("int", "float"):
         units = f" {arg.units}" if arg.units else ""
         parts.append(f"range [{_num(arg.min)}, {_num(arg.max)}]{units}")  # type: ignore[arg-type]
@@ -52,7 +52,7 @@ def arg_annotation(wire: WireArg) -> str:
 
 def command_annotation(cmd: Command) -> str:
     """Return a command's annotation: description, category, hazard, precondition."""
-    parts = [cmd.description.strip()] if cmd.description else []
+    parts = [cmd.description.strip().rstrip(".")] if cmd.description else []
     parts.append(f"category {cmd.category}")
     if cmd.hazardous:
         parts.append(
