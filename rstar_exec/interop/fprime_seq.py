@@ -29,7 +29,8 @@ def _literal(wire: WireArg, value: Any) -> str | None:
     if wire.fprime == "bool":
         return "true" if value else "false"
     if wire.enum is not None:
-        return str(value)
+        # the grammar reads TRUE/FALSE (any case) as booleans, never as a member name
+        return None if str(value).lower() in ("true", "false") else str(value)
     if wire.fprime == "string":
         text = str(value)
         # The grammar strips the quotes and unescapes nothing: a value holding both
