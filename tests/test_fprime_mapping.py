@@ -85,3 +85,61 @@ def test_an_enum_name_reused_with_other_members_gets_its_owner() -> None:
         wire_dictionary(load_dictionary_text(text))
     wd = wire_dictionary(load_dictionary_text(text.split("  C:")[0]))
     assert [e.qualified_name for e in wd.enums] == ["t.Mode", "t.Mode_B"]
+
+
+def _command_values(dictionary):  # noqa: ANN001, ANN202 - a Hypothesis strategy builder
+    from hypothesis import strategies as st
+
+    def values(name: str):  # noqa: ANN202
+        cmd = dictionary.commands[name]
+        fields = {}
+        for arg in cmd.args.values():
+            if arg.type == "float":
+                s = st.floats(arg.min, arg.max, allow_nan=False)
+                fields[arg.name] = st.none() | s if not arg.required and arg.default is None else s
+            elif arg.type == "int":
+                fields[arg.name] = st.integers(int(arg.min), int(arg.max))
+            elif arg.type == "bool":
+                fields[arg.name] = st.booleans()
+            elif arg.type == "enum":
+                fields[arg.name] = st.sampled_from(arg.values)
+            else:
+                fields[arg.name] = st.text(max_size=arg.max_length or 0).filter(
+                    lambda t, n=arg.max_length: len(t.encode()) <= n
+                )
+        return st.tuples(st.just(name), st.fixed_dictionaries(fields))
+
+    return st.sampled_from(sorted(dictionary.commands)).flatmap(values)
+
+
+def test_any_values_decode_bit_for_bit() -> None:
+    import struct
+
+    from fprime_wire import frame, record, value_bytes
+    from hypothesis import given, settings
+    from hypothesis import strategies as st
+
+    from rstar_exec.interop.fprime_bin import decode
+
+    d = load_dictionary()
+    wd = wire_dictionary(d)
+
+    @settings(max_examples=200)
+    @given(st.lists(_command_values(d), min_size=1, max_size=5))
+    def check(commands: list) -> None:
+        recs = [
+            record(d.commands[n].opcode, b"".join(value_bytes(w, v[w.name]) for w in wd.args[n]))
+            for n, v in commands
+        ]
+        records, diags = decode(frame(recs), "p.bin", d, wd)
+        assert diags == ()
+        for rec, (name, values) in zip(records, commands, strict=True):
+            assert rec.name == name
+            assert rec.args.keys() == {k for k, v in values.items() if v is not None}
+            for k, got in rec.args.items():
+                if isinstance(got, float):
+                    assert struct.pack(">d", got) == struct.pack(">d", values[k])
+                else:
+                    assert got == values[k] and type(got) is type(values[k])
+
+    check()
