@@ -465,3 +465,24 @@ def test_sequence_export_to_stdout_is_one_line_per_command(
     assert commands[-1] == 'R00:00:00 robosimian.executive.DOWNLINK ALL, 2, "rstar retune"'
     assert len(commands) == len(shipped_plan(SOL2).commands)
     assert "companion" in err  # hazardous: it says the acknowledgement needs --out
+
+
+def test_header_problems_are_located_in_the_companion(
+    sol2: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    side = sol2.with_name(sol2.name + ".yaml")
+    text = side.read_text()
+    sha = text.split("sha256: ")[1][:64]
+    side.write_text(
+        text.replace(sha, "ab" * 32).replace("start_posture: STOWED", "start_posture: FLYING")
+    )
+    lines = side.read_text().splitlines()
+    diags = diags_of(sol2, capsys)
+    got = {d["rule"]: (d["path"], d["line"]) for d in diags}
+    assert got == {
+        "dictionary-pin": (str(side), 1 + next(i for i, x in enumerate(lines) if "sha256" in x)),
+        "start-posture-unknown": (
+            str(side),
+            1 + next(i for i, x in enumerate(lines) if "FLYING" in x),
+        ),
+    }

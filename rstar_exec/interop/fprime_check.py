@@ -47,6 +47,7 @@ _SOL_IN_NAME = re.compile(r"^sol-(\d{1,6})(?:[-_.]|$)")
 # Header fields of the synthetic document are placed on "line 0", one column each, so a
 # diagnostic about one of them can be pointed back at the companion (or the file).
 _HEADER_SLOTS: tuple[tuple[str, ...], ...] = (
+    ("dictionary",),
     ("dictionary", "name"),
     ("dictionary", "version"),
     ("dictionary", "sha256"),
