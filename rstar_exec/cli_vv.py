@@ -1,15 +1,62 @@
 """`rstar vv run CAMPAIGN`: Monte-Carlo V&V of the traverse loop, with a report.
 
-Exit 0 when every bound holds (an expected failure demonstrated counts as holding), 1 when
-a bound is violated or the campaign is refused (located diagnostics, nothing written).
+Exit 0 when every bound holds (an expected failure demonstrated counts as holding); 1 when
+a bound is violated, or nothing was run: the campaign is refused (located diagnostics),
+``--out`` already exists, the Dask scheduler cannot be reached, no worker joined it within
+``--wait-workers`` seconds, or its workers run other package versions; 2 for a usage
+error (e.g. a ``--scheduler`` that is not a Dask address). Nothing is written unless the
+campaign ran.
 """
 
 from __future__ import annotations
 
-import os
 import time
+from pathlib import Path
 
 import click
+
+
+def _scheduler_address(ctx: click.Context, param: click.Parameter, value: str | None) -> str | None:
+    if value is None:
+        return None
+    from vv.runner import check_scheduler_address
+
+    try:
+        return check_scheduler_address(value)
+    except ValueError as exc:
+        raise click.BadParameter(str(exc), ctx=ctx, param=param) from None
+
+
+def _default_out(name: str) -> Path:
+    """Return the first free of vv-out/NAME, vv-out/NAME-2, ... (never an existing path)."""
+    base = Path("vv-out") / name
+    k = 1
+    while (candidate := base if k == 1 else base.with_name(f"{name}-{k}")).exists() or (
+        candidate.is_symlink()
+    ):
+        k += 1
+    return candidate
+
+
+def _verdict_line(b) -> str:  # noqa: ANN001 - a vv.bounds.BoundResult (heavy import)
+    from vv.bounds import figure_name, figure_unit
+    from vv.page import plain
+
+    bad = sum(v.violating_runs for v in b.cells)
+    runs = sum(v.runs for v in b.cells)
+    line = (
+        f"{b.status:>16}  {b.bound.name} ({b.bound.kind}, expect {b.bound.expect}): "
+        f"{bad:,} of {runs:,} runs violate it"
+    )
+    worst = [v.worst for v in b.cells if v.worst is not None]
+    unit = figure_unit(b.bound)
+    if worst and unit:
+        value = max(worst)
+        if b.bound.kind == "envelope" and value <= 0:
+            line += f"; every run stayed inside, the closest {plain(-value, unit)} from its edge"
+        else:
+            line += f"; {figure_name(b.bound)} {plain(value, unit)}"
+    return line
 
 
 @click.group(name="vv")
@@ -35,7 +82,17 @@ def vv() -> None:
     "--scheduler",
     metavar="ADDRESS",
     default=None,
+    callback=_scheduler_address,
     help="Run on the Dask cluster whose scheduler is at ADDRESS (tcp://host:port).",
+)
+@click.option(
+    "--wait-workers",
+    "wait_workers",
+    type=click.FloatRange(0.1, 3600.0),
+    default=30.0,
+    show_default=True,
+    metavar="SECONDS",
+    help="With --scheduler: how long to wait for a first worker before giving up.",
 )
 @click.option(
     "--plant",
@@ -47,9 +104,10 @@ def vv() -> None:
 @click.option(
     "--out",
     "out_dir",
-    type=click.Path(file_okay=False),
+    type=click.Path(),
     default=None,
-    help="Report directory (default: vv-out/<campaign name>).",
+    help="Report directory, created fresh: an existing path is refused "
+    "(default: vv-out/<campaign name>, or <name>-2, -3, ... if taken).",
 )
 @click.option("--quiet", is_flag=True, help="No progress bar.")
 def run(
@@ -57,6 +115,7 @@ def run(
     runs: int | None,
     workers: int | None,
     scheduler: str | None,
+    wait_workers: float,
     plant: str | None,
     out_dir: str | None,
     quiet: bool,
@@ -66,7 +125,7 @@ def run(
     Writes report.json, report.html and the PNGs, and prints the bound verdicts.
     """
     from vv.campaign import MAX_TRAVERSES, load_campaign
-    from vv.report import write_report
+    from vv.report import refuse_existing, write_report
     from vv.runner import run_campaign, stderr_progress
 
     loaded = load_campaign(campaign)  # InputError -> located diagnostics, exit 1
@@ -75,9 +134,10 @@ def run(
         raise click.UsageError(f"--runs {runs} x {cells} cells exceeds {MAX_TRAVERSES:,} traverses")
     if scheduler is not None and workers is not None:
         raise click.UsageError("--workers applies to local processes; not with --scheduler")
-    out = out_dir or f"vv-out/{loaded.campaign.campaign}"
-    if os.path.exists(out) and not os.path.isdir(out):
-        raise click.UsageError(f"--out {out} exists and is not a directory")
+    given = click.get_current_context().get_parameter_source("wait_workers")
+    if scheduler is None and given == click.core.ParameterSource.COMMANDLINE:
+        raise click.UsageError("--wait-workers applies to --scheduler only")
+    out = refuse_existing(out_dir) if out_dir else _default_out(loaded.campaign.campaign)
     started = time.perf_counter()
     try:
         result = run_campaign(
@@ -87,6 +147,7 @@ def run(
             scheduler=scheduler,
             plant=plant,
             progress=None if quiet else stderr_progress,
+            wait_workers_s=wait_workers,
         )
     except OSError as exc:
         if scheduler is not None:
@@ -103,12 +164,7 @@ def run(
         err=True,
     )
     for b in result.bounds:
-        worst = [v.worst for v in b.cells if v.worst is not None]
-        bad = sum(v.violating_runs for v in b.cells)
-        click.echo(
-            f"{b.status:>16}  {b.bound.name} ({b.bound.kind}, expect {b.bound.expect}):"
-            f" {bad} violating runs" + (f", worst {max(worst):.4g}" if worst else "")
-        )
+        click.echo(_verdict_line(b))
     click.echo(f"report: {written[-1]}")
     return 0 if result.passed else 1
 

@@ -31,6 +31,8 @@ def _metrics(final_e, completed, leave, ret, final_d) -> RunMetrics:
         leave_m=np.array(leave, dtype=float),
         return_m=np.array(ret, dtype=float),
         mode_distance_m=np.zeros((n, 4)),
+        seen_cost_sum=z,
+        seen_costs=np.zeros(n, dtype=np.int64),
     )
 
 
@@ -53,7 +55,8 @@ def _summary(cell: int, m: RunMetrics, excess=None) -> ChunkSummary:
     ex = {"env": np.array(excess if excess is not None else [-1.0] * len(m.runs))}
     de = {"env": np.full(len(m.runs), -1.0)}
     g = (np.zeros(2), np.zeros(2))
-    return ChunkSummary(cell, m, ex, de, g, g)
+    out = {"env": np.maximum(ex["env"], de["env"]) > 0}
+    return ChunkSummary(cell, m, ex, de, out, g, g)
 
 
 def test_envelope_lines_by_hand() -> None:
@@ -90,6 +93,7 @@ def test_verdicts_of_every_kind() -> None:
         s.excess["env-fail"] = s.excess["env"]
         s.deficit["env-fail"] = s.deficit["env"]
         s.excess["not-shown"] = s.excess["env"]
+        s.outside["env-fail"] = s.outside["not-shown"] = s.outside["env"]
         s.deficit["not-shown"] = s.deficit["env"]
         assert s.cell == i
     verdict = {r.bound.name: r for r in evaluate_bounds(c, cells, summaries)}
@@ -142,3 +146,44 @@ def test_summarise_checks_the_stated_energy_and_samples_the_grid_by_hand() -> No
     assert [t["run"] for t in s.samples] == [0]
     assert s.samples[0]["d"] == [0.0, 0.5, 1.0]  # the idle repeat is dropped
     assert s.worst["total"]["run"] == 0 and s.worst["total"]["value"] == 50.0
+
+
+def test_noise_free_r_star_on_a_margin_0_envelope_holds_despite_round_off() -> None:
+    # R* driving without noise spends 29.6 J/m x d, the envelope's lower line, up to float
+    # round-off (1.8e-15 J here): inside the stated tolerance, so the bound holds.
+    from vv.campaign import load_campaign
+    from vv.runner import run_campaign
+
+    smoke = load_campaign("ci-smoke")
+    tight = Bound(
+        name="tight", kind="envelope", policies=["rstar"], noise_levels=["none"], margin_j=0.0
+    )
+    c = smoke.campaign.model_copy(update={"bounds": (tight,)})
+    result = run_campaign(smoke.model_copy(update={"campaign": c}), runs=20, workers=1)
+    (verdict,) = result.bounds
+    worst = verdict.cells[0].worst
+    assert worst is not None and 0.0 < worst < 1e-12  # the round-off is really there
+    assert verdict.status == "holds" and verdict.cells[0].violating_runs == 0
+
+
+def test_an_excess_of_a_micro_joule_still_violates() -> None:
+    from vv.loop import BatchResult
+    from vv.summary import summarise
+
+    m = _metrics([0.0, 0.0, 0.0], [True] * 3, [NAN] * 3, [NAN] * 3, [1.0] * 3)
+    d = np.array([[0.0] * 3, [0.5] * 3, [1.0] * 3])
+    upper = 45.0 * d  # the envelope's upper line, margin 0
+    e = upper.copy()
+    e[1, 0] += 1e-6  # run 0: a real excess of 1e-6 J
+    e[2, 1] = e[2, 1] * (1.0 + 4e-16)  # run 1: one ulp of round-off
+    e[:, 2] = 12.0 * d[:, 2] - 1e-6  # run 2: 1e-6 J under the lower line
+    env = Bound(name="env", kind="envelope", policies=["a"], energy="total")
+    s = summarise(0, BatchResult(m, d, e, e), [env], 12.0, 45.0, np.array([0.0, 1.0]), 0)
+    assert s.outside["env"].tolist() == [True, False, True]
+    c = _campaign([env, Bound(name="fe", kind="final-energy", policies=["a"], max_j=45.0)])
+    s.metrics.final_energy_j[:] = [45.0 + 1e-6, 45.0 * (1 + 4e-16), 45.0]
+    verdict = {
+        r.bound.name: r for r in evaluate_bounds(c, [(c.policies[0], c.noise_levels[0])], [s])
+    }
+    assert verdict["env"].status == "violated" and verdict["env"].cells[0].violating_runs == 2
+    assert verdict["fe"].cells[0].violating_runs == 1 and verdict["fe"].cells[0].worst_run == 0

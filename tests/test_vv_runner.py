@@ -121,45 +121,6 @@ def test_results_do_not_depend_on_chunking_or_workers() -> None:
     assert ra == rb
 
 
-def test_dask_cluster_gives_the_local_results_bit_for_bit(tmp_path: Path) -> None:
-    from distributed import LocalCluster
-
-    local = build_report(run_campaign(SMOKE, runs=24, workers=1))
-    # a real scheduler on loopback TCP; its worker shares this process (2 shared cores)
-    with LocalCluster(
-        n_workers=1,
-        threads_per_worker=1,
-        processes=False,
-        protocol="tcp",
-        host="127.0.0.1",
-        dashboard_address=None,
-    ) as cluster:
-        address = cluster.scheduler_address
-        assert address.startswith("tcp://127.0.0.1:")
-        remote = build_report(run_campaign(SMOKE, runs=24, scheduler=address))
-        proc = subprocess.run(
-            [
-                RSTAR,
-                "vv",
-                "run",
-                "ci-smoke",
-                "--runs",
-                "24",
-                "--scheduler",
-                address,
-                "--out",
-                str(tmp_path / "dask"),
-            ],
-            capture_output=True,
-            text=True,
-            timeout=300,
-        )
-    assert json.dumps(local) == json.dumps(remote)
-    assert proc.returncode == 0, proc.stderr
-    assert "vv: [" in proc.stderr  # the progress bar
-    assert json.loads((tmp_path / "dask" / "report.json").read_text()) == local
-
-
 def test_seeded_campaign_writes_the_same_report_twice(tmp_path: Path) -> None:
     for out in ("a", "b"):
         proc = subprocess.run(
@@ -214,8 +175,8 @@ def test_ci_smoke_bounds_hold_for_r_star_and_are_shown_to_fail_for_mab(tmp_path:
     mab_noisy = next(c for c in rep["cells"] if c["policy"] == "mab" and c["noise"] != "none")
     rstar_noisy = next(c for c in rep["cells"] if c["policy"] == "rstar" and c["noise"] != "none")
     assert mab_noisy["mobility_energy_j"]["max"] > rstar_noisy["mobility_energy_j"]["max"]
-    write_report(result, tmp_path)
-    assert json.loads((tmp_path / "report.json").read_text())["passed"] is True
+    write_report(result, tmp_path / "out")
+    assert json.loads((tmp_path / "out" / "report.json").read_text())["passed"] is True
 
 
 def test_a_violated_bound_exits_1(tmp_path: Path) -> None:

@@ -70,6 +70,10 @@ class RunMetrics:
     leave_m: np.ndarray  # distance of the first switch away from a leg's reference
     return_m: np.ndarray  # distance of the first return to it after that
     mode_distance_m: np.ndarray  # (n, M) distance made in each mode
+    # The costs handed to the policy's update (after noise; dropouts excluded), J/m:
+    # their sum and their count, so a report can show what the policy saw.
+    seen_cost_sum: np.ndarray
+    seen_costs: np.ndarray
 
 
 @dataclass(frozen=True, slots=True)
@@ -134,6 +138,8 @@ def traverse_batch(
     leave = np.full(n, np.nan)
     back = np.full(n, np.nan)
     mode_dist = np.zeros((n, len(MODES)))
+    seen_sum = np.zeros(n)
+    seen = np.zeros(n, dtype=np.int64)
     rows = np.arange(n)
     tr_d, tr_e, tr_m = [d.copy()], [energy.copy()], [mob.copy()]
 
@@ -182,6 +188,8 @@ def traverse_batch(
             cost = out.energy_j / np.maximum(xi, loop.xi_min_m)  # NaN in: no measurement
             noisy, valid = perturb(level, cost, noise.draw(active), d)
             valid &= active
+            seen_sum = np.where(valid, seen_sum + noisy, seen_sum)
+            seen += valid
             nxt = np.asarray(policy.update(noisy, valid), dtype=np.int64)
             steps += active
             leg_steps += active
@@ -217,6 +225,8 @@ def traverse_batch(
         leave_m=leave,
         return_m=back,
         mode_distance_m=mode_dist,
+        seen_cost_sum=seen_sum,
+        seen_costs=seen,
     )
     return BatchResult(metrics, np.array(tr_d), np.array(tr_e), np.array(tr_m))
 
@@ -252,7 +262,7 @@ def traverse_scalar_traced(
     cols: list[tuple] = [
         _scalar_run(campaign, scenario, graph, matrix, entry, level, int(i), plant) for i in runs
     ]
-    arr = list(zip(*cols, strict=True)) if cols else [()] * 13
+    arr = list(zip(*cols, strict=True)) if cols else [()] * 15
     metrics = RunMetrics(
         runs=np.asarray(runs, dtype=np.int64),
         final_energy_j=np.array(arr[0], dtype=float),
@@ -267,6 +277,8 @@ def traverse_scalar_traced(
         leave_m=np.array(arr[9], dtype=float),
         return_m=np.array(arr[10], dtype=float),
         mode_distance_m=np.array(arr[11], dtype=float).reshape(-1, len(MODES)),
+        seen_cost_sum=np.array(arr[13], dtype=float),
+        seen_costs=np.array(arr[14], dtype=np.int64),
     )
     traces = list(arr[12])
     length = max((len(t) for t in traces), default=1)
@@ -313,6 +325,7 @@ def _scalar_run(
     alive, stalled, fault = True, False, 0
     leave = back = math.nan
     mode_dist = dict.fromkeys(MODES, 0.0)
+    seen_sum, seen = 0.0, 0
     trace = [(0.0, 0.0, 0.0)]
 
     def go(to: str) -> None:
@@ -348,6 +361,9 @@ def _scalar_run(
                 mob += out.energy_j
             cost = out.energy_j / max(xi, loop.xi_min_m) if math.isfinite(xi) else math.nan
             noisy = perturb_scalar(level, cost, noise.draw(), d)
+            if noisy is not None:
+                seen_sum += noisy
+                seen += 1
             nxt = policy.update(noisy) if noisy is not None else policy.action
             steps += 1
             leg_steps += 1
@@ -379,4 +395,6 @@ def _scalar_run(
         back,
         [mode_dist[m] for m in MODES],
         trace,
+        seen_sum,
+        seen,
     )

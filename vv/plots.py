@@ -12,7 +12,14 @@ from typing import Any
 import matplotlib
 
 matplotlib.use("Agg")  # before pyplot: never look for a display
+import matplotlib.lines  # noqa: E402
+import matplotlib.patches  # noqa: E402
 import matplotlib.pyplot as plt  # noqa: E402
+from matplotlib.ticker import StrMethodFormatter  # noqa: E402
+
+from vv.page import plain  # noqa: E402
+
+THOUSANDS = StrMethodFormatter("{x:,.0f}")  # axis figures as 17,500, never 1.75e4
 
 _COLOURS = (
     "tab:red",
@@ -41,54 +48,114 @@ def _colour(report: dict, label: str) -> str:
     return _COLOURS[labels.index(label) % len(_COLOURS)]
 
 
+def _far_end(report: dict, key: str) -> float:
+    """Return the longest distance any plotted trace reaches (traces overshoot the goal)."""
+    far = report["grid_m"][-1]
+    for cell in report["cells"]:
+        for t in (*cell["samples"], *cell["worst"].values()):
+            far = max(far, max((x for x in t["d"] if x is not None), default=far))
+    return far
+
+
+def envelope_labels(c_lo: float, c_hi: float) -> list[tuple[str, float]]:
+    """Return the envelope's lines as (legend label, J/m): one line when both levels agree."""
+    if c_lo == c_hi:
+        return [(f"cost level of the reference mode: {c_lo:,.4g} J/m", c_lo)]
+    return [
+        (f"envelope, cheapest reference mode: {c_lo:,.4g} J/m", c_lo),
+        (f"envelope, dearest reference mode: {c_hi:,.4g} J/m", c_hi),
+    ]
+
+
 def energy_vs_distance(report: dict, energy: str) -> bytes:
     """Energy vs distance, one panel per noise level (Fig. 8: no noise left, noise right).
 
     Thin lines: sample runs; thick: the worst case over all runs at each distance;
-    dashed: the envelope spanned by the reference modes' cost levels.
+    black: the envelope spanned by the reference modes' cost levels, drawn over the whole
+    distance the traces cover. Panels in rows of two, 1,280 px wide, one legend for all.
     """
     levels = [n["name"] for n in report["noise_levels"]]
+    ncols = 1 if len(levels) == 1 else 2
+    nrows = -(-len(levels) // ncols)
     fig, axes = plt.subplots(
-        1, len(levels), figsize=(5.2 * len(levels), 4.2), squeeze=False, sharey=True
+        nrows,
+        ncols,
+        figsize=(12.8 if ncols == 2 else 9.0, 3.9 * nrows + 1.1),
+        squeeze=False,
+        sharey=True,
+        sharex=True,
     )
     key = "m" if energy == "mobility" else "e"
     grid = report["grid_m"]
-    for ax, level in zip(axes[0], levels, strict=True):
+    env = report["envelope"]
+    far = _far_end(report, key)
+    handles: dict[str, Any] = {}
+    for k, ax in enumerate(axes.flat):
+        if k >= len(levels):
+            ax.set_visible(False)
+            continue
+        level = levels[k]
         for cell in (c for c in report["cells"] if c["noise"] == level):
             colour = _colour(report, cell["policy"])
             for s in cell["samples"]:
-                ax.plot(s["d"], s[key], color=colour, alpha=0.25, linewidth=0.6)
+                ax.plot(s["d"], s[key], color=colour, alpha=0.3, linewidth=0.7)
             worst = cell["grid"][f"{energy}_max_j"]
-            ax.plot(
+            (line,) = ax.plot(
                 grid,
                 [float("nan") if w is None else w for w in worst],
                 color=colour,
                 linewidth=2.2,
-                label=f"{cell['policy']}: worst case",
             )
-        env = report["envelope"]
-        ax.plot(
-            grid,
-            [env["c_lo_j_per_m"] * x for x in grid],
-            "k--",
-            linewidth=0.9,
-            label=f"{env['c_lo_j_per_m']:g} J/m",
-        )
-        ax.plot(
-            grid,
-            [env["c_hi_j_per_m"] * x for x in grid],
-            "k:",
-            linewidth=0.9,
-            label=f"{env['c_hi_j_per_m']:g} J/m",
-        )
-        ax.set_title(f"noise: {level}")
-        ax.set_xlabel("distance (m)")
+            handles.setdefault(f"{cell['policy']}: largest energy of any run", line)
+            handles.setdefault(
+                f"{cell['policy']}: sample runs",
+                matplotlib.lines.Line2D([], [], color=colour, alpha=0.5, linewidth=0.9),
+            )
+        for (label, level), style in zip(
+            envelope_labels(env["c_lo_j_per_m"], env["c_hi_j_per_m"]), ("k--", "k:"), strict=False
+        ):
+            (line,) = ax.plot([0.0, far], [0.0, level * far], style, linewidth=1.1)
+            handles.setdefault(label, line)
+        ax.set_title(f"noise: {level}", fontsize=11)
         ax.grid(alpha=0.3)
-    axes[0][0].set_ylabel(f"{energy} energy (J)")
-    axes[0][-1].legend(fontsize=7, loc="upper left")
-    fig.suptitle(f"{report['campaign']}: {energy} energy vs distance, {report['runs']} runs")
-    fig.tight_layout()
+        ax.tick_params(labelsize=10)
+        ax.yaxis.set_major_formatter(THOUSANDS)
+        ax.set_xlim(0.0, far * 1.02)
+        if k % ncols == 0:
+            ax.set_ylabel(f"{energy} energy (J)", fontsize=10)
+        if k + ncols >= len(levels):
+            ax.set_xlabel("distance (m)", fontsize=10)
+            ax.tick_params(labelbottom=True)
+    fig.legend(
+        list(handles.values()),
+        list(handles),
+        loc="lower center",
+        ncol=min(3, len(handles)),
+        fontsize=10,
+        frameon=False,
+    )
+    fig.suptitle(
+        f"{report['campaign']}: {energy} energy vs distance, {report['runs']:,} runs per cell",
+        fontsize=12,
+    )
+    rows_of_legend = -(-len(handles) // min(3, len(handles)))
+    fig.tight_layout(rect=(0.0, 0.03 * rows_of_legend + 0.01, 1.0, 1.0))
     return _png(fig)
+
+
+def _box_legend(ax: Any, box: str) -> None:
+    """Say what a box plot's parts are: matplotlib's median line and mean triangle."""
+    ax.legend(
+        handles=[
+            matplotlib.lines.Line2D([], [], color="tab:orange", label="median"),
+            matplotlib.lines.Line2D(
+                [], [], color="tab:green", marker="^", linestyle="none", label="mean"
+            ),
+            matplotlib.patches.Patch(facecolor="none", edgecolor="black", label=box),
+        ],
+        fontsize=8,
+        loc="upper right",
+    )
 
 
 def final_energy(report: dict) -> bytes:
@@ -115,7 +182,9 @@ def final_energy(report: dict) -> bytes:
         patch.set_facecolor(_colour(report, c["policy"]))
         patch.set_alpha(0.5)
     ax.set_ylabel("total energy of a run (J)")
-    ax.set_title("final energy: box p5-p95, whiskers min-max, triangle mean")
+    ax.yaxis.set_major_formatter(THOUSANDS)
+    ax.set_title("final energy of each run")
+    _box_legend(ax, "box: 5th-95th percentile, whiskers: min-max")
     ax.tick_params(axis="x", labelsize=7)
     ax.grid(alpha=0.3, axis="y")
     fig.tight_layout()
@@ -152,7 +221,7 @@ def bounds_table(report: dict) -> bytes:
             v["policy"],
             v["noise"],
             str(v["violating_runs"]),
-            "" if v["worst"] is None else f"{v['worst']:.3g}",
+            "" if v["worst"] is None else plain(v["worst"], b["worst_unit"] or ""),
             b["status"],
         ]
         for b in report["bounds"]
@@ -196,8 +265,9 @@ def return_distance(report: dict) -> bytes:
         ]
         ax.bxp(stats, showmeans=True)
         ax.tick_params(axis="x", labelsize=7)
+        _box_legend(ax, "box: min-max")
     ax.set_ylabel("return distance (m)")
-    ax.set_title("leave the reference -> return to it (box: min-max, line: median)")
+    ax.set_title("distance from leaving the reference mode to returning to it")
     ax.grid(alpha=0.3, axis="y")
     fig.tight_layout()
     return _png(fig)

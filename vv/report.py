@@ -2,14 +2,13 @@
 
 ``build_report`` turns a :class:`~vv.runner.CampaignResult` into plain JSON types (NaN
 becomes null); it holds no wall-clock time, so a seeded campaign gives the same
-report.json byte for byte. ``write_report`` writes every file atomically (temp file,
-fsync, rename), so a crash leaves either the old file or the new one.
+report.json byte for byte. ``write_report`` creates the output folder fresh (an existing
+path is refused, never overwritten or followed) and writes every file atomically (temp
+file, fsync, rename), so a crash leaves only whole files.
 """
 
 from __future__ import annotations
 
-import base64
-import html
 import json
 import math
 import os
@@ -18,11 +17,15 @@ from pathlib import Path
 import numpy as np
 
 from rstar_exec.atomicfile import fsync_dir, write_atomic
+from rstar_exec.errors import RstarError
 from rstar_exec.sim.scenario import MODES
+from vv.bounds import explain, figure_name, figure_unit, tolerance_text
+from vv.page import render_html
 from vv.runner import CampaignResult
-from vv.summary import ChunkSummary
+from vv.summary import TOL_ABS_J, TOL_ABS_M, TOL_REL, ChunkSummary
+from vv.versions import report_versions
 
-REPORT_VERSION = 1
+REPORT_VERSION = 2
 
 
 def _f(x: float) -> float | None:
@@ -83,6 +86,9 @@ def _cell(entry_label: str, noise: str, s: ChunkSummary) -> dict:
         "returned_runs": int(returned.sum()),
         "leave_distance_m": _stats(m.leave_m[left]),
         "return_distance_m": _stats((m.return_m - m.leave_m)[returned]),
+        "seen_cost_j_per_m": _stats(
+            np.where(m.seen_costs > 0, m.seen_cost_sum / np.maximum(m.seen_costs, 1), np.nan)
+        ),
         "mode_distance_m": {
             mode: _stats(m.mode_distance_m[:, j])["mean"] for j, mode in enumerate(MODES)
         },
@@ -132,13 +138,18 @@ def build_report(result: CampaignResult) -> dict:
                 "max_j": b.bound.max_j,
                 "max_m": b.bound.max_m,
                 "status": b.status,
+                "explanation": explain(b.bound, result.c_lo, result.c_hi),
+                "worst_is": figure_name(b.bound),
+                "worst_unit": figure_unit(b.bound),
                 "cells": [
                     {
                         "policy": v.policy,
                         "noise": v.noise,
                         "runs": v.runs,
                         "violating_runs": v.violating_runs,
-                        "worst": _f(v.worst) if v.worst is not None else None,
+                        "worst": _f(v.worst)
+                        if v.worst is not None and figure_unit(b.bound)
+                        else None,
                         "worst_run": v.worst_run,
                     }
                     for v in b.cells
@@ -146,71 +157,58 @@ def build_report(result: CampaignResult) -> dict:
             }
             for b in result.bounds
         ],
+        "tolerance": {
+            "abs_j": TOL_ABS_J,
+            "abs_m": TOL_ABS_M,
+            "rel": TOL_REL,
+            "rule": tolerance_text(),
+        },
         "passed": result.passed,
+        "versions": report_versions(result.dask),
     }
 
 
-def _num(x: float | None) -> str:
-    return "" if x is None else f"{x:.4g}"
+class OutputExists(RstarError):
+    """The output folder already exists: reports never overwrite or merge into one."""
 
 
-def render_html(report: dict, pngs: dict[str, bytes]) -> str:
-    """Return a self-contained HTML page: tables and every PNG embedded as base64."""
-    esc = html.escape
-    rows = "".join(
-        f"<tr><td>{esc(b['name'])}</td><td>{esc(b['kind'])}</td><td>{esc(b['expect'])}</td>"
-        f"<td>{esc(v['policy'])}</td><td>{esc(v['noise'])}</td><td>{v['violating_runs']}"
-        f"/{v['runs']}</td><td>{_num(v['worst'])}</td>"
-        f"<td class='{esc(b['status'])}'>{esc(b['status'])}</td></tr>"
-        for b in report["bounds"]
-        for v in b["cells"]
-    )
-    cells = "".join(
-        f"<tr><td>{esc(c['policy'])}</td><td>{esc(c['noise'])}</td><td>{c['runs']}</td>"
-        f"<td>{c['final_energy_j']['mean']:.4g}</td><td>{c['final_energy_j']['max']:.4g}</td>"
-        f"<td>{c['mobility_energy_j']['max']:.4g}</td><td>{c['switches']['mean']:.3g}</td>"
-        f"<td>{c['switches']['max']:.0f}</td><td>{c['completed_runs']}</td>"
-        f"<td>{_num(c['return_distance_m']['mean'])}</td></tr>"
-        for c in report["cells"]
-    )
-    imgs = "".join(
-        f"<h3>{esc(name)}</h3><img alt='{esc(name)}' src='data:image/png;base64,"
-        f"{base64.b64encode(data).decode('ascii')}'/>"
-        for name, data in pngs.items()
-    )
-    verdict = "PASSED: every bound holds" if report["passed"] else "FAILED: a bound is violated"
-    legs = ", ".join(f"{leg['mode']} {leg['distance_m']:g} m" for leg in report["reference"])
-    return f"""<!DOCTYPE html>
-<html lang="en"><head><meta charset="utf-8"><title>V&amp;V: {esc(report["campaign"])}</title>
-<style>body{{font-family:sans-serif;margin:2em;max-width:1400px}}
-table{{border-collapse:collapse;margin:1em 0}}td,th{{border:1px solid #aaa;padding:3px 8px}}
-.holds{{background:#c8f0c8}}.demonstrated{{background:#c8e0f8}}
-.violated,.not-demonstrated{{background:#f8c8c8}}img{{max-width:100%}}</style></head><body>
-<h1>V&amp;V campaign {esc(report["campaign"])}: {verdict}</h1>
-<p>{esc(report["description"])}</p>
-<p>scenario <b>{esc(report["scenario"])}</b>; reference {esc(legs)}; {report["runs"]} runs per
-cell, master seed {report["master_seed"]}; envelope {report["envelope"]["c_lo_j_per_m"]:g} to
-{report["envelope"]["c_hi_j_per_m"]:g} J/m. Campaign file {esc(report["campaign_file"])}
-(sha256 {esc(report["campaign_sha256"])}).</p>
-<h2>Bounds</h2><table><tr><th>bound</th><th>kind</th><th>expect</th><th>policy</th>
-<th>noise</th><th>violating runs</th><th>worst</th><th>status</th></tr>{rows}</table>
-<h2>Cells</h2><table><tr><th>policy</th><th>noise</th><th>runs</th><th>mean E (J)</th>
-<th>max E (J)</th><th>max mobility E (J)</th><th>mean switches</th><th>max switches</th>
-<th>completed</th><th>mean return distance (m)</th></tr>{cells}</table>
-<h2>Figures</h2>{imgs}</body></html>
-"""
+def refuse_existing(out_dir: str | Path) -> Path:
+    """Return ``out_dir`` as a path if nothing (not even a dangling symlink) is there.
+
+    Raises:
+        OutputExists: the path exists; the message says to give a new ``--out``.
+    """
+    out = Path(out_dir)
+    if os.path.lexists(out):
+        raise OutputExists(
+            f"--out {out} already exists; give a new --out (an existing output is never "
+            f"overwritten)"
+        )
+    return out
 
 
 def write_report(result: CampaignResult, out_dir: str | Path) -> list[Path]:
-    """Render everything in memory first, then write report.json, the PNGs and report.html."""
+    """Render everything in memory first, then write report.json, the PNGs and report.html.
+
+    ``out_dir`` is created here, fresh (its parents as needed): an existing path, even a
+    symlink, is refused, so no file outside it is ever written through a link.
+
+    Raises:
+        OutputExists: ``out_dir`` exists (also when it appeared while the campaign ran).
+    """
     from vv.plots import FIGURES
 
+    out = refuse_existing(out_dir)
     report = build_report(result)
     text = json.dumps(report, indent=1, sort_keys=False, allow_nan=False) + "\n"
     pngs = {name: draw(report) for name, draw in FIGURES.items()}
     page = render_html(report, pngs)
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    try:
+        out.mkdir(mode=0o755)  # exclusive: fails if anything appeared at that name
+    except FileExistsError:
+        refuse_existing(out)
+        raise
     written = []
     for name, data in [
         ("report.json", text.encode()),

@@ -14,15 +14,18 @@ import sys
 from collections.abc import Callable, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
+from rstar_exec.errors import RstarError
 from rstar_exec.sim.noise import NoiseLevel
 from rstar_exec.sim.scenario import Scenario
 from vv.bounds import BoundResult, evaluate_bounds
 from vv.campaign import Campaign, LoadedCampaign, PolicyEntry
 from vv.loop import initial_lower_bounds, traverse_batch, traverse_scalar_traced
 from vv.summary import ChunkSummary, envelope_levels, merge, summarise
+from vv.versions import mismatches, package_versions
 from vv.worlds import chunk_worlds, shipped_graph
 
 Progress = Callable[[int, int], None]
@@ -51,6 +54,7 @@ class CampaignResult:
     c_lo: float
     c_hi: float
     grid: np.ndarray
+    dask: bool = False  # run on a Dask cluster (its versions go into the report)
 
     @property
     def passed(self) -> bool:
@@ -124,10 +128,60 @@ def _run_local(tasks: Sequence[Task], workers: int, progress: Progress) -> list[
     return [o for o in out if o is not None]
 
 
-def _run_dask(tasks: Sequence[Task], address: str, progress: Progress) -> list[list[ChunkSummary]]:
+DASK_SCHEMES = ("tcp", "tls", "ws", "wss", "ucx")  # distributed's comm backends, bar inproc
+
+
+class ClusterError(RstarError):
+    """The Dask cluster cannot run the campaign (no workers, version mismatch); nothing ran."""
+
+
+def check_scheduler_address(address: str) -> str:
+    """Return ``address`` if it is a Dask scheduler address ``[scheme://]host:port``.
+
+    Raises:
+        ValueError: a message naming what is wrong (e.g. an ``http://`` URL).
+    """
+    scheme, sep, location = address.partition("://")
+    if not sep:
+        scheme, location = "tcp", address
+    if scheme not in DASK_SCHEMES:
+        raise ValueError(
+            f"{address!r} is not a Dask scheduler address: the scheme must be one of "
+            f"{', '.join(DASK_SCHEMES)} (e.g. tcp://127.0.0.1:8786), not {scheme!r}"
+        )
+    host, colon, port = location.rpartition(":")
+    if not colon or not host or not port.isdigit() or not 0 < int(port) < 65536:
+        raise ValueError(
+            f"{address!r} is not a Dask scheduler address: give host:port, "
+            f"e.g. {scheme}://127.0.0.1:8786"
+        )
+    return address
+
+
+def _check_cluster(client: Any, address: str, wait_workers_s: float) -> None:
+    """Wait for a worker, then refuse workers whose package versions differ from ours."""
+    try:
+        client.wait_for_workers(1, timeout=wait_workers_s)
+    except TimeoutError:
+        raise ClusterError(
+            f"no workers joined scheduler {address} in {wait_workers_s:g} s; start "
+            f"one (dask worker {address}) or wait longer (--wait-workers); nothing was run"
+        ) from None
+    bad = mismatches(package_versions(), client.run(package_versions))
+    if bad:
+        raise ClusterError(
+            "Dask workers run other package versions than this client, so their "
+            "results would not be this machine's; nothing was run:\n  " + "\n  ".join(bad)
+        )
+
+
+def _run_dask(
+    tasks: Sequence[Task], address: str, progress: Progress, wait_workers_s: float
+) -> list[list[ChunkSummary]]:
     from distributed import Client
 
     with Client(address, set_as_default=False, timeout="10s") as client:
+        _check_cluster(client, address, wait_workers_s)
         futures = client.map(run_task, list(tasks), pure=False)
         out = []
         for done, fut in enumerate(futures, 1):  # in task order: merged in that order anyway
@@ -156,6 +210,7 @@ def run_campaign(
     plant: str | None = None,
     scalar: bool = False,
     progress: Progress | None = None,
+    wait_workers_s: float = 30.0,
 ) -> CampaignResult:
     """Run every cell of a loaded campaign and check its bounds.
 
@@ -167,6 +222,11 @@ def run_campaign(
         plant: override of the campaign's plant (a name of ``make_plant``).
         scalar: run the plain scalar loop even on the surrogate (same results, slower).
         progress: called with (tasks done, tasks in all) as tasks finish.
+        wait_workers_s: with ``scheduler``, how long to wait for a first worker.
+
+    Raises:
+        ClusterError: no worker joined in time, or workers' versions differ.
+        OSError: the scheduler cannot be reached.
     """
     campaign = loaded.campaign
     if runs is not None:
@@ -176,7 +236,7 @@ def run_campaign(
     tasks = plan(campaign, loaded.scenario, scalar)
     report = progress or (lambda done, total: None)
     if scheduler is not None:
-        parts = _run_dask(tasks, scheduler, report)
+        parts = _run_dask(tasks, scheduler, report, wait_workers_s)
     else:
         parts = _run_local(tasks, workers if workers is not None else (os.cpu_count() or 1), report)
     cells = cells_of(campaign)
@@ -186,5 +246,13 @@ def run_campaign(
     c_lo, c_hi = envelope_levels(campaign, initial_lower_bounds(campaign, graph))
     verdicts = evaluate_bounds(campaign, cells, merged)
     return CampaignResult(
-        loaded, campaign, cells, merged, verdicts, c_lo, c_hi, distance_grid(campaign)
+        loaded,
+        campaign,
+        cells,
+        merged,
+        verdicts,
+        c_lo,
+        c_hi,
+        distance_grid(campaign),
+        dask=scheduler is not None,
     )

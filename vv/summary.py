@@ -16,6 +16,19 @@ import numpy as np
 from vv.campaign import Bound, Campaign
 from vv.loop import BatchResult, RunMetrics
 
+# Bounds are compared with a stated tolerance so that float round-off (a noise-free run
+# on a margin-0 envelope misses it by ~1e-15 J) is not a violation, while any physical
+# excess (1e-6 J and up) still is: a figure violates its limit only when it exceeds it by
+# more than TOL_ABS (J or m) + TOL_REL x |limit|.
+TOL_ABS_J = 1e-9
+TOL_ABS_M = 1e-9
+TOL_REL = 1e-12
+
+
+def beyond(value: np.ndarray, limit: np.ndarray | float, tol_abs: float) -> np.ndarray:
+    """Tell, element-wise, whether ``value`` exceeds ``limit`` by more than the tolerance."""
+    return value - limit > tol_abs + TOL_REL * np.abs(limit)
+
 
 def envelope_levels(campaign: Campaign, lower_bounds: dict[str, float]) -> tuple[float, float]:
     """Return ``(c_lo, c_hi)``: the lowest and highest C-bar of the reference's modes."""
@@ -62,6 +75,7 @@ class ChunkSummary:
     metrics: RunMetrics
     excess: dict[str, np.ndarray]  # bound name -> (n,) max over the trace of E - upper
     deficit: dict[str, np.ndarray]  # bound name -> (n,) max of lower - E
+    outside: dict[str, np.ndarray]  # bound name -> (n,) left the envelope beyond tolerance
     grid_total: tuple[np.ndarray, np.ndarray]  # (max, min) over runs, (G,)
     grid_mobility: tuple[np.ndarray, np.ndarray]
     samples: list[dict] = field(default_factory=list)
@@ -80,7 +94,7 @@ def summarise(
     """Reduce one chunk's :class:`BatchResult`."""
     m = result.metrics
     d, e, mob = result.trace_d, result.trace_e, result.trace_m
-    excess, deficit = {}, {}
+    excess, deficit, outside = {}, {}, {}
     for b in bounds:
         if b.kind != "envelope":
             continue
@@ -88,6 +102,9 @@ def summarise(
         lower, upper = envelope_lines(b, c_lo, c_hi, d)
         excess[b.name] = (energy - upper).max(axis=0)
         deficit[b.name] = (lower - energy).max(axis=0)
+        # point by point, each against the tolerance at its own energy
+        out = beyond(energy, upper, TOL_ABS_J) | beyond(-energy, -lower, TOL_ABS_J)
+        outside[b.name] = out.any(axis=0)
     cum = np.maximum.accumulate(d, axis=0)
     gt, gm = _grid_energy(cum, e, grid), _grid_energy(cum, mob, grid)
     samples = [
@@ -109,6 +126,7 @@ def summarise(
             m,
             excess,
             deficit,
+            outside,
             (np.nanmax(gt, axis=1, initial=-np.inf), np.nanmin(gt, axis=1, initial=np.inf)),
             (np.nanmax(gm, axis=1, initial=-np.inf), np.nanmin(gm, axis=1, initial=np.inf)),
             samples,
@@ -127,6 +145,7 @@ def merge(parts: Sequence[ChunkSummary]) -> ChunkSummary:
     )
     excess = {k: np.concatenate([p.excess[k] for p in parts]) for k in first.excess}
     deficit = {k: np.concatenate([p.deficit[k] for p in parts]) for k in first.deficit}
+    outside = {k: np.concatenate([p.outside[k] for p in parts]) for k in first.outside}
     gt = (
         np.max([p.grid_total[0] for p in parts], axis=0),
         np.min([p.grid_total[1] for p in parts], axis=0),
@@ -143,4 +162,4 @@ def merge(parts: Sequence[ChunkSummary]) -> ChunkSummary:
             if p.worst[key]["value"] > best["value"]:  # strict: earlier run wins ties
                 best = p.worst[key]
         worst[key] = best
-    return ChunkSummary(first.cell, metrics, excess, deficit, gt, gm, samples, worst)
+    return ChunkSummary(first.cell, metrics, excess, deficit, outside, gt, gm, samples, worst)
