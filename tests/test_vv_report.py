@@ -162,3 +162,27 @@ def test_the_default_out_is_always_a_fresh_folder(tmp_path: Path) -> None:
     assert (taken / "report.json").read_text() == "theirs"
     for name in ("ci-smoke-2", "ci-smoke-3"):
         assert json.loads((tmp_path / "vv-out" / name / "report.json").read_text())["passed"]
+
+
+def test_energy_panels_are_titled_by_level_with_one_shared_legend(report: dict) -> None:
+    import matplotlib.pyplot as plt
+
+    from vv.plots import _far_end, energy_figure
+
+    fig = energy_figure(report, "mobility")
+    try:
+        shown = [ax for ax in fig.axes if ax.get_visible()]
+        assert [ax.get_title() for ax in shown] == [
+            f"noise: {n['name']}" for n in report["noise_levels"]
+        ]
+        assert all(ax.get_legend() is None for ax in shown)  # no per-panel legend
+        (legend,) = fig.legends
+        labels = [t.get_text() for t in legend.get_texts()]
+        assert len(labels) == len(set(labels))
+        assert "envelope, dearest reference mode: 2,640 J/m" in labels
+        far = _far_end(report, "m")
+        for ax in shown:  # the envelope lines run to the longest trace's end
+            ends = [line.get_xdata()[-1] for line in ax.get_lines() if line.get_color() == "k"]
+            assert ends and all(e == far for e in ends)
+    finally:
+        plt.close(fig)

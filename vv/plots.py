@@ -68,6 +68,11 @@ def envelope_labels(c_lo: float, c_hi: float) -> list[tuple[str, float]]:
 
 
 def energy_vs_distance(report: dict, energy: str) -> bytes:
+    """Return the PNG of :func:`energy_figure`."""
+    return _png(energy_figure(report, energy))
+
+
+def energy_figure(report: dict, energy: str) -> Any:
     """Energy vs distance, one panel per noise level (Fig. 8: no noise left, noise right).
 
     Thin lines: sample runs; thick: the worst case over all runs at each distance;
@@ -111,10 +116,10 @@ def energy_vs_distance(report: dict, energy: str) -> bytes:
                 f"{cell['policy']}: sample runs",
                 matplotlib.lines.Line2D([], [], color=colour, alpha=0.5, linewidth=0.9),
             )
-        for (label, level), style in zip(
+        for (label, slope), style in zip(
             envelope_labels(env["c_lo_j_per_m"], env["c_hi_j_per_m"]), ("k--", "k:"), strict=False
         ):
-            (line,) = ax.plot([0.0, far], [0.0, level * far], style, linewidth=1.1)
+            (line,) = ax.plot([0.0, far], [0.0, slope * far], style, linewidth=1.1)
             handles.setdefault(label, line)
         ax.set_title(f"noise: {level}", fontsize=11)
         ax.grid(alpha=0.3)
@@ -140,7 +145,7 @@ def energy_vs_distance(report: dict, energy: str) -> bytes:
     )
     rows_of_legend = -(-len(handles) // min(3, len(handles)))
     fig.tight_layout(rect=(0.0, 0.03 * rows_of_legend + 0.01, 1.0, 1.0))
-    return _png(fig)
+    return fig
 
 
 def _box_legend(ax: Any, box: str) -> None:
@@ -161,7 +166,7 @@ def _box_legend(ax: Any, box: str) -> None:
 def final_energy(report: dict) -> bytes:
     """Distribution of each run's total energy, per policy and noise level (box: p5-p95)."""
     cells = report["cells"]
-    fig, ax = plt.subplots(figsize=(max(5.0, 1.1 * len(cells) + 2), 4.2))
+    fig, ax = plt.subplots(figsize=(max(7.0, 1.1 * len(cells) + 2), 4.2))
     stats = []
     for c in cells:
         q = c["final_energy_j"]
@@ -194,7 +199,7 @@ def final_energy(report: dict) -> bytes:
 def mode_switches(report: dict) -> bytes:
     """Mode switches per run: mean (bar) and maximum (marker), per cell."""
     cells = report["cells"]
-    fig, ax = plt.subplots(figsize=(max(5.0, 1.1 * len(cells) + 2), 4.0))
+    fig, ax = plt.subplots(figsize=(max(7.0, 1.1 * len(cells) + 2), 4.0))
     xs = list(range(len(cells)))
     ax.bar(
         xs,
@@ -220,7 +225,7 @@ def bounds_table(report: dict) -> bytes:
             b["expect"],
             v["policy"],
             v["noise"],
-            str(v["violating_runs"]),
+            f"{v['violating_runs']:,} of {v['runs']:,}",
             "" if v["worst"] is None else plain(v["worst"], b["worst_unit"] or ""),
             b["status"],
         ]
@@ -231,7 +236,15 @@ def bounds_table(report: dict) -> bytes:
     ax.axis("off")
     table = ax.table(
         cellText=rows,
-        colLabels=["bound", "expect", "policy", "noise", "violating runs", "worst", "status"],
+        colLabels=[
+            "bound",
+            "expect",
+            "policy",
+            "noise",
+            "violating runs",
+            "worst figure",
+            "status",
+        ],
         cellLoc="left",
         bbox=[0.0, 0.0, 1.0, 1.0],
         colWidths=[0.32, 0.06, 0.12, 0.16, 0.1, 0.09, 0.15],
@@ -248,7 +261,7 @@ def bounds_table(report: dict) -> bytes:
 def return_distance(report: dict) -> bytes:
     """Distance from leaving the reference to returning to it, per policy (slip recovery)."""
     cells = [c for c in report["cells"] if c["return_distance_m"]["count"]]
-    fig, ax = plt.subplots(figsize=(max(5.0, 1.1 * len(cells) + 2), 4.0))
+    fig, ax = plt.subplots(figsize=(max(7.0, 1.1 * len(cells) + 2), 4.0))
     if cells:
         stats = [
             {
