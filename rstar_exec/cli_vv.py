@@ -12,8 +12,12 @@ from __future__ import annotations
 
 import time
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import click
+
+if TYPE_CHECKING:  # vv imports numpy: keep `rstar --help` fast
+    from vv.bounds import BoundResult
 
 
 def _scheduler_address(ctx: click.Context, param: click.Parameter, value: str | None) -> str | None:
@@ -38,7 +42,8 @@ def _default_out(name: str) -> Path:
     return candidate
 
 
-def _verdict_line(b) -> str:  # noqa: ANN001 - a vv.bounds.BoundResult (heavy import)
+def _verdict_line(b: BoundResult) -> str:
+    """Return a bound's verdict line: status, runs violating it, its figure with a unit."""
     from vv.bounds import figure_name, figure_unit
     from vv.page import plain
 

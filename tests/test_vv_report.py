@@ -159,6 +159,14 @@ def test_the_default_out_is_always_a_fresh_folder(tmp_path: Path) -> None:
     for _ in range(2):
         proc = subprocess.run(args, capture_output=True, text=True, timeout=300, cwd=tmp_path)
         assert proc.returncode == 0, proc.stderr
+    lines = proc.stdout.splitlines()
+    # verdicts with units and what the figure is, never a bare "worst -150"
+    assert (
+        "holds  rstar-inside-envelope (envelope, expect hold): 0 of 8 runs violate it; "
+        "every run stayed inside, the closest 150 J from its edge"
+    ) in lines[0]
+    assert lines[1].endswith("rstar-completes (completes, expect hold): 0 of 8 runs violate it")
+    assert "worst" not in proc.stdout
     assert (taken / "report.json").read_text() == "theirs"
     for name in ("ci-smoke-2", "ci-smoke-3"):
         assert json.loads((tmp_path / "vv-out" / name / "report.json").read_text())["passed"]
