@@ -194,3 +194,11 @@ def test_energy_panels_are_titled_by_level_with_one_shared_legend(report: dict) 
             assert ends and all(e == far for e in ends)
     finally:
         plt.close(fig)
+
+
+@pytest.mark.parametrize("name", ["noise-kinds", "slip-recovery", "fig8-noise"])
+def test_no_figure_of_a_shipped_campaign_is_wider_than_1280_px(name: str) -> None:
+    rep = build_report(run_campaign(load_campaign(name), runs=4, workers=1))
+    for fig, draw in FIGURES.items():
+        width, _ = _png_size(draw(rep))
+        assert width <= 1280, (fig, width)

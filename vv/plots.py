@@ -77,24 +77,29 @@ def energy_figure(report: dict, energy: str) -> Any:
 
     Thin lines: sample runs; thick: the worst case over all runs at each distance;
     black: the envelope spanned by the reference modes' cost levels, drawn over the whole
-    distance the traces cover. Panels in rows of two, 1,280 px wide, one legend for all.
+    distance the traces cover. Panels in rows of two, 1,280 px wide, and one legend below
+    them all: a colour per policy, then the line styles (so nine policies need 9 + 4
+    entries, not 2 x 9 + 2).
     """
     levels = [n["name"] for n in report["noise_levels"]]
     ncols = 1 if len(levels) == 1 else 2
     nrows = -(-len(levels) // ncols)
+    policies = [p["label"] for p in report["policies"]]
+    lines = envelope_labels(report["envelope"]["c_lo_j_per_m"], report["envelope"]["c_hi_j_per_m"])
+    legend_cols = 4 if ncols == 2 else 3
+    legend_rows = -(-(len(policies) + 2 + len(lines)) // legend_cols)
     fig, axes = plt.subplots(
         nrows,
         ncols,
-        figsize=(12.8 if ncols == 2 else 9.0, 3.9 * nrows + 1.1),
+        figsize=(12.8 if ncols == 2 else 9.6, 3.9 * nrows + 0.8 + 0.25 * legend_rows),
         squeeze=False,
         sharey=True,
         sharex=True,
+        layout="constrained",
     )
     key = "m" if energy == "mobility" else "e"
     grid = report["grid_m"]
-    env = report["envelope"]
     far = _far_end(report, key)
-    handles: dict[str, Any] = {}
     for k, ax in enumerate(axes.flat):
         if k >= len(levels):
             ax.set_visible(False)
@@ -105,22 +110,11 @@ def energy_figure(report: dict, energy: str) -> Any:
             for s in cell["samples"]:
                 ax.plot(s["d"], s[key], color=colour, alpha=0.3, linewidth=0.7)
             worst = cell["grid"][f"{energy}_max_j"]
-            (line,) = ax.plot(
-                grid,
-                [float("nan") if w is None else w for w in worst],
-                color=colour,
-                linewidth=2.2,
+            ax.plot(
+                grid, [float("nan") if w is None else w for w in worst], color=colour, linewidth=2.2
             )
-            handles.setdefault(f"{cell['policy']}: largest energy of any run", line)
-            handles.setdefault(
-                f"{cell['policy']}: sample runs",
-                matplotlib.lines.Line2D([], [], color=colour, alpha=0.5, linewidth=0.9),
-            )
-        for (label, slope), style in zip(
-            envelope_labels(env["c_lo_j_per_m"], env["c_hi_j_per_m"]), ("k--", "k:"), strict=False
-        ):
-            (line,) = ax.plot([0.0, far], [0.0, slope * far], style, linewidth=1.1)
-            handles.setdefault(label, line)
+        for (_, slope), style in zip(lines, ("k--", "k:"), strict=False):
+            ax.plot([0.0, far], [0.0, slope * far], style, linewidth=1.1)
         ax.set_title(f"noise: {level}", fontsize=11)
         ax.grid(alpha=0.3)
         ax.tick_params(labelsize=10)
@@ -131,20 +125,23 @@ def energy_figure(report: dict, energy: str) -> Any:
         if k + ncols >= len(levels):
             ax.set_xlabel("distance (m)", fontsize=10)
             ax.tick_params(labelbottom=True)
+    Line = matplotlib.lines.Line2D
+    handles = [Line([], [], color=_colour(report, p), linewidth=2.2, label=p) for p in policies]
+    handles += [
+        Line([], [], color="0.3", linewidth=2.2, label="thick: largest energy of any run"),
+        Line([], [], color="0.3", alpha=0.5, linewidth=0.8, label="thin: sample runs"),
+    ]
+    handles += [
+        Line([], [], color="k", linestyle=style, linewidth=1.1, label=label)
+        for (label, _), style in zip(lines, ("--", ":"), strict=False)
+    ]
     fig.legend(
-        list(handles.values()),
-        list(handles),
-        loc="lower center",
-        ncol=min(3, len(handles)),
-        fontsize=10,
-        frameon=False,
+        handles=handles, loc="outside lower center", ncol=legend_cols, fontsize=10, frameon=False
     )
     fig.suptitle(
         f"{report['campaign']}: {energy} energy vs distance, {report['runs']:,} runs per cell",
         fontsize=12,
     )
-    rows_of_legend = -(-len(handles) // min(3, len(handles)))
-    fig.tight_layout(rect=(0.0, 0.03 * rows_of_legend + 0.01, 1.0, 1.0))
     return fig
 
 
@@ -159,14 +156,14 @@ def _box_legend(ax: Any, box: str) -> None:
             matplotlib.patches.Patch(facecolor="none", edgecolor="black", label=box),
         ],
         fontsize=8,
-        loc="upper right",
+        loc="best",
     )
 
 
 def final_energy(report: dict) -> bytes:
     """Distribution of each run's total energy, per policy and noise level (box: p5-p95)."""
     cells = report["cells"]
-    fig, ax = plt.subplots(figsize=(max(7.0, 1.1 * len(cells) + 2), 4.2))
+    fig, ax = plt.subplots(figsize=(min(12.8, max(7.0, 1.1 * len(cells) + 2)), 4.2))
     stats = []
     for c in cells:
         q = c["final_energy_j"]
@@ -199,7 +196,7 @@ def final_energy(report: dict) -> bytes:
 def mode_switches(report: dict) -> bytes:
     """Mode switches per run: mean (bar) and maximum (marker), per cell."""
     cells = report["cells"]
-    fig, ax = plt.subplots(figsize=(max(7.0, 1.1 * len(cells) + 2), 4.0))
+    fig, ax = plt.subplots(figsize=(min(12.8, max(7.0, 1.1 * len(cells) + 2)), 4.0))
     xs = list(range(len(cells)))
     ax.bar(
         xs,
@@ -261,7 +258,7 @@ def bounds_table(report: dict) -> bytes:
 def return_distance(report: dict) -> bytes:
     """Distance from leaving the reference to returning to it, per policy (slip recovery)."""
     cells = [c for c in report["cells"] if c["return_distance_m"]["count"]]
-    fig, ax = plt.subplots(figsize=(max(7.0, 1.1 * len(cells) + 2), 4.0))
+    fig, ax = plt.subplots(figsize=(min(12.8, max(7.0, 1.1 * len(cells) + 2)), 4.0))
     if cells:
         stats = [
             {
