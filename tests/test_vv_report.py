@@ -202,3 +202,12 @@ def test_no_figure_of_a_shipped_campaign_is_wider_than_1280_px(name: str) -> Non
     for fig, draw in FIGURES.items():
         width, _ = _png_size(draw(rep))
         assert width <= 1280, (fig, width)
+
+
+def test_a_one_level_envelope_is_named_once_on_the_page(report: dict) -> None:
+    from vv.page import render_html
+
+    one = dict(report, envelope={"c_lo_j_per_m": 29.6, "c_hi_j_per_m": 29.6})
+    page = render_html(one, {})
+    assert "cost level, 29.6 J/m" in page and "29.6 J/m to 29.6 J/m" not in page
+    assert "from 29.6 J/m (cheapest reference mode) to 2,640 J/m" in render_html(report, {})

@@ -127,6 +127,13 @@ figcaption{color:#333;margin:0.3em 0}footer{margin-top:2em;border-top:1px solid 
 color:#444;font-size:90%;overflow-wrap:anywhere}code{overflow-wrap:anywhere}"""
 
 
+def _envelope(env: dict) -> str:
+    lo, hi = env["c_lo_j_per_m"], env["c_hi_j_per_m"]
+    if lo == hi:
+        return f"envelope: the reference mode's cost level, {plain(lo, 'J/m')}"
+    return f"envelope from {plain(lo, 'J/m')} (cheapest reference mode) to {plain(hi, 'J/m')}"
+
+
 def render_html(report: dict, pngs: dict[str, bytes]) -> str:
     """Return a self-contained HTML page: tables, sentences and every PNG inline (base64)."""
     esc = html.escape
@@ -149,7 +156,7 @@ def render_html(report: dict, pngs: dict[str, bytes]) -> str:
 <p>{esc(report["description"])}</p>
 <p>Plant <b>{esc(report["plant"])}</b>, scenario <b>{esc(report["scenario"])}</b>; reference
 {esc(legs)}; {plain(report["runs"])} runs per cell, master seed {report["master_seed"]};
-envelope from {plain(env["c_lo_j_per_m"], "J/m")} to {plain(env["c_hi_j_per_m"], "J/m")}.</p>
+{_envelope(env)}.</p>
 <h2>Bounds</h2><ul>{_bound_sentences(report)}</ul>
 <p>{esc(report["tolerance"]["rule"])}</p>
 <div class="scroll"><table><tr><th>bound</th><th>policy</th><th>noise</th>
