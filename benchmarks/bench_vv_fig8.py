@@ -13,6 +13,7 @@ Usage: python benchmarks/bench_vv_fig8.py [--runs N] [--scalar-runs M] [--worker
 from __future__ import annotations
 
 import argparse
+import os
 import tempfile
 import time
 
@@ -39,7 +40,7 @@ def main() -> None:
     t_run = time.perf_counter() - t0
     with tempfile.TemporaryDirectory() as out:
         t1 = time.perf_counter()
-        write_report(result, out)
+        write_report(result, os.path.join(out, "report"))  # a fresh folder, as vv run makes
         t_report = time.perf_counter() - t1
     total_runs = args.runs * len(cells)
     wall = t_run + t_report
