@@ -59,7 +59,7 @@ sys.modules['distributed'] = None
 from rstar_exec.errors import ConfigError
 from vv.runner import _run_dask
 try:
-    _run_dask([], 'tcp://127.0.0.1:1', lambda done, total: None)
+    _run_dask([], 'tcp://127.0.0.1:1', lambda done, total: None, 1.0)
 except ConfigError as exc:
     print(exc)
 """
