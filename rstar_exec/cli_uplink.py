@@ -77,8 +77,10 @@ def uplink_command(
 
     Writes OUT/events.jsonl and OUT/telemetry.csv as it goes, OUT/summary.json and
     OUT/energy_vs_distance.png at the end. Exit 0: sequence completed; 1: refused
-    (invalid sequence, scenario or options: nothing moved, nothing written); 3: a fault
-    stopped the robot in its safe posture (the rest of the sol skipped).
+    (invalid sequence, scenario, state or output folder, or another process using the
+    same --state/--out: nothing moved); 3: a fault stopped the robot in its safe posture
+    (the rest of the sol skipped), an output could not be written once the robot moved
+    included.
     """
     from rstar_exec.cli import EXIT_INVALID, emit_diagnostics
     from rstar_exec.dictionary import load_dictionary
@@ -105,47 +107,55 @@ def uplink_command(
             err=True,
         )
         return EXIT_INVALID
-    loaded = session.open_state(state_file, dictionary.sha256)
-    req = session.SolRequest(
-        sequence_sha256=session.file_sha256(Path(sequence)),
-        plant=plant,
-        scenario=scenario,
-        seed=seed,
-        out_dir=Path("."),
-        state_path=state_file,
-        plot=not no_plot,
-    )
-    ck = session.resumable_checkpoint(loaded, req)
-    if out_dir is not None:
-        out = Path(out_dir)
-    elif ck is not None and Path(ck.out_dir).is_dir():
-        out = Path(ck.out_dir)
-    else:
-        out = _fresh_out_dir(plan.sequence)
-    if ck is None and (out / session.EVENTS_FILE).exists():
-        click.echo(
-            f"rstar uplink: {out} already holds a run ({session.EVENTS_FILE}); "
-            f"give a new --out, or the same --state to resume",
-            err=True,
-        )
-        return EXIT_INVALID
     from dataclasses import replace
 
-    req = replace(req, out_dir=out)
-    click.echo(
-        f"rstar uplink: sol {plan.sol} '{plan.sequence}' on {plant}/{scenario} "
-        f"seed {seed} -> {out}",
-        err=True,
-    )
-    report = session.run_sol(
-        plan=plan,
-        dictionary=dictionary,
-        graph=graph,
-        request=req,
-        loaded=loaded,
-        make_plant=_plant_factory(plant, world, graph),
-        progress=session.stderr_progress(),
-    )
+    from rstar_exec.errors import RunRefused
+    from rstar_exec.filedoor import FileDoorError
+
+    try:
+        # The state is locked before it is read, and stays locked until this process
+        # ends: a second uplink on the same state is refused, never flies the same commands.
+        if state_file is not None:
+            session.lock_state(state_file)
+        loaded = session.open_state(state_file, dictionary.sha256)
+        req = session.SolRequest(
+            sequence_sha256=session.file_sha256(Path(sequence)),
+            plant=plant,
+            scenario=scenario,
+            seed=seed,
+            out_dir=Path("."),
+            state_path=state_file,
+            plot=not no_plot,
+        )
+        ck = session.resumable_checkpoint(loaded, req)
+        if out_dir is not None:
+            out = Path(out_dir)
+        elif ck is not None:
+            # Output paths never come from the state: the operator names the folder.
+            raise RunRefused(
+                f"the state holds an interrupted run of this sol writing to {ck.out_dir}; "
+                f"to resume it pass --out {ck.out_dir}"
+            )
+        else:
+            out = _fresh_out_dir(plan.sequence)
+        req = replace(req, out_dir=out)
+        click.echo(
+            f"rstar uplink: sol {plan.sol} '{plan.sequence}' on {plant}/{scenario} "
+            f"seed {seed} -> {out}",
+            err=True,
+        )
+        report = session.run_sol(
+            plan=plan,
+            dictionary=dictionary,
+            graph=graph,
+            request=req,
+            loaded=loaded,
+            make_plant=_plant_factory(plant, world, graph),
+            progress=session.stderr_progress(),
+        )
+    except (RunRefused, FileDoorError) as exc:
+        click.echo(f"rstar uplink: refused: {exc}; nothing was executed", err=True)
+        return EXIT_INVALID
     s = report.summary
     if report.resumed_at is not None:
         click.echo(f"\nresumed at command {report.resumed_at}", err=True)
@@ -157,6 +167,8 @@ def uplink_command(
         f"{s['commands_uplinked']} commands uplinked; outputs in {out}"
     )
     click.echo(line)
+    for problem in report.problems:
+        click.echo(f"io-failure: could not write {problem}", err=True)
     if s["fault"]:
         click.echo(
             f"fault: {s['fault']['kind']}: {s['fault']['message']}; robot in "

@@ -45,3 +45,15 @@ class StateError(RstarError, ValueError):
 
 class PlantError(RstarError, RuntimeError):
     """A plant could not be created or driven (not a fault of the robot: of the set-up)."""
+
+
+class RunRefused(RstarError):
+    """A run cannot start (state or output folder in use, unusable or foreign); nothing moved."""
+
+
+class OutputError(RstarError):
+    """An output (event log, telemetry, checkpoint, summary) could not be written.
+
+    Raised by a writer the first time it fails; after motion began the executive answers
+    it with an ``io-failure`` fault and a safe stop, like any other fault.
+    """

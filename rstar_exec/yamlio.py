@@ -32,6 +32,7 @@ import yaml
 
 from rstar_exec.diagnostics import Diagnostic
 from rstar_exec.errors import InputError
+from rstar_exec.filedoor import FileDoorError, read_regular
 
 try:  # libyaml's parser is ~10x faster; the pure-Python one behaves the same.
     _Loader: type = yaml.CSafeLoader
@@ -286,28 +287,11 @@ def load_file(
     """Read one YAML file through :func:`load_text`, never more than the byte cap."""
     name = str(path)
     try:
-        with open(path, "rb") as fh:
-            raw = fh.read(limits.max_bytes + 1)
-    except IsADirectoryError:
-        raise InputError(
-            [Diagnostic(name, 1, 1, "file-unreadable", "is a directory, not a file")]
-        ) from None
-    except OSError as exc:
-        raise InputError(
-            [Diagnostic(name, 1, 1, "file-unreadable", f"cannot read: {exc.strerror or exc}")]
-        ) from None
-    if len(raw) > limits.max_bytes:
-        raise InputError(
-            [
-                Diagnostic(
-                    name,
-                    1,
-                    1,
-                    "yaml-too-large",
-                    f"file exceeds the cap of {limits.max_bytes:,} bytes",
-                )
-            ]
-        )
+        # Regular files only, opened non-blocking: a FIFO or /dev/zero is refused at once.
+        raw = read_regular(path, limits.max_bytes)
+    except FileDoorError as exc:
+        rule = "yaml-too-large" if exc.reason == "too-large" else "file-unreadable"
+        raise InputError([Diagnostic(name, 1, 1, rule, exc.message)]) from None
     return load_text(raw, name, limits, expect_mapping=expect_mapping)
 
 

@@ -189,7 +189,7 @@ def test_every_event_message_is_fully_rendered(tmp_path: Path) -> None:
             assert "{" not in e["message"], e  # every format field supplied
 
 
-def test_unrestorable_plant_snapshot_restarts_the_sol(tmp_path: Path) -> None:
+def test_unrestorable_plant_snapshot_refuses_the_state(tmp_path: Path) -> None:
     import hashlib
     import json
 
@@ -199,14 +199,16 @@ def test_unrestorable_plant_snapshot_restarts_the_sol(tmp_path: Path) -> None:
     first = run(tmp_path, TRAVERSE, state=state)
     doc = json.loads(state.read_text())
     ck = doc["payload"]["checkpoint"]
-    ck["status"], ck["next_index"] = "running", 0
+    ck["status"], ck["next_index"], ck["counters"]["executed"] = "running", 0, 0
     ck["plant_snapshot"] = {"kind": "own", "state": {"armed": "not a list"}}
     doc["sha256"] = hashlib.sha256(canonical_json(doc["payload"])).hexdigest()
     state.write_text(json.dumps(doc))
     (tmp_path / "again").mkdir()
     again = run(tmp_path / "again", TRAVERSE, state=state)
+    # The hash holds but the snapshot fits no plant: refused (kept aside), cold start.
     assert again.exit_code == 0 and again.resumed_at is None
-    assert "cannot resume" in again.state_note
+    assert "refused" in again.state_note and "snapshot" in again.state_note
+    assert (tmp_path / "state.json.refused").exists()
     assert again.summary["distance_m"] == first.summary["distance_m"]
 
 

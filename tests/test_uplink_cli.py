@@ -391,10 +391,18 @@ def test_kill_and_resume_matches_uninterrupted(tmp_path: Path) -> None:
     ck = json.loads(state.read_text())["payload"]["checkpoint"]
     assert ck["status"] == "running" and 0 < ck["next_index"] < 121
 
-    r2 = uplink(seq, "--scenario", sc, "--seed", "7", "--state", state, "--no-plot")
+    # Output paths never come from the state: without --out the resume is refused,
+    # naming the folder; with another --out too (nothing moves, the state is unchanged).
+    held = state.read_bytes()
+    for extra in ((), ("--out", str(tmp_path / "elsewhere"))):
+        r = uplink(seq, "--scenario", sc, "--seed", "7", "--state", state, "--no-plot", *extra)
+        assert r.returncode == 1 and f"--out {out}" in r.stderr, r.stderr
+        assert state.read_bytes() == held and not (tmp_path / "elsewhere").exists()
+
+    r2 = uplink(seq, "--scenario", sc, "--seed", "7", "--state", state, "--out", out, "--no-plot")
     assert r2.returncode == 0, r2.stderr
     assert f"resumed at command {ck['next_index']}" in r2.stderr
-    resumed = json.loads((out / "summary.json").read_text())  # same folder, from the state
+    resumed = json.loads((out / "summary.json").read_text())  # same folder, named again
     assert resumed == reference
     after = (out / "events.jsonl").read_bytes()
     assert after.startswith(before[: before.rfind(b"\n") + 1])  # the log only grew

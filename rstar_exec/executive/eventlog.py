@@ -11,6 +11,7 @@ import json
 import math
 import os
 import re
+import sys
 from collections.abc import Mapping
 from enum import StrEnum
 from pathlib import Path
@@ -81,37 +82,98 @@ def _jsonable(value: Any) -> Any:
     return value
 
 
-def _complete_lines(path: Path) -> int:
-    """Count the complete records of an existing log and cut a torn last line.
+def _complete_lines(fd: int) -> int:
+    """Count the complete records of an open log and cut a torn last line.
 
     A kill during a write can leave a partial last line; it was never a record (the
-    record is the line with its newline), so it is removed before appending.
+    record is the line with its newline), so it is removed before appending. The file
+    is read in chunks: a long log costs no memory.
     """
-    if not path.exists():
-        return 0
-    data = path.read_bytes()
-    keep = data.rfind(b"\n") + 1
-    if keep != len(data):
-        with path.open("r+b") as fh:
-            fh.truncate(keep)
-    return data[:keep].count(b"\n")
+    os.lseek(fd, 0, os.SEEK_SET)
+    count, size, last_nl = 0, 0, 0
+    while chunk := os.read(fd, 1 << 20):
+        count += chunk.count(b"\n")
+        at = chunk.rfind(b"\n")
+        if at >= 0:
+            last_nl = size + at + 1
+        size += len(chunk)
+    if last_nl != size:
+        os.ftruncate(fd, last_nl)
+    return count
+
+
+def _open_log(path: Path, exclusive: bool) -> tuple[int, int]:
+    """Open the log for append without following a symlink (create it when ``exclusive``).
+
+    Returns:
+        The descriptor and the number of complete records already in the file.
+    """
+    from rstar_exec.filedoor import create_exclusive, open_append, probe
+
+    if exclusive or probe(path) == "missing":
+        return create_exclusive(path), 0
+    fd = open_append(path)
+    return fd, _complete_lines(fd)
+
+
+def _fallback(text: str) -> None:
+    try:
+        sys.stderr.write(text + "\n")
+        sys.stderr.flush()
+    except (OSError, ValueError):  # stderr itself gone: nothing more can be kept
+        pass
 
 
 class EventLog:
-    """Append-only ``events.jsonl`` writer (or, without a path, a list ``records``)."""
+    """Append-only ``events.jsonl`` writer (or, without a path, a list ``records``).
+
+    When a write fails (disk full, file-size limit, I/O error) the first failure raises
+    :class:`~rstar_exec.errors.OutputError` (the executive answers it with a fault and a
+    safe stop) and every record from then on, the failed one included, goes to stderr
+    as one JSON line: the log keeps what it could write, stderr the rest.
+    """
 
     def __init__(
-        self, path: Path | None, definitions: Mapping[str, EventDefLike], *, sol: int = 0
+        self,
+        path: Path | None,
+        definitions: Mapping[str, EventDefLike],
+        *,
+        sol: int = 0,
+        exclusive: bool = False,
     ) -> None:
-        """Open (append) the log at ``path``; ``None`` keeps records in memory only."""
+        """Open (append) the log at ``path``; ``None`` keeps records in memory only.
+
+        ``exclusive`` creates it and refuses an existing name (a fresh sol). The path's
+        own symlink is never followed.
+        """
         self._defs = definitions
         self.sol = sol
         self.records: list[dict[str, Any]] = []
-        self._fh = None
+        self._fh: Any = None
         self.seq = 0
+        self.path = path
+        self.failed: str | None = None
         if path is not None:
-            self.seq = _complete_lines(path)
-            self._fh = path.open("a", encoding="utf-8")
+            fd, self.seq = _open_log(path, exclusive)
+            self._fh = os.fdopen(fd, "a", encoding="utf-8")
+
+    def _fail(self, exc: OSError, line: str | None) -> None:
+        from rstar_exec.errors import OutputError
+
+        first = self.failed is None
+        if first:
+            self.failed = f"{exc.strerror or exc}"
+            fh, self._fh = self._fh, None
+            try:
+                if fh is not None:
+                    fh.close()
+            except OSError:
+                pass  # the failure is being reported already
+            _fallback(f"rstar: cannot write {self.path} ({self.failed}); events follow on stderr")
+        if line is not None:
+            _fallback(line)
+        if first:
+            raise OutputError(f"cannot write the event log {self.path}: {self.failed}")
 
     def emit(
         self, event: Event, args: Mapping[str, Any], *, time_s: float, cmd_index: int | None
@@ -135,25 +197,38 @@ class EventLog:
             "message": render(definition.format, clean),
         }
         self.seq += 1
-        if self._fh is None:
+        line = json.dumps(record, sort_keys=False, allow_nan=False)
+        if self.path is None:
             self.records.append(record)  # in-memory mode only
+        elif self._fh is None:
+            _fallback(line)  # the log failed earlier: stderr keeps the record
         else:
-            self._fh.write(json.dumps(record, sort_keys=False, allow_nan=False) + "\n")
-            self._fh.flush()
+            try:
+                self._fh.write(line + "\n")
+                self._fh.flush()
+            except OSError as exc:
+                self._fail(exc, line)
         return record
 
     def sync(self) -> None:
         """Force the log to stable storage (called before each checkpoint)."""
         if self._fh is not None:
-            self._fh.flush()
-            os.fsync(self._fh.fileno())
+            try:
+                self._fh.flush()
+                os.fsync(self._fh.fileno())
+            except OSError as exc:
+                self._fail(exc, None)
 
     def close(self) -> None:
-        """Flush, sync and close."""
+        """Flush, sync and close (a failure here is reported once, like a write's)."""
         if self._fh is not None:
             self.sync()
-            self._fh.close()
-            self._fh = None
+            if self._fh is not None:
+                try:
+                    self._fh.close()
+                except OSError as exc:
+                    self._fail(exc, None)
+                self._fh = None
 
 
 def read_events(path: Path) -> list[dict[str, Any]]:

@@ -20,6 +20,7 @@ FaultKind = Literal[
     "plant-error",
     "no-path",
     "internal-error",
+    "io-failure",
 ]
 
 
@@ -127,3 +128,15 @@ def check_budgets(
             {"time_s": time_s, "budget_s": time_budget_s},
         )
     return None
+
+
+def fault_from_exception(exc: BaseException, command: str) -> Fault:
+    """Turn a failure that is not a rule's verdict into a fault (the robot still stops safely).
+
+    An output that could not be written (:class:`~rstar_exec.errors.OutputError`, or an
+    ``OSError`` from a writer) is an ``io-failure``; anything else is an ``internal-error``.
+    """
+    from rstar_exec.errors import OutputError
+
+    kind: FaultKind = "io-failure" if isinstance(exc, (OutputError, OSError)) else "internal-error"
+    return Fault(kind, f"{type(exc).__name__}: {exc}", {"command": command})

@@ -15,9 +15,10 @@ from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any, Literal
 
+from rstar_exec.errors import OutputError
 from rstar_exec.executive.decisions import Emit
 from rstar_exec.executive.eventlog import Event, EventLog
-from rstar_exec.executive.faults import Fault, check_budgets, check_outcome
+from rstar_exec.executive.faults import Fault, check_budgets, check_outcome, fault_from_exception
 from rstar_exec.executive.onboard import Onboard
 from rstar_exec.executive.telemetry import TelemetryWriter
 
@@ -234,92 +235,146 @@ class Executive:
 
     # -- fault response ------------------------------------------------------------------
     def safe_stop(self, fault: Fault) -> None:
-        """Stop in the graph's safe posture (best effort, never raises) and record it."""
+        """Stop in the graph's safe posture (best effort, never raises) and record it.
+
+        When the way to the safe posture cannot even be computed (a posture the graph
+        does not know, a bug), the robot is held where it is, brakes on: no primitive is
+        commanded, and the SAFE_STOP event says so (``brakes_on``).
+        """
         target = self.graph.safe_posture
-        reached = self.plant.posture == target
-        problem = ""
-        if not reached:
-            try:
-                path = self.graph.shortest_path(self.plant.posture, target)
-            except Exception as exc:  # noqa: BLE001 - record, never raise, in a safe stop
-                path, problem = None, f"no path to {target}: {exc}"
-            if path is not None:
-                for prim in path.primitives:
-                    outcome, second = self.run_primitive(prim)
-                    if outcome is not None:
-                        self.record(prim, outcome)
-                    if second is not None and second.kind not in ("energy-budget", "time-budget"):
-                        # Budgets do not stop a safe stop; a broken primitive does.
-                        problem = second.message
-                        break
-                reached = self.plant.posture == target
-        self.onboard.mode = self.graph.posture(self.plant.posture).mode
+        try:
+            reached, problem = self._to_safe_posture(target)
+        except Exception as exc:  # noqa: BLE001 - a safe stop must never raise
+            reached, problem = False, f"brakes-on stop in place: {type(exc).__name__}: {exc}"
+        try:
+            self.onboard.mode = self.graph.posture(self.plant.posture).mode
+        except Exception:  # noqa: BLE001 - an unknown posture has no mode
+            self.onboard.mode = None
         self.emit(
             Event.SAFE_STOP,
-            posture=self.plant.posture,
+            posture=str(self.plant.posture),
             reason=fault.message,
             fault=fault.kind,
             reached_safe_posture=reached,
             safe_posture=target,
             problem=problem,
+            brakes_on=problem.startswith("brakes-on"),
         )
+
+    def _to_safe_posture(self, target: str) -> tuple[bool, str]:
+        if self.plant.posture == target:
+            return True, ""
+        try:
+            path = self.graph.shortest_path(self.plant.posture, target)
+        except Exception as exc:  # noqa: BLE001 - record, never raise, in a safe stop
+            return False, f"brakes-on stop in place: no path to {target}: {exc}"
+        problem = ""
+        for prim in path.primitives:
+            outcome, second = self.run_primitive(prim)
+            if outcome is not None:
+                try:
+                    self.record(prim, outcome)
+                except OutputError:
+                    pass  # telemetry is lost; the stop goes on
+            if second is not None and second.kind not in ("energy-budget", "time-budget"):
+                # Budgets do not stop a safe stop; a broken primitive does.
+                problem = second.message
+                break
+        return self.plant.posture == target, problem
+
+    def respond(
+        self, index: int, name: str, fault: Fault, *, command_failed: bool = True
+    ) -> SolResult:
+        """The one answer to any fault: FAULT (and CMD_FAILED) events, then a safe stop.
+
+        Args:
+            index: the command that failed, or (``command_failed=False``) the next one,
+                when the failure came after a completed command (its record or
+                checkpoint could not be written).
+            name: the command's mnemonic.
+            fault: what happened.
+            command_failed: count a failed command (False: none was in progress).
+        """
+        records = (
+            (
+                Event.FAULT,
+                {
+                    "code": fault.kind,
+                    "detail": fault.message,
+                    "kind": fault.kind,
+                    "details": fault.details,
+                    "posture": str(self.plant.posture),
+                },
+            ),
+            (
+                Event.CMD_FAILED,
+                {
+                    "index": index,
+                    "cmd": name,
+                    "reason": fault.message,
+                    "fault": fault.kind,
+                    "response": "EXECUTION_ERROR",
+                },
+            ),
+        )
+        for event, args in records if command_failed else records[:1]:
+            try:
+                self.emit(event, **args)
+            except OutputError:
+                pass  # the log failed now: this record and the rest went to stderr
+        if command_failed:
+            self.onboard.failed += 1
+        try:
+            self.safe_stop(fault)
+        except OutputError:
+            pass  # the SAFE_STOP record went to stderr
+        self.cmd_index = None
+        return SolResult("faulted", index, fault)
 
     # -- the sol -------------------------------------------------------------------------
     def run(self, start_index: int = 0) -> SolResult:
-        """Run the plan from ``start_index`` to its end, a STOP, or a fault."""
+        """Run the plan from ``start_index`` to its end, a STOP, or a fault.
+
+        Nothing a command, a writer or a checkpoint does raises out of here (only a
+        ``BaseException`` such as a simulated power loss): every failure is a fault
+        answered by :meth:`respond`.
+        """
         from rstar_exec.executive.handlers import dispatch
 
         for step in self.steps[start_index:]:
             self.cmd_index, self.cmd_name = step.index, step.name
-            if self._before is not None:
-                self._before(step.index)
-            self.emit(
-                Event.CMD_DISPATCHED,
-                index=step.index,
-                cmd=step.name,
-                line=step.line,
-                args=dict(step.args),
-            )
             try:
+                if self._before is not None:
+                    self._before(step.index)
+                self.emit(
+                    Event.CMD_DISPATCHED,
+                    index=step.index,
+                    cmd=step.name,
+                    line=step.line,
+                    args=dict(step.args),
+                )
                 fault = self._preconditions(step)
                 if fault is None:
                     fault = dispatch(self, step)
             except Exception as exc:  # noqa: BLE001 - a bug must still leave the robot safe
-                fault = Fault(
-                    "internal-error", f"{type(exc).__name__}: {exc}", {"command": step.name}
-                )
+                fault = fault_from_exception(exc, step.name)
             if fault is not None:
+                return self.respond(step.index, step.name, fault)
+            self.onboard.executed += 1
+            try:
                 self.emit(
-                    Event.FAULT,
-                    code=fault.kind,
-                    detail=fault.message,
-                    kind=fault.kind,
-                    details=fault.details,
-                    posture=self.plant.posture,
-                )
-                self.onboard.failed += 1
-                self.emit(
-                    Event.CMD_FAILED,
+                    Event.CMD_COMPLETED,
                     index=step.index,
                     cmd=step.name,
-                    reason=fault.message,
-                    fault=fault.kind,
-                    response="EXECUTION_ERROR",
+                    response="OK",
+                    distance_m=self.onboard.distance_m,
+                    energy_j=self.onboard.energy_j,
                 )
-                self.safe_stop(fault)
-                self.cmd_index = None
-                return SolResult("faulted", step.index, fault)
-            self.onboard.executed += 1
-            self.emit(
-                Event.CMD_COMPLETED,
-                index=step.index,
-                cmd=step.name,
-                response="OK",
-                distance_m=self.onboard.distance_m,
-                energy_j=self.onboard.energy_j,
-            )
-            if self._after is not None:
-                self._after(step.index + 1, "running")
+                if self._after is not None:
+                    self._after(step.index + 1, "running")
+            except Exception as exc:  # noqa: BLE001 - the command is done; its record is not
+                fault = fault_from_exception(exc, step.name)
+                return self.respond(step.index + 1, step.name, fault, command_failed=False)
             if self.stop_requested:
                 self.cmd_index = None
                 return SolResult("stopped", step.index + 1)

@@ -1,10 +1,16 @@
 """One uplinked sol, end to end: state in, plan run, files out, state back (the outer shell).
 
-:func:`run_sol` opens the on-board state (refusing a corrupt or foreign one, with an
-event, and cold-starting), decides whether this is a resume of an interrupted run of
-the same sequence/seed/scenario/plant, opens the event and telemetry writers in the
-output folder, runs the :class:`Executive`, writes a checkpoint after every completed
-command, and at the end the summary, the plot and the final state.
+:func:`run_sol` checks the on-board state against the plan (refusing a corrupt, foreign
+or implausible one, with an event, and cold-starting), decides whether this is a resume
+of an interrupted run of the same sequence/seed/scenario/plant *in the same output
+folder*, claims the output folder (:mod:`outfolder`), opens the event and telemetry
+writers, writes the first checkpoint, runs the :class:`Executive`, writes a checkpoint
+after every completed command, and at the end the summary, the plot and the final state.
+
+Before the robot moves, any problem is a :class:`~rstar_exec.errors.RunRefused` (exit 1,
+nothing moved). Once :meth:`Executive.run` is entered, every failure is a fault with a
+safe stop (exit 3), output failures included (``io-failure``); an output that cannot be
+written at the very end is reported on stderr and also gives exit 3.
 
 Write order at each command boundary: ``CMD_COMPLETED`` is flushed and the log fsynced,
 *then* the checkpoint is replaced atomically. A kill between the two re-runs that
@@ -17,25 +23,30 @@ from __future__ import annotations
 
 import hashlib
 import json
+import os
 import sys
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from pydantic import ValidationError
+
 from rstar_exec.atomicfile import write_atomic
-from rstar_exec.executive import plant_memory
+from rstar_exec.errors import OutputError, RunRefused, StateError
+from rstar_exec.executive import outfolder, plant_memory, state_check
 from rstar_exec.executive import state as st
 from rstar_exec.executive.eventlog import Event, EventLog
+from rstar_exec.executive.faults import fault_from_exception
 from rstar_exec.executive.onboard import Onboard
+from rstar_exec.executive.outfolder import EVENTS_FILE, PLOT_FILE, SUMMARY_FILE, TELEMETRY_FILE
 from rstar_exec.executive.runner import Budgets, Executive, SolResult
 from rstar_exec.executive.summary import build_summary, plot_energy
 from rstar_exec.executive.telemetry import TelemetryWriter, columns
+from rstar_exec.filedoor import read_regular
+from rstar_exec.yamlio import DEFAULT_LIMITS
 
-EVENTS_FILE = "events.jsonl"
-TELEMETRY_FILE = "telemetry.csv"
-SUMMARY_FILE = "summary.json"
-PLOT_FILE = "energy_vs_distance.png"
+__all__ = ["EVENTS_FILE", "PLOT_FILE", "SUMMARY_FILE", "TELEMETRY_FILE"]
 
 EXIT_OK = 0
 EXIT_FAULT = 3
@@ -63,16 +74,29 @@ class SolReport:
     summary: dict[str, Any]
     resumed_at: int | None
     state_note: str
+    problems: tuple[str, ...] = ()
 
 
 def file_sha256(path: Path) -> str:
-    """Return the sha256 of a file's bytes (identifies a sequence for resume)."""
-    return hashlib.sha256(path.read_bytes()).hexdigest()
+    """Return the sha256 of a file's bytes (identifies a sequence for resume).
+
+    Read through the file door: a regular file under the YAML cap only.
+    """
+    return hashlib.sha256(read_regular(path, DEFAULT_LIMITS.max_bytes)).hexdigest()
 
 
 def open_state(path: Path | None, dictionary_sha256: str) -> st.LoadResult:
     """Read the on-board state file (None: no state file, a cold start)."""
     return st.Missing() if path is None else st.read_state(path, dictionary_sha256)
+
+
+def lock_state(path: Path) -> int:
+    """Hold ``<state>.lock`` (exclusive, non-blocking) for as long as the process runs.
+
+    Raises:
+        RunRefused: another process holds it (or the lock file cannot be made).
+    """
+    return outfolder.lock(path.with_name(path.name + ".lock"), f"state {path}")
 
 
 def resumable_checkpoint(loaded: st.LoadResult, req: SolRequest) -> st.Checkpoint | None:
@@ -88,6 +112,25 @@ def resumable_checkpoint(loaded: st.LoadResult, req: SolRequest) -> st.Checkpoin
         and ck.plant == req.plant
     )
     return ck if same else None
+
+
+def check_state(
+    loaded: st.LoadResult, plan: Any, dictionary: Any, graph: Any, req: SolRequest
+) -> st.LoadResult:
+    """Believe a loaded state only if it fits the plan, the dictionary and the graph.
+
+    An unusable path (symlink, FIFO, device) refuses the run; an implausible state is
+    refused like a corrupt one (``implausible``): kept aside, cold start.
+    """
+    if isinstance(loaded, st.Refused) and not loaded.usable:
+        raise RunRefused(f"--state: {loaded.message}")
+    if not isinstance(loaded, st.Loaded):
+        return loaded
+    problem = state_check.check_payload(loaded.payload, dictionary, graph)
+    ck = resumable_checkpoint(loaded, req)
+    if problem is None and ck is not None:
+        problem = state_check.check_checkpoint(ck, plan, dictionary, graph)
+    return loaded if problem is None else st.Refused("implausible", f"state {problem}")
 
 
 def run_sol(
@@ -110,19 +153,67 @@ def run_sol(
         loaded: the result of :func:`open_state`.
         make_plant: builds the plant for (seed, start posture).
         progress: receives the live progress line.
+
+    Raises:
+        RunRefused: before anything moved (the state or the output folder cannot be
+            used); nothing was written to the state.
     """
     req = request
+    loaded = check_state(loaded, plan, dictionary, graph, req)
     ck = resumable_checkpoint(loaded, req)
     # The plant first: a plant that cannot be built is refused before anything is written.
     plant = make_plant(req.seed, ck.pose.posture if ck is not None else plan.start_posture)
     restart_note = ""
-    if ck is not None and not (
-        ck.plant_snapshot is not None and plant_memory.restore(plant, ck.plant_snapshot)
-    ):
-        # This plant cannot be put back where it was: run the sol again from the start.
-        restart_note = f"plant {req.plant} cannot resume mid-sol; restarted from command 0"
-        plant = make_plant(req.seed, plan.start_posture)
-        ck = None
+    folder_ck = ck  # the run whose folder this is, even when its plant cannot resume
+    if ck is not None:
+        snap = ck.plant_snapshot
+        restored = snap is not None and plant_memory.restore(plant, snap)
+        if restored:
+            problem = state_check.check_restored_plant(plant, graph)
+        elif snap is not None and snap.get("kind") == "own":
+            problem = "plant snapshot does not fit this plant"  # an edited snapshot
+        else:
+            problem = None
+        if problem is not None:
+            loaded, ck, folder_ck = st.Refused("implausible", f"state {problem}"), None, None
+            plant = make_plant(req.seed, plan.start_posture)
+        elif not restored:
+            # This plant cannot be put back where it was: run the sol again from the start.
+            restart_note = f"plant {req.plant} cannot resume mid-sol; restarted from command 0"
+            plant = make_plant(req.seed, plan.start_posture)
+            ck = None
+    if folder_ck is not None:
+        folder = outfolder.start_resume(req.out_dir, folder_ck.run_id, folder_ck.out_dir)
+    else:
+        identity = {
+            "sequence": plan.sequence,
+            "sol": plan.sol,
+            "sequence_sha256": req.sequence_sha256,
+            "seed": req.seed,
+            "scenario": req.scenario,
+            "plant": req.plant,
+        }
+        folder = outfolder.start_fresh(req.out_dir, identity)
+    try:
+        return _run_in(
+            folder, plan, dictionary, graph, req, loaded, ck, plant, restart_note, progress
+        )
+    finally:
+        os.close(folder.lock_fd)
+
+
+def _run_in(  # noqa: PLR0913 - the session's locals, handed over once
+    folder: outfolder.Folder,
+    plan: Any,
+    dictionary: Any,
+    graph: Any,
+    req: SolRequest,
+    loaded: st.LoadResult,
+    ck: st.Checkpoint | None,
+    plant: Any,
+    restart_note: str,
+    progress: Callable[[str], None] | None,
+) -> SolReport:
     c = dictionary.constants
     if isinstance(loaded, st.Loaded):
         # The graph's modes, learned values where the state has them (a mode the state
@@ -150,7 +241,7 @@ def run_sol(
         no_progress_time_s=c.no_progress_time_s,
         xi_min_m=c.xi_min_m,
     )
-    out = req.out_dir
+    out = folder.path
     events: EventLog | None = None
 
     def payload(next_index: int, status: str, reason: str = "") -> st.Payload:
@@ -175,6 +266,7 @@ def run_sol(
             stop_reason=reason,
             event_seq=events.seq if events is not None else 0,
             attempt=attempt,
+            run_id=folder.run_id,
             status=status,
         )  # type: ignore[arg-type]
         done = sols_completed + (1 if status == "completed" else 0)
@@ -188,20 +280,82 @@ def run_sol(
             checkpoint=checkpoint,
         )
 
-    def checkpoint(next_index: int, status: str) -> None:
+    def write_checkpoint(next_index: int, status: str, reason: str = "") -> None:
+        # Any failure to persist is an OutputError: mid-sol the executive answers it
+        # with an io-failure fault and a safe stop.
         if events is not None:
             events.sync()
-        if req.state_path is not None:
-            st.write_state(req.state_path, payload(next_index, status))
+        if req.state_path is None:
+            return
+        try:
+            st.write_state(req.state_path, payload(next_index, status, reason))
+        except (OSError, StateError, ValidationError) as exc:
+            why = exc.strerror if isinstance(exc, OSError) else str(exc).splitlines()[0]
+            raise OutputError(f"cannot write the state {req.state_path}: {why}") from None
 
-    aside = _keep_refused(loaded, req.state_path)
-    if ck is None:
-        # Before any output file exists: a kill from here on finds this sol to resume.
-        checkpoint(0, "running")
-    out.mkdir(parents=True, exist_ok=True)
-    events = EventLog(out / EVENTS_FILE, dictionary.events, sol=plan.sol)
-    telemetry = TelemetryWriter(out / TELEMETRY_FILE, columns(graph.modes, dictionary.telemetry))
-    note = _state_events(events, loaded, req, aside)
+    fresh = ck is None and not restart_note  # a new run: outputs created, never appended
+    try:
+        aside = _keep_refused(loaded, req.state_path)
+        events = EventLog(out / EVENTS_FILE, dictionary.events, sol=plan.sol, exclusive=fresh)
+        telemetry = TelemetryWriter(
+            out / TELEMETRY_FILE,
+            columns(graph.modes, dictionary.telemetry),
+            exclusive=fresh,
+        )
+        # The outputs are open: now the state may name this run (a kill from here on
+        # finds it to resume; an unwritable --out never left a "running" checkpoint).
+        write_checkpoint(start, "running")
+        note = _state_events(events, loaded, req, aside)
+        _start_event(events, plan, req, ck, onboard, start, attempt, params, bounds, restart_note)
+    except (OSError, OutputError, StateError) as exc:
+        raise RunRefused(f"{exc}; nothing was executed") from None
+    note = f"{note}; {restart_note}" if restart_note else note
+    ex = Executive(
+        steps=plan.commands,
+        dictionary=dictionary,
+        graph=graph,
+        plant=plant,
+        onboard=onboard,
+        events=events,
+        telemetry=telemetry,
+        budgets=budgets,
+        sol=plan.sol,
+        attempt=attempt,
+        before_command=lambda i: plant_memory.reseed(plant, plant_memory.command_rng(req.seed, i)),
+        after_command=write_checkpoint,
+        progress=progress,
+    )
+    try:
+        result = ex.run(start)
+    except Exception as exc:  # noqa: BLE001 - run() answers its own failures; a bug still stops
+        index = ex.cmd_index if ex.cmd_index is not None else start
+        result = ex.respond(index, ex.cmd_name or "(none)", fault_from_exception(exc, "(run)"))
+    return _finish(
+        ex,
+        result,
+        plan=plan,
+        dictionary=dictionary,
+        graph=graph,
+        req=req,
+        out=out,
+        write_checkpoint=write_checkpoint,
+        note=note,
+        resumed_at=None if ck is None else start,
+    )
+
+
+def _start_event(  # noqa: PLR0913 - one record, many fields
+    events: EventLog,
+    plan: Any,
+    req: SolRequest,
+    ck: st.Checkpoint | None,
+    onboard: Onboard,
+    start: int,
+    attempt: int,
+    params: dict[str, float],
+    bounds: dict[str, float],
+    restart_note: str,
+) -> None:
     if ck is not None:
         events.emit(
             Event.RESUMED,
@@ -215,62 +369,31 @@ def run_sol(
             time_s=onboard.time_s,
             cmd_index=start,
         )
-    else:
-        events.emit(
-            Event.SEQUENCE_STARTED,
-            {
-                "sequence": plan.sequence,
-                "sol": plan.sol,
-                "commands": len(plan.commands),
-                "seed": req.seed,
-                "plant": req.plant,
-                "scenario": req.scenario,
-                "params": dict(params),
-                "lower_bounds": dict(bounds),
-                "note": restart_note,
-            },
-            time_s=0.0,
-            cmd_index=None,
-        )
-        note = f"{note}; {restart_note}" if restart_note else note
-    ex = Executive(
-        steps=plan.commands,
-        dictionary=dictionary,
-        graph=graph,
-        plant=plant,
-        onboard=onboard,
-        events=events,
-        telemetry=telemetry,
-        budgets=budgets,
-        sol=plan.sol,
-        attempt=attempt,
-        before_command=lambda i: plant_memory.reseed(plant, plant_memory.command_rng(req.seed, i)),
-        after_command=checkpoint,
-        progress=progress,
-    )
-    result = ex.run(start)
-    return _finish(
-        ex,
-        result,
-        plan=plan,
-        dictionary=dictionary,
-        graph=graph,
-        req=req,
-        payload=payload,
-        note=note,
-        resumed_at=None if ck is None else start,
+        return
+    events.emit(
+        Event.SEQUENCE_STARTED,
+        {
+            "sequence": plan.sequence,
+            "sol": plan.sol,
+            "commands": len(plan.commands),
+            "seed": req.seed,
+            "plant": req.plant,
+            "scenario": req.scenario,
+            "params": dict(params),
+            "lower_bounds": dict(bounds),
+            "note": restart_note,
+        },
+        time_s=0.0,
+        cmd_index=None,
     )
 
 
 def _keep_refused(loaded: st.LoadResult, path: Path | None) -> Path | None:
-    """Copy a refused state file aside before it is overwritten; return where."""
+    """Move a refused state file aside (never overwritten, never copied); return where."""
     if not isinstance(loaded, st.Refused) or path is None:
         return None
-    aside = path.with_name(path.name + ".refused")
-    if path.exists() and not aside.exists():
-        # Keep the refused bytes: another dictionary's learned bounds are not ours to lose.
-        write_atomic(aside, path.read_bytes())
-    return aside
+    # Another dictionary's learned bounds are not ours to lose: the whole file is kept.
+    return st.keep_refused(path)
 
 
 def _state_events(
@@ -322,10 +445,12 @@ def _finish(
     dictionary: Any,
     graph: Any,
     req: SolRequest,
-    payload: Callable[..., st.Payload],
+    out: Path,
+    write_checkpoint: Callable[..., None],
     note: str,
     resumed_at: int | None,
 ) -> SolReport:
+    """Write the end-of-sol records; each output that fails is named, none stops the rest."""
     ob = ex.onboard
     fault = (
         None
@@ -337,15 +462,26 @@ def _finish(
             "details": result.fault.details,
         }
     )
+    problems: list[str] = []
+
+    def attempt(what: str, action: Callable[[], object]) -> None:
+        try:
+            action()
+        except Exception as exc:  # noqa: BLE001 - the robot is stopped; report, go on
+            problems.append(f"{what}: {exc}")
+
     if result.status != "faulted":
-        ex.emit(
-            Event.SEQUENCE_COMPLETE,
-            sequence=plan.sequence,
-            distance_m=ob.distance_m,
-            energy_j=ob.energy_j,
-            status=result.status,
-            executed=ob.executed,
-            failed=ob.failed,
+        attempt(
+            "events",
+            lambda: ex.emit(
+                Event.SEQUENCE_COMPLETE,
+                sequence=plan.sequence,
+                distance_m=ob.distance_m,
+                energy_j=ob.energy_j,
+                status=result.status,
+                executed=ob.executed,
+                failed=ob.failed,
+            ),
         )
     summary = build_summary(
         sequence=plan.sequence,
@@ -361,25 +497,23 @@ def _finish(
         position_m=plant_memory.position(ex.plant),
         dictionary_sha256=dictionary.sha256,
     )
-    ex.events.close()
-    ex.telemetry.close()
-    write_atomic(
-        req.out_dir / SUMMARY_FILE, json.dumps(summary, indent=2, allow_nan=False).encode() + b"\n"
-    )
+    attempt("events", ex.events.close)
+    attempt("telemetry", ex.telemetry.close)
+    body = json.dumps(summary, indent=2, allow_nan=False).encode() + b"\n"
+    attempt(SUMMARY_FILE, lambda: write_atomic(out / SUMMARY_FILE, body))
     if req.plot:
         nominal = {m: float(v) for m, v in graph.lower_bounds().items()}
-        plot_energy(
-            req.out_dir / TELEMETRY_FILE,
-            req.out_dir / PLOT_FILE,
-            nominal,
-            f"sol {plan.sol} {plan.sequence}: {result.status}",
+        title = f"sol {plan.sol} {plan.sequence}: {result.status}"
+        attempt(
+            PLOT_FILE,
+            lambda: plot_energy(out / TELEMETRY_FILE, out / PLOT_FILE, nominal, title),
         )
-    if req.state_path is not None:
-        status = "faulted" if result.status == "faulted" else "completed"
-        reason = "" if result.fault is None else result.fault.message
-        st.write_state(req.state_path, payload(result.next_index, status, reason))
-    code = EXIT_FAULT if result.status == "faulted" else EXIT_OK
-    return SolReport(code, req.out_dir, summary, resumed_at, note)
+    status = "faulted" if result.status == "faulted" else "completed"
+    reason = "" if result.fault is None else result.fault.message
+    attempt("state", lambda: write_checkpoint(result.next_index, status, reason))
+    # The robot moved: an output lost at the end is a failure too (exit 3), never exit 1.
+    code = EXIT_FAULT if result.status == "faulted" or problems else EXIT_OK
+    return SolReport(code, out, summary, resumed_at, note, tuple(dict.fromkeys(problems)))
 
 
 def stderr_progress() -> Callable[[str], None]:

@@ -6,13 +6,21 @@ the same directory, flush, fsync, ``os.replace``, fsync of the directory), so a 
 any instant leaves either the old file or the new one. A corrupt, foreign or other-
 dictionary file is *refused* (a value, never an exception reaching the user): the
 executive emits ``STATE_REFUSED`` and cold-starts, as cFE treats a failed Critical Data
-Store check like a power-on reset; the refused bytes are kept beside it (``.refused``).
+Store check like a power-on reset; the refused file is moved aside, whole, to a unique
+``.refused`` / ``.refused.N`` name (:func:`keep_refused`: a rename, so its bytes, owner
+and mode are kept and nothing is read or copied).
+
+The path is read through :func:`rstar_exec.filedoor.read_regular` without following a
+symlink and never more than :data:`MAX_STATE_BYTES`; a symlink, FIFO, device or
+directory there is ``unusable``: the run is refused (nothing is renamed or written).
 """
 
 from __future__ import annotations
 
 import hashlib
 import json
+import os
+import stat
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Annotated, Literal
@@ -20,10 +28,17 @@ from typing import Annotated, Literal
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
 from rstar_exec.atomicfile import write_atomic
+from rstar_exec.errors import StateError
+from rstar_exec.filedoor import FileDoorError, create_exclusive, read_regular
 
 FORMAT = "rstar-exec/onboard-state"
 VERSION = 1
-MAX_STATE_BYTES = 1024 * 1024
+# The envelope of a long sol (every mode used, 2,000 switches, a surrogate snapshot) is
+# ~0.4 MB; the cap leaves room and bounds every read. A write past it is refused too.
+MAX_STATE_BYTES = 4 * 1024 * 1024
+MAX_SWITCHES = 10_000
+MAX_ATTEMPTS = 10_000  # resumes of one sol; far beyond any real count of restarts
+MAX_SOLS = 10**9
 
 Finite = Annotated[float, Field(ge=-1e12, le=1e12, allow_inf_nan=False)]
 PositiveCost = Annotated[float, Field(gt=0.0, le=1e9, allow_inf_nan=False)]
@@ -78,8 +93,8 @@ class Totals(_Strict):
     time_s: Finite = 0.0
     mode_switches: Count = 0
     steps: Count = 0
-    by_mode: dict[ModeName, ModeTotals] = Field(default_factory=dict)
-    switches: tuple[SwitchRecord, ...] = Field(default=(), max_length=100_000)
+    by_mode: dict[ModeName, ModeTotals] = Field(default_factory=dict, max_length=64)
+    switches: tuple[SwitchRecord, ...] = Field(default=(), max_length=MAX_SWITCHES)
 
 
 class Counters(_Strict):
@@ -120,7 +135,8 @@ class Checkpoint(_Strict):
     plant_snapshot: dict | None = None
     stop_reason: str = Field(default="", max_length=2000)
     event_seq: Count
-    attempt: Count = 0
+    attempt: Annotated[int, Field(ge=0, le=MAX_ATTEMPTS)] = 0
+    run_id: str = Field(default="", max_length=32, pattern=r"^[0-9a-f]*$")
     status: Literal["running", "completed", "faulted"] = "running"
 
 
@@ -128,9 +144,9 @@ class Payload(_Strict):
     """Everything the on-board state holds."""
 
     dictionary: DictionaryPin
-    lower_bounds: dict[ModeName, PositiveCost]
+    lower_bounds: dict[ModeName, PositiveCost] = Field(max_length=64)
     params: Params
-    sols_completed: Count = 0
+    sols_completed: Annotated[int, Field(ge=0, le=MAX_SOLS)] = 0
     checkpoint: Checkpoint | None = None
 
 
@@ -146,6 +162,7 @@ class Refused:
     """A state file that was refused, and why (``reason`` is a stable code)."""
 
     reason: Literal[
+        "unusable",
         "unreadable",
         "too-large",
         "not-json",
@@ -154,8 +171,14 @@ class Refused:
         "bad-version",
         "bad-payload",
         "foreign-dictionary",
+        "implausible",
     ]
     message: str
+
+    @property
+    def usable(self) -> bool:
+        """Whether the path holds a regular file that can be moved aside (else: refuse the run)."""
+        return self.reason not in ("unusable", "unreadable")
 
 
 @dataclass(frozen=True, slots=True)
@@ -234,17 +257,68 @@ def encode_state(payload: Payload) -> bytes:
 
 
 def read_state(path: Path, dictionary_sha256: str) -> LoadResult:
-    """Read and check the state file at ``path`` (missing = cold start)."""
+    """Read and check the state file at ``path`` (missing = cold start).
+
+    The path's own symlink is not followed and only a regular file of at most
+    :data:`MAX_STATE_BYTES` is read (a FIFO or a device is refused without blocking).
+    """
     try:
-        with path.open("rb") as fh:
-            raw = fh.read(MAX_STATE_BYTES + 1)
-    except FileNotFoundError:
-        return Missing()
-    except OSError as exc:
-        return Refused("unreadable", f"cannot read state file: {exc.strerror or exc}")
+        raw = read_regular(path, MAX_STATE_BYTES, follow_symlinks=False)
+    except FileDoorError as exc:
+        if exc.reason == "missing":
+            return Missing()
+        if exc.reason == "too-large":
+            return Refused("too-large", f"state file {exc.message}")
+        if exc.reason in ("symlink", "not-regular"):
+            return Refused("unusable", f"state path {exc.message}")
+        return Refused("unreadable", f"cannot read state file: {exc.message}")
     return decode_state(raw, dictionary_sha256)
 
 
+def keep_refused(path: Path) -> Path:
+    """Move a refused state file aside to the first free ``.refused[.N]`` name; return it.
+
+    A rename: the file keeps its bytes, owner and mode (nothing is read, copied or
+    widened), and a name already taken (an earlier refusal) is never overwritten.
+
+    Raises:
+        StateError: it could not be moved (the run must not then write over it).
+    """
+    for n in range(1000):
+        aside = path.with_name(f"{path.name}.refused" + (f".{n}" if n else ""))
+        try:
+            fd = create_exclusive(aside, 0o600)  # claim the name; the rename replaces it
+        except FileExistsError:
+            continue
+        except OSError as exc:
+            raise StateError(f"cannot keep refused state {path}: {exc.strerror}") from None
+        os.close(fd)
+        try:
+            os.rename(path, aside)
+        except OSError as exc:
+            aside.unlink(missing_ok=True)
+            raise StateError(f"cannot move refused state {path} aside: {exc.strerror}") from None
+        return aside
+    raise StateError(f"cannot keep refused state {path}: 1000 earlier refusals beside it")
+
+
 def write_state(path: Path, payload: Payload) -> None:
-    """Persist ``payload`` at ``path`` atomically."""
-    write_atomic(path, encode_state(payload))
+    """Persist ``payload`` at ``path`` atomically, keeping the mode of the file it replaces.
+
+    Raises:
+        StateError: the envelope would exceed :data:`MAX_STATE_BYTES` (it could not be
+            read back), or the path is not a regular file.
+        OSError: the write itself failed (disk full, ...).
+    """
+    data = encode_state(payload)
+    if len(data) > MAX_STATE_BYTES:
+        raise StateError(f"state of {len(data):,} bytes exceeds the cap of {MAX_STATE_BYTES:,}")
+    try:
+        info = os.lstat(path)
+    except FileNotFoundError:
+        mode = None
+    else:
+        if not stat.S_ISREG(info.st_mode):
+            raise StateError(f"state path {path} is not a regular file; not written")
+        mode = stat.S_IMODE(info.st_mode)
+    write_atomic(path, data, mode=mode)

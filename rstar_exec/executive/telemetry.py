@@ -12,7 +12,8 @@ from __future__ import annotations
 
 import csv
 import math
-from collections.abc import Iterable, Mapping, Sequence
+import os
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -37,45 +38,94 @@ def _cell(value: Any) -> str:
 
 
 class TelemetryWriter:
-    """Append rows to ``telemetry.csv``; header written once, torn last row cut."""
+    """Append rows to ``telemetry.csv``; header written once, torn last row cut.
 
-    def __init__(self, path: Path | None, header: Sequence[str]) -> None:
-        """Open (append) ``path``; ``None`` keeps rows in memory (``rows``) instead."""
+    The path's own symlink is never followed. When a write fails (disk full, ...) the
+    first failure raises :class:`~rstar_exec.errors.OutputError` (the executive answers
+    it with a fault and a safe stop); later rows are counted in ``dropped``, not written.
+    """
+
+    def __init__(
+        self, path: Path | None, header: Sequence[str], *, exclusive: bool = False
+    ) -> None:
+        """Open (append) ``path``; ``None`` keeps rows in memory (``rows``) instead.
+
+        ``exclusive`` creates the file and refuses an existing name (a fresh sol).
+        """
+        from rstar_exec.filedoor import create_exclusive, open_append, probe
+
         self.header = tuple(header)
         self.rows: list[dict[str, Any]] = []
-        self._fh = None
+        self._fh: Any = None
+        self.path = path
+        self.failed: str | None = None
+        self.dropped = 0
         if path is None:
             return
-        fresh = not path.exists() or path.stat().st_size == 0
-        if not fresh:
-            data = path.read_bytes()
-            keep = data.rfind(b"\n") + 1
-            if keep != len(data):
-                with path.open("r+b") as fh:
-                    fh.truncate(keep)
-        self._fh = path.open("a", encoding="utf-8", newline="")
+        if exclusive or probe(path) == "missing":
+            fd, fresh = create_exclusive(path), True
+        else:
+            fd = open_append(path)
+            size = os.fstat(fd).st_size
+            fresh = size == 0
+            if not fresh:
+                keep = _last_newline(fd, size)
+                if keep != size:
+                    os.ftruncate(fd, keep)
+        self._fh = os.fdopen(fd, "a", encoding="utf-8", newline="")
         self._csv = csv.writer(self._fh, lineterminator="\n")
         if fresh:
-            self._csv.writerow(self.header)
+            self._guarded(lambda: self._csv.writerow(self.header))
+
+    def _guarded(self, write: Callable[[], object]) -> None:
+        from rstar_exec.errors import OutputError
+
+        if self._fh is None:
+            self.dropped += 1
+            return
+        try:
+            write()
             self._fh.flush()
+        except OSError as exc:
+            self.failed = f"{exc.strerror or exc}"
+            fh, self._fh = self._fh, None
+            try:
+                fh.close()
+            except OSError:
+                pass  # being reported
+            raise OutputError(f"cannot write telemetry {self.path}: {self.failed}") from None
 
     def write(self, row: Mapping[str, Any]) -> None:
         """Write one row (unknown keys are a bug: the header is closed)."""
         unknown = set(row) - set(self.header)
         if unknown:
             raise KeyError(f"undeclared telemetry channels {sorted(unknown)}")
-        if self._fh is None:
+        if self.path is None:
             self.rows.append(dict(row))  # in-memory mode only: a long sol must not grow RAM
         else:
-            self._csv.writerow([_cell(row.get(c)) for c in self.header])
-            self._fh.flush()
+            cells = [_cell(row.get(c)) for c in self.header]
+            self._guarded(lambda: self._csv.writerow(cells))
 
     def close(self) -> None:
         """Flush and close."""
         if self._fh is not None:
-            self._fh.flush()
-            self._fh.close()
-            self._fh = None
+            self._guarded(lambda: None)
+            if self._fh is not None:
+                self._fh.close()
+                self._fh = None
+
+
+def _last_newline(fd: int, size: int) -> int:
+    """Return the length of the file up to its last newline (reading backwards in blocks)."""
+    end = size
+    while end > 0:
+        start = max(0, end - (1 << 16))
+        block = os.pread(fd, end - start, start)
+        at = block.rfind(b"\n")
+        if at >= 0:
+            return start + at + 1
+        end = start
+    return 0
 
 
 def read_telemetry(path: Path) -> list[dict[str, str]]:
