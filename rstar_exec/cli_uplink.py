@@ -110,12 +110,16 @@ def uplink_command(
     from dataclasses import replace
 
     from rstar_exec.errors import RunRefused
-    from rstar_exec.filedoor import FileDoorError
+    from rstar_exec.filedoor import FileDoorError, probe, read_regular
 
     try:
         # The state is locked before it is read, and stays locked until this process
         # ends: a second uplink on the same state is refused, never flies the same commands.
         if state_file is not None:
+            if probe(state_file) in ("symlink", "other"):
+                # Refused before a lock file is made beside it (no /dev/zero.lock): the
+                # door's own refusal names what is there, without reading it.
+                read_regular(state_file, 0, follow_symlinks=False)
             session.lock_state(state_file)
         loaded = session.open_state(state_file, dictionary.sha256)
         req = session.SolRequest(

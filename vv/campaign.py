@@ -17,10 +17,11 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
 from rstar_exec.diagnostics import Diagnostic
 from rstar_exec.errors import InputError
+from rstar_exec.filedoor import FileDoorError, read_regular
 from rstar_exec.policy.factory import PolicySpec
 from rstar_exec.sim.noise import NoiseLevel
 from rstar_exec.sim.scenario import MODES, ModeName, Scenario, load_scenario, shipped_scenarios
-from rstar_exec.yamlio import Document, load_file
+from rstar_exec.yamlio import DEFAULT_LIMITS, Document, load_file
 
 CAMPAIGN_DIR = Path(__file__).with_name("campaigns")
 PlantName = Literal["surrogate", "pybullet"]  # = rstar_exec.sim.plants.PLANTS (a test pins it)
@@ -324,7 +325,11 @@ def load_campaign(name_or_path: str | Path) -> LoadedCampaign:
             )
         scen_ref = scen_path
     scenario = load_scenario(scen_ref)
-    raw = path.read_bytes()
+    # Hashed through the same door (a file swapped for a FIFO meanwhile cannot block).
+    try:
+        raw = read_regular(path, DEFAULT_LIMITS.max_bytes)
+    except FileDoorError as exc:
+        raise InputError([Diagnostic(str(path), 1, 1, "file-unreadable", exc.message)]) from None
     return LoadedCampaign(
         campaign=c, scenario=scenario, path=str(path), sha256=hashlib.sha256(raw).hexdigest()
     )

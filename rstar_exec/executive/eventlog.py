@@ -149,13 +149,13 @@ class EventLog:
         self._defs = definitions
         self.sol = sol
         self.records: list[dict[str, Any]] = []
-        self._fh: Any = None
+        self._fd: int | None = None
         self.seq = 0
         self.path = path
         self.failed: str | None = None
+        self._good = 0  # the file's length up to its last whole record
         if path is not None:
-            fd, self.seq = _open_log(path, exclusive)
-            self._fh = os.fdopen(fd, "a", encoding="utf-8")
+            self._fd, self.seq = _open_log(path, exclusive)
 
     def _fail(self, exc: OSError, line: str | None) -> None:
         from rstar_exec.errors import OutputError
@@ -163,12 +163,14 @@ class EventLog:
         first = self.failed is None
         if first:
             self.failed = f"{exc.strerror or exc}"
-            fh, self._fh = self._fh, None
-            try:
-                if fh is not None:
-                    fh.close()
-            except OSError:
-                pass  # the failure is being reported already
+            fd, self._fd = self._fd, None
+            if fd is not None:
+                try:
+                    # Cut a record torn by the failed write: the log keeps whole records.
+                    os.ftruncate(fd, self._good)
+                except OSError:
+                    pass  # the failure is being reported already
+                os.close(fd)
             _fallback(f"rstar: cannot write {self.path} ({self.failed}); events follow on stderr")
         if line is not None:
             _fallback(line)
@@ -178,10 +180,11 @@ class EventLog:
     def emit(
         self, event: Event, args: Mapping[str, Any], *, time_s: float, cmd_index: int | None
     ) -> dict[str, Any]:
-        """Write one event record and flush it.
+        """Write one event record (unbuffered: it is in the file when this returns).
 
         Raises:
             KeyError: the dictionary does not declare ``event`` (a bug in the executive).
+            OutputError: the first time the file cannot be written (see the class).
         """
         definition = self._defs[event.value]
         clean = _jsonable(args)
@@ -200,35 +203,34 @@ class EventLog:
         line = json.dumps(record, sort_keys=False, allow_nan=False)
         if self.path is None:
             self.records.append(record)  # in-memory mode only
-        elif self._fh is None:
+        elif self._fd is None:
             _fallback(line)  # the log failed earlier: stderr keeps the record
         else:
             try:
-                self._fh.write(line + "\n")
-                self._fh.flush()
+                self._good = os.lseek(self._fd, 0, os.SEEK_END)
+                data = (line + "\n").encode("utf-8")
+                while data:
+                    data = data[os.write(self._fd, data) :]
             except OSError as exc:
                 self._fail(exc, line)
         return record
 
     def sync(self) -> None:
         """Force the log to stable storage (called before each checkpoint)."""
-        if self._fh is not None:
+        if self._fd is not None:
             try:
-                self._fh.flush()
-                os.fsync(self._fh.fileno())
+                os.fsync(self._fd)
             except OSError as exc:
+                self._good = os.lseek(self._fd, 0, os.SEEK_END)
                 self._fail(exc, None)
 
     def close(self) -> None:
-        """Flush, sync and close (a failure here is reported once, like a write's)."""
-        if self._fh is not None:
+        """Sync and close (a failure here is reported once, like a write's)."""
+        if self._fd is not None:
             self.sync()
-            if self._fh is not None:
-                try:
-                    self._fh.close()
-                except OSError as exc:
-                    self._fail(exc, None)
-                self._fh = None
+            if self._fd is not None:
+                os.close(self._fd)
+                self._fd = None
 
 
 def read_events(path: Path) -> list[dict[str, Any]]:
