@@ -3,6 +3,8 @@
 One implementation for every writer (state, reports, schemas, DOT files): a temporary file
 in the same directory, flush, ``os.fsync``, ``os.replace``, then fsync the directory so
 the rename itself survives a power cut (STYLE.md, "Files that must survive a crash").
+The temporary name is created exclusively (``mkstemp``) and ``rename(2)`` acts on the
+destination *name*: a symlink planted there is replaced, never written through.
 """
 
 from __future__ import annotations

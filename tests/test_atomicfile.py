@@ -38,3 +38,13 @@ def test_a_missing_directory_is_an_oserror_and_writes_nothing(tmp_path: Path) ->
     with pytest.raises(FileNotFoundError):
         write_atomic(tmp_path / "nope" / "x.json", "x")
     assert list(tmp_path.iterdir()) == []
+
+
+def test_a_symlink_at_the_destination_is_replaced_never_written_through(tmp_path: Path) -> None:
+    outside = tmp_path / "outside.json"
+    outside.write_text("precious\n")
+    link = tmp_path / "summary.json"
+    link.symlink_to(outside)
+    write_atomic(link, b"{}\n")
+    assert outside.read_text() == "precious\n"  # rename replaces the link itself
+    assert not link.is_symlink() and link.read_bytes() == b"{}\n"

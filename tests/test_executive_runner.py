@@ -36,6 +36,9 @@ class BrokenPlant(SurrogatePlant):
             raise RuntimeError("motor controller does not answer")
         if self.broken and self.mode == "stuck-everywhere":
             return Outcome(0.0, 1.0, 1.0, fault="joint-tracking")
+        if self.broken and self.mode == "lost":
+            self.posture = "LIMBO"  # a posture the graph does not know
+            return Outcome(0.0, 1.0, 1.0, fault="joint-tracking")
         return super().execute(primitive)
 
 
@@ -223,3 +226,12 @@ def test_a_bug_in_a_handler_still_safes_the_robot(tmp_path: Path, monkeypatch) -
     assert report.exit_code == 3
     assert report.summary["fault"]["kind"] == "internal-error"
     assert report.summary["final_state"]["posture"] == "STOWED"
+
+
+def test_safe_stop_from_an_unknown_posture_brakes_in_place_never_raises(tmp_path: Path) -> None:
+    report = run(tmp_path, TRAVERSE, plant_mode="lost", k=2, state=tmp_path / "s.json")
+    assert report.exit_code == 3
+    assert report.summary["final_state"]["posture"] == "LIMBO"
+    safe = read_events(tmp_path / "out" / "events.jsonl")[-1]
+    assert safe["event"] == "SAFE_STOP" and safe["args"]["brakes_on"] is True
+    assert safe["args"]["reached_safe_posture"] is False and "brakes-on" in safe["args"]["problem"]

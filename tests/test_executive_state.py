@@ -135,3 +135,14 @@ def test_telemetry_header_once_and_torn_row_cut(tmp_path: Path) -> None:
     w.write({"a": 3})
     w.close()
     assert read_telemetry(path) == [{"a": "1", "b": "nan"}, {"a": "3", "b": ""}]
+
+
+def test_write_state_keeps_the_mode_of_the_file_it_replaces(tmp_path: Path) -> None:
+    import os
+    import stat
+
+    path = tmp_path / "state.json"
+    S.write_state(path, payload())
+    os.chmod(path, 0o600)
+    S.write_state(path, payload())
+    assert stat.S_IMODE(path.stat().st_mode) == 0o600  # never widened by a rewrite

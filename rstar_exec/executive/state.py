@@ -33,8 +33,9 @@ from rstar_exec.filedoor import FileDoorError, create_exclusive, read_regular
 
 FORMAT = "rstar-exec/onboard-state"
 VERSION = 1
-# The envelope of a long sol (every mode used, 2,000 switches, a surrogate snapshot) is
-# ~0.4 MB; the cap leaves room and bounds every read. A write past it is refused too.
+# A real envelope is a few kB (a 121-command surrogate sol: 2.1 kB); with every field at
+# its cap below (10,000 switches, 256 settings, the longest names) it encodes to 1.3 MB.
+# The cap bounds every read, with room for a PyBullet snapshot; a write past it is refused.
 MAX_STATE_BYTES = 4 * 1024 * 1024
 MAX_SWITCHES = 10_000
 MAX_ATTEMPTS = 10_000  # resumes of one sol; far beyond any real count of restarts
