@@ -1,6 +1,6 @@
 """The ``rstar`` command line: parses, calls the layers, prints, sets the exit code.
 
-Exit codes are part of the contract (ARCHITECTURE.md): 0 success, 1 invalid input or a
+Exit codes are part of the contract (docs/architecture.md): 0 success, 1 invalid input or a
 violated bound, 2 usage error, 3 a sol that ended in a fault / safe stop, 4 an internal
 error (a bug; the message says so, never a traceback). Sub-commands live in the
 ``cli_*`` modules beside this one, one per verb; they keep heavy imports (matplotlib,
@@ -45,9 +45,9 @@ def cli() -> None:
 
 def _register() -> None:
     # Closed list of verbs; each module defines exactly one click command or group.
-    from rstar_exec import cli_dictionary, cli_graph, cli_uplink, cli_validate, cli_vv
+    from rstar_exec import cli_dictionary, cli_fprime, cli_graph, cli_uplink, cli_validate, cli_vv
 
-    for module in (cli_validate, cli_dictionary, cli_graph, cli_uplink, cli_vv):
+    for module in (cli_validate, cli_dictionary, cli_graph, cli_uplink, cli_vv, cli_fprime):
         for command in module.COMMANDS:
             cli.add_command(command)
 

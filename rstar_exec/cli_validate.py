@@ -41,13 +41,14 @@ def validate_command(
 ) -> int:
     """Check SEQUENCES statically; exit 0 if every one is valid, 1 if any is not.
 
+    A SEQUENCE is YAML, or an F Prime binary F.bin (read with its companion F.bin.yaml).
     Every problem of every file is reported as path:line:col: error[RULE]: message
     (or a JSON list with --format json). Nothing is executed.
     """
     from rstar_exec.cli import EXIT_INVALID, EXIT_OK, emit_diagnostics
     from rstar_exec.dictionary import load_dictionary
     from rstar_exec.feasibility_graph import load_graph
-    from rstar_exec.sequence import check_file
+    from rstar_exec.interop.fprime_check import check_path
 
     # A dictionary or graph that fails to load raises InputError: cli.main prints it, exit 1.
     dictionary = load_dictionary(dictionary_path)
@@ -55,7 +56,7 @@ def validate_command(
     diagnostics = []
     verdicts = []
     for path in sequences:
-        result = check_file(path, dictionary, graph)
+        result = check_path(path, dictionary, graph)  # YAML, or F Prime .bin
         diagnostics.extend(result.diagnostics)
         verdicts.append(_verdict(path, result))
     errors = sum(d.severity == "error" for d in diagnostics)
