@@ -50,6 +50,8 @@ DOORS = {
     "graph check": ["graph", "check", "{bad}"],
     "dictionary show --dictionary": ["dictionary", "show", "--dictionary", "{bad}"],
     "vv run": ["vv", "run", "{bad}"],
+    "sequence export": ["sequence", "export", "{bad}", "--format", "fprime-seq"],
+    "events export": ["events", "export", "{bad}", "--format", "fprime"],
 }
 
 
@@ -96,3 +98,17 @@ def test_read_regular_never_reads_past_the_cap(tmp_path: Path) -> None:
     small = tmp_path / "small"
     small.write_bytes(b"x" * 1024)
     assert read_regular(small, 1024) == b"x" * 1024
+
+
+@pytest.mark.parametrize("kind", ["fifo", "dev-zero"])
+def test_fprime_binary_sequence_door(kind: str, tmp_path: Path) -> None:
+    """`rstar uplink F.bin` reads the binary through the same door."""
+    bad = tmp_path / "seq.bin"
+    if kind == "fifo":
+        os.mkfifo(bad)
+    else:
+        bad.symlink_to("/dev/zero")  # an input symlink is followed; what it names is not
+    r = rstar("uplink", bad, "--plant", "surrogate", "--out", "o", cwd=tmp_path)
+    said = r.stdout + r.stderr
+    assert r.returncode == 1 and "not a regular file" in said and "Traceback" not in said, said
+    assert not (tmp_path / "o").exists()

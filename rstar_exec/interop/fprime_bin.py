@@ -27,6 +27,7 @@ from typing import Any
 
 from rstar_exec.diagnostics import Diagnostic
 from rstar_exec.dictionary.model import Dictionary
+from rstar_exec.filedoor import FileDoorError, read_regular
 from rstar_exec.interop.fprime_types import (
     BOOL_FALSE,
     BOOL_TRUE,
@@ -91,18 +92,11 @@ def read_capped(
     """Read a whole file, never more than ``cap`` bytes; a problem is a diagnostic."""
     name = str(path)
     try:
-        with open(path, "rb") as fh:
-            raw = fh.read(cap + 1)
-    except IsADirectoryError:
-        return None, Diagnostic(name, 1, 1, "file-unreadable", "is a directory, not a file")
-    except OSError as exc:
-        return None, Diagnostic(
-            name, 1, 1, "file-unreadable", f"cannot read: {exc.strerror or exc}"
-        )
-    if len(raw) > cap:
-        return None, Diagnostic(
-            name, 1, 1, "fprime-too-large", f"file exceeds the cap of {cap:,} bytes"
-        )
+        # The one file door: regular files only, non-blocking (a FIFO never hangs).
+        raw = read_regular(path, cap)
+    except FileDoorError as exc:
+        rule = "fprime-too-large" if exc.reason == "too-large" else "file-unreadable"
+        return None, Diagnostic(name, 1, 1, rule, exc.message)
     return raw, None
 
 

@@ -19,6 +19,7 @@ from typing import Any
 from rstar_exec.diagnostics import Diagnostic
 from rstar_exec.dictionary.model import Dictionary
 from rstar_exec.errors import InputError
+from rstar_exec.filedoor import FileDoorError, read_regular
 from rstar_exec.interop.fprime_types import wire_dictionary
 
 MAX_EVENTS_BYTES = 64 * 1024 * 1024  # a sol writes a few thousand events
@@ -66,16 +67,11 @@ def read_event_lines(path: str | Path, dictionary: Dictionary) -> Iterator[dict[
     """
     name = str(path)
     try:
-        with open(path, "rb") as fh:
-            raw = fh.read(MAX_EVENTS_BYTES + 1)
-    except OSError as exc:
-        raise InputError(
-            [Diagnostic(name, 1, 1, "file-unreadable", f"cannot read: {exc.strerror or exc}")]
-        ) from None
-    if len(raw) > MAX_EVENTS_BYTES:
-        raise InputError(
-            [Diagnostic(name, 1, 1, "events-too-large", f"exceeds {MAX_EVENTS_BYTES:,} bytes")]
-        )
+        # The one file door: regular files only, non-blocking (a FIFO never hangs).
+        raw = read_regular(path, MAX_EVENTS_BYTES)
+    except FileDoorError as exc:
+        rule = "events-too-large" if exc.reason == "too-large" else "file-unreadable"
+        raise InputError([Diagnostic(name, 1, 1, rule, exc.message)]) from None
     try:
         text = raw.decode("utf-8")
     except UnicodeDecodeError as exc:
