@@ -36,6 +36,9 @@ class BrokenPlant(SurrogatePlant):
             raise RuntimeError("motor controller does not answer")
         if self.broken and self.mode == "stuck-everywhere":
             return Outcome(0.0, 1.0, 1.0, fault="joint-tracking")
+        if self.broken and self.mode == "lost":
+            self.posture = "LIMBO"  # a posture the graph does not know
+            return Outcome(0.0, 1.0, 1.0, fault="joint-tracking")
         return super().execute(primitive)
 
 
@@ -189,7 +192,7 @@ def test_every_event_message_is_fully_rendered(tmp_path: Path) -> None:
             assert "{" not in e["message"], e  # every format field supplied
 
 
-def test_unrestorable_plant_snapshot_restarts_the_sol(tmp_path: Path) -> None:
+def test_unrestorable_plant_snapshot_refuses_the_state(tmp_path: Path) -> None:
     import hashlib
     import json
 
@@ -199,14 +202,16 @@ def test_unrestorable_plant_snapshot_restarts_the_sol(tmp_path: Path) -> None:
     first = run(tmp_path, TRAVERSE, state=state)
     doc = json.loads(state.read_text())
     ck = doc["payload"]["checkpoint"]
-    ck["status"], ck["next_index"] = "running", 0
+    ck["status"], ck["next_index"], ck["counters"]["executed"] = "running", 0, 0
     ck["plant_snapshot"] = {"kind": "own", "state": {"armed": "not a list"}}
     doc["sha256"] = hashlib.sha256(canonical_json(doc["payload"])).hexdigest()
     state.write_text(json.dumps(doc))
     (tmp_path / "again").mkdir()
     again = run(tmp_path / "again", TRAVERSE, state=state)
+    # The hash holds but the snapshot fits no plant: refused (kept aside), cold start.
     assert again.exit_code == 0 and again.resumed_at is None
-    assert "cannot resume" in again.state_note
+    assert "refused" in again.state_note and "snapshot" in again.state_note
+    assert (tmp_path / "state.json.refused").exists()
     assert again.summary["distance_m"] == first.summary["distance_m"]
 
 
@@ -221,3 +226,12 @@ def test_a_bug_in_a_handler_still_safes_the_robot(tmp_path: Path, monkeypatch) -
     assert report.exit_code == 3
     assert report.summary["fault"]["kind"] == "internal-error"
     assert report.summary["final_state"]["posture"] == "STOWED"
+
+
+def test_safe_stop_from_an_unknown_posture_brakes_in_place_never_raises(tmp_path: Path) -> None:
+    report = run(tmp_path, TRAVERSE, plant_mode="lost", k=2, state=tmp_path / "s.json")
+    assert report.exit_code == 3
+    assert report.summary["final_state"]["posture"] == "LIMBO"
+    safe = read_events(tmp_path / "out" / "events.jsonl")[-1]
+    assert safe["event"] == "SAFE_STOP" and safe["args"]["brakes_on"] is True
+    assert safe["args"]["reached_safe_posture"] is False and "brakes-on" in safe["args"]["problem"]
