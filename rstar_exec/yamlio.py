@@ -47,7 +47,9 @@ class Limits:
 
     max_bytes: int = 4 * 1024 * 1024
     max_depth: int = 32
-    max_nodes: int = 1_000_000
+    # The largest valid file measured: the 10,000-command benchmark sequence, 87,519
+    # nodes. 150,000 leaves room and refuses a hostile file in about half a second.
+    max_nodes: int = 150_000
     max_scalar_chars: int = 4096
 
 
@@ -212,6 +214,19 @@ def _yaml11_float(value: str) -> str:
     return f"{mantissa}e{exponent}" if exponent else mantissa
 
 
+SKIPPED = "; no other check ran on this file"
+"""Said after every refusal of the door: a file that is not read hides its other problems."""
+
+
+def _skipped(exc: InputError) -> InputError:
+    return InputError(
+        [
+            Diagnostic(d.path, d.line, d.column, d.rule, d.message + SKIPPED, d.severity)
+            for d in exc.diagnostics
+        ]
+    )
+
+
 def load_text(
     text: str | bytes,
     path: str = "<string>",
@@ -220,6 +235,8 @@ def load_text(
     expect_mapping: bool = True,
 ) -> Document:
     """Read one YAML document from text, refusing hostile input with a located error.
+
+    Every refusal's message ends in :data:`SKIPPED`.
 
     Args:
         text: the document, as text or UTF-8 bytes.
@@ -233,6 +250,13 @@ def load_text(
     Raises:
         InputError: with exactly one diagnostic, for the first problem found.
     """
+    try:
+        return _load_text(text, path, limits, expect_mapping)
+    except InputError as exc:
+        raise _skipped(exc) from None
+
+
+def _load_text(text: str | bytes, path: str, limits: Limits, expect_mapping: bool) -> Document:
     if isinstance(text, bytes):
         if len(text) > limits.max_bytes:
             raise _too_large(path, len(text), limits)
@@ -251,19 +275,75 @@ def load_text(
     except yaml.MarkedYAMLError as exc:
         mark = exc.problem_mark or exc.context_mark
         problem = exc.problem or exc.context or "malformed YAML"
+        if mark is not None and 0 <= mark.index < len(text) and text[mark.index] == "\t":
+            problem = "found a tab character"
         if "nesting depth" in problem:
             # libyaml's scanner reads ahead and hits its own depth limit (1000) before the
             # parser hands over the event that would trip our cap: same refusal, same rule.
             raise _fail(
                 path, mark, "yaml-too-deep", f"nesting deeper than {limits.max_depth} levels"
             ) from None
-        raise _fail(path, mark, "yaml-syntax", f"not valid YAML: {problem}") from None
+        words = syntax_words(f"{problem} ({exc.context or ''})", text, mark)
+        raise _fail(path, mark, "yaml-syntax", words) from None
     except yaml.YAMLError as exc:
         raise InputError(
-            [Diagnostic(path, 1, 1, "yaml-syntax", f"not valid YAML: {exc}")]
+            [Diagnostic(path, 1, 1, "yaml-syntax", syntax_words(str(exc), text, None))]
         ) from None
     except RecursionError:  # pragma: no cover - the depth cap fires first
         raise InputError([Diagnostic(path, 1, 1, "yaml-too-deep", "nesting too deep")]) from None
+
+
+# The parser's problems, said in plain words (libyaml's phrasing, then PyYAML's).
+_SYNTAX_WORDS: tuple[tuple[str, str], ...] = (
+    ("tab character", "tab characters are not allowed for indentation in YAML; use spaces"),
+    ("expected ',' or ']'", "a '[' list is not closed: a ',' or ']' is missing"),
+    ("expected ',' or '}'", "a '{' mapping is not closed: a ',' or '}' is missing"),
+    (
+        "mapping values are not allowed",
+        "a ':' where no new key can start: a value cannot hold 'key: value' on the same "
+        "line, nor be followed by a more indented key; fix the indentation or quote the text",
+    ),
+    ("end of stream", "the file ends inside a quoted string or an open bracket"),
+    ("expected '-' indicator", "a list entry ('- ...') is expected at this indentation"),
+    ("expected key", "a 'key: value' line is expected here; check the indentation"),
+    (
+        "expected <document start>",
+        "unexpected text after the data ended; check the indentation and the brackets",
+    ),
+    ("expected <block end>", "unexpected text at this indentation; check the indentation"),
+    ("could not find expected ':'", "a key without its ':' (write 'key: value')"),
+    ("expected ':'", "a key without its ':' (write 'key: value')"),
+    (
+        "escape",
+        "an unknown escape sequence in a double-quoted string; write '\\\\' for a "
+        "backslash, or use single quotes",
+    ),
+    ("duplicate %yaml", "the %YAML directive is given twice"),
+    ("directive", "a '%' directive YAML does not know, or in the wrong place"),
+    ("unacceptable character", "a control character, which YAML text cannot hold"),
+    ("special characters are not allowed", "a control character, which YAML text cannot hold"),
+    ("anchor", "a malformed anchor or alias ('&' or '*' must be followed by a name)"),
+    ("alias", "a malformed anchor or alias ('&' or '*' must be followed by a name)"),
+    ("tag", "a malformed tag ('!')"),
+    ("simple key", "a key longer than 1024 characters or spread over lines"),
+    ("block scalar", "a malformed '|' or '>' text block header"),
+    ("indentation", "wrong indentation"),
+)
+
+
+def syntax_words(problem: str, text: str, mark: Any) -> str:
+    """Say a parser problem in plain words (never the library's phrasing)."""
+    low = problem.lower()
+    if "cannot start any token" in low:
+        ch = text[mark.index] if mark is not None and 0 <= mark.index < len(text) else "?"
+        return (
+            f"not valid YAML: '{ch}' cannot start a value (YAML reserves it); put the "
+            f"value in quotes"
+        )
+    for needle, words in _SYNTAX_WORDS:
+        if needle in low:
+            return f"not valid YAML: {words}"
+    return "not valid YAML: the text cannot be read as YAML here"
 
 
 def _too_large(path: str, size: int, limits: Limits) -> InputError:
@@ -284,6 +364,13 @@ def load_file(
     path: str | Path, limits: Limits = DEFAULT_LIMITS, *, expect_mapping: bool = True
 ) -> Document:
     """Read one YAML file through :func:`load_text`, never more than the byte cap."""
+    try:
+        return _load_file(path, limits, expect_mapping)
+    except InputError as exc:
+        raise _skipped(exc) from None
+
+
+def _load_file(path: str | Path, limits: Limits, expect_mapping: bool) -> Document:
     name = str(path)
     try:
         with open(path, "rb") as fh:
@@ -308,7 +395,7 @@ def load_file(
                 )
             ]
         )
-    return load_text(raw, name, limits, expect_mapping=expect_mapping)
+    return _load_text(raw, name, limits, expect_mapping)
 
 
 def _build(text: str, path: str, limits: Limits, expect_mapping: bool) -> Document:

@@ -173,7 +173,7 @@ def _line_of(text: str, needle: str, nth: int = 1) -> int:
             "category: flying",
             "dictionary-schema",
             "category: flying",
-            "Input should be",
+            "is not one of mobility, posture",
         ),
         (
             "hazard_reason: discards",

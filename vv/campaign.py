@@ -18,6 +18,8 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError
 from rstar_exec.diagnostics import Diagnostic
 from rstar_exec.errors import InputError
 from rstar_exec.policy.factory import PolicySpec
+from rstar_exec.schema_errors import did_you_mean, located
+from rstar_exec.shipped import resolve, shipped_names
 from rstar_exec.sim.noise import NoiseLevel
 from rstar_exec.sim.scenario import MODES, ModeName, Scenario, load_scenario, shipped_scenarios
 from rstar_exec.yamlio import Document, load_file
@@ -122,20 +124,7 @@ class LoadedCampaign(BaseModel):
     sha256: str
 
 
-def _pydantic_diagnostics(exc: ValidationError, doc: Document) -> list[Diagnostic]:
-    out = []
-    for err in exc.errors(include_url=False):
-        loc = tuple(err["loc"])
-        where = ".".join(str(p) for p in loc) or "(top level)"
-        out.append(
-            doc.diagnostic(
-                loc,
-                "campaign-schema",
-                f"{where}: {err['msg']}",
-                key=err["type"] == "extra_forbidden",
-            )
-        )
-    return out
+_NOUNS = {"components": "noise", "reference": "leg", "bounds": "bound"}
 
 
 def _unique(
@@ -266,27 +255,11 @@ def _semantic_checks(c: Campaign, doc: Document) -> list[Diagnostic]:
 
 def shipped_campaigns() -> tuple[str, ...]:
     """Return the names of the campaigns shipped in ``vv/campaigns``."""
-    return tuple(sorted(p.stem for p in CAMPAIGN_DIR.glob("*.yaml")))
+    return shipped_names(CAMPAIGN_DIR)
 
 
 def _campaign_path(name_or_path: str | Path) -> Path:
-    text = str(name_or_path)
-    if isinstance(name_or_path, str) and "/" not in text and not text.endswith((".yaml", ".yml")):
-        if text not in shipped_campaigns():
-            raise InputError(
-                [
-                    Diagnostic(
-                        text,
-                        1,
-                        1,
-                        "campaign-unknown",
-                        f"no shipped campaign '{text}' (shipped: "
-                        f"{', '.join(shipped_campaigns())}); or give a path",
-                    )
-                ]
-            )
-        return CAMPAIGN_DIR / f"{text}.yaml"
-    return Path(name_or_path)
+    return resolve(name_or_path, CAMPAIGN_DIR, "campaign", "campaign-unknown")
 
 
 def load_campaign(name_or_path: str | Path) -> LoadedCampaign:
@@ -302,7 +275,9 @@ def load_campaign(name_or_path: str | Path) -> LoadedCampaign:
     try:
         c = Campaign.model_validate(doc.data)
     except ValidationError as exc:
-        raise InputError(_pydantic_diagnostics(exc, doc)) from None
+        raise InputError(
+            located(doc, exc, "campaign-schema", model=Campaign, nouns=_NOUNS)
+        ) from None
     diags = _semantic_checks(c, doc)
     if diags:
         raise InputError(diags)
@@ -318,7 +293,8 @@ def load_campaign(name_or_path: str | Path) -> LoadedCampaign:
                         ("scenario",),
                         "campaign-scenario",
                         f"scenario '{c.scenario}' is neither shipped "
-                        f"({', '.join(shipped_scenarios())}) nor a file",
+                        f"({', '.join(shipped_scenarios())}) nor a file"
+                        + did_you_mean(scen_path.stem, shipped_scenarios()),
                     )
                 ]
             )

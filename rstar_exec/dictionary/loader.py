@@ -7,26 +7,17 @@ from pathlib import Path
 
 from pydantic import ValidationError
 
-from rstar_exec.dictionary.located_errors import ErrorDict, located
 from rstar_exec.dictionary.model import Dictionary
 from rstar_exec.errors import InputError
+from rstar_exec.schema_errors import ErrorDict, located
 from rstar_exec.yamlio import Document, load_file, load_text
 
 DATA_DIR = Path(__file__).resolve().parent / "data"
 DEFAULT_DICTIONARY_PATH = DATA_DIR / "robosimian.yaml"
 
 
-def _rule(err: ErrorDict) -> tuple[str, str]:
-    loc = ".".join(str(p) for p in err.get("loc", ()))
-    where = f"{loc}: " if loc else ""
-    if err["type"] == "dictionary_duplicate":
-        return "dictionary-duplicate", err["msg"]
-    if err["type"] == "missing":
-        return "dictionary-schema", f"{where}required field is missing"
-    if err["type"] == "extra_forbidden":
-        return "dictionary-schema", f"{where}unknown field"
-    msg = err["msg"].removeprefix("Value error, ")
-    return "dictionary-schema", f"{where}{msg}"
+def _rule(err: ErrorDict) -> str:
+    return "dictionary-duplicate" if err["type"] == "dictionary_duplicate" else "dictionary-schema"
 
 
 def dictionary_from_document(doc: Document) -> Dictionary:
@@ -49,7 +40,7 @@ def dictionary_from_document(doc: Document) -> Dictionary:
     try:
         model = Dictionary.model_validate(doc.data)
     except ValidationError as exc:
-        raise InputError(located(doc, exc, rule_for=_rule)) from None
+        raise InputError(located(doc, exc, _rule, model=Dictionary)) from None
     return model
 
 

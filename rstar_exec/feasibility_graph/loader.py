@@ -32,6 +32,7 @@ from rstar_exec.errors import InputError
 from rstar_exec.feasibility_graph.graph import FeasibilityGraph
 from rstar_exec.feasibility_graph.model import GraphHeader, Posture, Primitive
 from rstar_exec.feasibility_graph.validation import check_parts
+from rstar_exec.schema_errors import located
 from rstar_exec.yamlio import Document, load_file
 
 SHIPPED = "robosimian"
@@ -58,14 +59,10 @@ def _rule(err: dict[str, Any]) -> str:
     return "graph-schema"
 
 
-def _schema_diagnostics(doc: Document, prefix: tuple, exc: ValidationError) -> list[Diagnostic]:
-    out = []
-    for err in exc.errors(include_url=False):
-        loc = (*prefix, *err["loc"])
-        where = ".".join(str(s) for s in loc) or "top level"
-        key = err["type"] == "extra_forbidden"
-        out.append(doc.diagnostic(loc, _rule(err), f"{where}: {err['msg']}", key=key))
-    return out
+def _schema_diagnostics(
+    doc: Document, prefix: tuple, exc: ValidationError, model: type[BaseModel]
+) -> list[Diagnostic]:
+    return located(doc, exc, _rule, model=model, prefix=prefix)
 
 
 def _validate_items(
@@ -80,7 +77,7 @@ def _validate_items(
             # JSON mode: strict, yet a YAML list is a valid tuple; yamlio's data is JSON-safe.
             good.append((i, model.model_validate_json(json.dumps(item))))
         except ValidationError as exc:
-            problems.extend(_schema_diagnostics(doc, (section, i), exc))
+            problems.extend(_schema_diagnostics(doc, (section, i), exc, model))
     return good, problems
 
 
@@ -96,7 +93,7 @@ def parse_document(doc: Document) -> tuple[FeasibilityGraph | None, list[Diagnos
     try:
         header = GraphHeader.model_validate_json(json.dumps(data))
     except ValidationError as exc:
-        problems.extend(_schema_diagnostics(doc, (), exc))
+        problems.extend(_schema_diagnostics(doc, (), exc, GraphHeader))
     postures, bad = _validate_items(doc, "postures", Posture, data.get("postures"))
     problems.extend(bad)
     primitives, bad = _validate_items(doc, "primitives", Primitive, data.get("primitives"))

@@ -7,8 +7,6 @@ error becomes a diagnostic with a rule id and the line of the value it is about.
 
 from __future__ import annotations
 
-import difflib
-from collections.abc import Iterable
 from types import MappingProxyType
 from typing import Any
 
@@ -16,22 +14,13 @@ from pydantic import ValidationError
 
 from rstar_exec.diagnostics import Diagnostic
 from rstar_exec.dictionary.model import Dictionary
+from rstar_exec.schema_errors import did_you_mean, plain_message
 from rstar_exec.sequence.commands import ACK_FIELD, ACK_MIN_CHARS, models_for
 from rstar_exec.sequence.model import Sequence, SequenceCommand, SequenceHeader
 from rstar_exec.yamlio import Document
 
 _RANGE = {"greater_than_equal", "less_than_equal", "greater_than", "less_than"}
 _SHAPE = {"model_type", "model_attributes_type", "dict_type", "union_tag_invalid_type"}
-
-
-def did_you_mean(word: str, choices: Iterable[str]) -> str:
-    """Return ``"; did you mean 'X'?"`` for the closest choice, or ``""``."""
-    options = list(choices)
-    by_upper = {c.upper(): c for c in options}
-    if isinstance(word, str) and word.upper() in by_upper:
-        return f"; did you mean '{by_upper[word.upper()]}'?"
-    close = difflib.get_close_matches(str(word), options, n=1, cutoff=0.6)
-    return f"; did you mean '{close[0]}'?" if close else ""
 
 
 def _show(value: Any) -> str:
@@ -59,12 +48,7 @@ def _header_diagnostics(doc: Document, exc: ValidationError) -> list[Diagnostic]
                 )
             )
         else:
-            msg = err["msg"].removeprefix("Value error, ")
-            out.append(
-                doc.diagnostic(
-                    loc, "field-invalid", f"{dotted}: {msg} (got {_show(err.get('input'))})"
-                )
-            )
+            out.append(doc.diagnostic(loc, "field-invalid", plain_message(err, doc.data)))
     return out
 
 

@@ -35,6 +35,8 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
 from rstar_exec.diagnostics import Diagnostic
 from rstar_exec.errors import InputError
+from rstar_exec.schema_errors import located
+from rstar_exec.shipped import resolve, shipped_names
 from rstar_exec.yamlio import Document, load_file
 
 if TYPE_CHECKING:
@@ -287,14 +289,7 @@ def _semantic_checks(sc: Scenario, doc: Document) -> list[Diagnostic]:
     return diags
 
 
-def _pydantic_diagnostics(exc: ValidationError, doc: Document, rule: str) -> list[Diagnostic]:
-    out = []
-    for err in exc.errors(include_url=False):
-        loc = tuple(err["loc"])
-        where = ".".join(str(p) for p in loc) or "(top level)"
-        key = err["type"] == "extra_forbidden"
-        out.append(doc.diagnostic(loc, rule, f"{where}: {err['msg']}", key=key))
-    return out
+_NOUNS = {"slips": "slip", "faults": "fault"}
 
 
 def scenario_from_document(doc: Document) -> Scenario:
@@ -306,7 +301,9 @@ def scenario_from_document(doc: Document) -> Scenario:
     try:
         sc = Scenario.model_validate(doc.data)
     except ValidationError as exc:
-        raise InputError(_pydantic_diagnostics(exc, doc, "scenario-schema")) from None
+        raise InputError(
+            located(doc, exc, "scenario-schema", model=Scenario, nouns=_NOUNS)
+        ) from None
     diags = _semantic_checks(sc, doc)
     if diags:
         raise InputError(diags)
@@ -315,7 +312,7 @@ def scenario_from_document(doc: Document) -> Scenario:
 
 def shipped_scenarios() -> tuple[str, ...]:
     """Return the names of the scenarios shipped with the package."""
-    return tuple(sorted(p.stem for p in SCENARIO_DIR.glob("*.yaml")))
+    return shipped_names(SCENARIO_DIR)
 
 
 def load_scenario(name_or_path: str | Path | None = None) -> Scenario:
@@ -328,28 +325,7 @@ def load_scenario(name_or_path: str | Path | None = None) -> Scenario:
     """
     if name_or_path is None:
         name_or_path = DEFAULT_SCENARIO
-    text = str(name_or_path)
-    is_name = (
-        isinstance(name_or_path, str) and "/" not in text and not text.endswith((".yaml", ".yml"))
-    )
-    if is_name:
-        if text not in shipped_scenarios():
-            raise InputError(
-                [
-                    Diagnostic(
-                        text,
-                        1,
-                        1,
-                        "scenario-unknown",
-                        f"no shipped scenario '{text}' (shipped: "
-                        f"{', '.join(shipped_scenarios())}); give a path "
-                        f"to a .yaml file for your own",
-                    )
-                ]
-            )
-        path: Path = SCENARIO_DIR / f"{text}.yaml"
-    else:
-        path = Path(name_or_path)
+    path = resolve(name_or_path, SCENARIO_DIR, "scenario", "scenario-unknown")
     return scenario_from_document(load_file(path))
 
 
