@@ -52,6 +52,13 @@ def vv() -> None:
     help="Report directory (default: vv-out/<campaign name>).",
 )
 @click.option("--quiet", is_flag=True, help="No progress bar.")
+@click.option(
+    "--yes",
+    "allow_large",
+    is_flag=True,
+    help="Run a campaign above the work limits (run-steps, simulated seconds, report "
+    "size) anyway; the hard ceilings still apply.",
+)
 def run(
     campaign: str,
     runs: int | None,
@@ -60,6 +67,7 @@ def run(
     plant: str | None,
     out_dir: str | None,
     quiet: bool,
+    allow_large: bool,
 ) -> int:
     """Run CAMPAIGN (a shipped name such as fig8-noise, or a path) and write its report.
 
@@ -78,6 +86,7 @@ def run(
     out = out_dir or f"vv-out/{loaded.campaign.campaign}"
     if os.path.exists(out) and not os.path.isdir(out):
         raise click.UsageError(f"--out {out} exists and is not a directory")
+    _check_work(loaded, runs, plant, allow_large)
     started = time.perf_counter()
     try:
         result = run_campaign(
@@ -111,6 +120,24 @@ def run(
         )
     click.echo(f"report: {written[-1]}")
     return 0 if result.passed else 1
+
+
+def _check_work(loaded, runs: int | None, plant: str | None, allow_large: bool) -> None:  # noqa: ANN001 - shell glue
+    """Print the work estimate; refuse work above the limits (located, nothing written)."""
+    from rstar_exec.errors import InputError
+    from rstar_exec.yamlio import load_file
+    from vv.budget import estimate, work_diagnostics
+    from vv.worlds import shipped_graph
+
+    update = {k: v for k, v in (("runs", runs), ("plant", plant)) if v is not None}
+    work = estimate(loaded.campaign.model_copy(update=update), shipped_graph())
+    click.echo(work.line(), err=True)
+    given = f"--runs {runs:,}" if runs is not None else ""
+    problems = work_diagnostics(
+        work, load_file(loaded.path), allow_large=allow_large, runs_from=given
+    )
+    if problems:
+        raise InputError(problems)
 
 
 COMMANDS: list[click.Command] = [vv]

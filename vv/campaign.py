@@ -279,6 +279,11 @@ def load_campaign(name_or_path: str | Path) -> LoadedCampaign:
             located(doc, exc, "campaign-schema", model=Campaign, nouns=_NOUNS)
         ) from None
     diags = _semantic_checks(c, doc)
+    if not diags:  # the hard ceilings on total work; the soft limits are the CLI's (--yes)
+        from rstar_exec.feasibility_graph import load_graph
+        from vv.budget import estimate, work_diagnostics
+
+        diags = work_diagnostics(estimate(c, load_graph()), doc, allow_large=True)
     if diags:
         raise InputError(diags)
     scen_ref: str | Path = c.scenario
