@@ -82,6 +82,9 @@ def path_command(start: str, end: str, weight: str, graph_path: str | None, fmt:
     return 0
 
 
+_IMAGE_SUFFIXES = frozenset({".png", ".svg", ".pdf", ".jpg", ".jpeg", ".gif"})
+
+
 @graph_group.command("dot")
 @_GRAPH_OPTION
 @click.option(
@@ -89,8 +92,9 @@ def path_command(start: str, end: str, weight: str, graph_path: str | None, fmt:
     "out_path",
     type=click.Path(dir_okay=False),
     default=None,
-    help="Write the DOT text here (default: print it); with Graphviz's `dot` "
-    "on PATH, also render a PNG beside it (same name, .png).",
+    help="Write the DOT text to this file (default: print it), e.g. g.dot; with "
+    "Graphviz's `dot` on PATH, also render a PNG beside it (same name, .png). "
+    "An image name (g.png) is refused: it would be the DOT text.",
 )
 @click.option(
     "--png/--no-png",
@@ -103,6 +107,13 @@ def dot_command(graph_path: str | None, out_path: str | None, png: bool) -> int:
     from rstar_exec.feasibility_graph import load_graph
     from rstar_exec.feasibility_graph.render import to_dot
 
+    if out_path is not None and Path(out_path).suffix.lower() in _IMAGE_SUFFIXES:
+        stem = Path(out_path).with_suffix(".dot")
+        raise click.UsageError(
+            f"--out names the DOT text file, and {out_path} is an image name; write "
+            f"--out {stem} (the PNG is rendered beside it, as "
+            f"{stem.with_suffix('.png')}, when Graphviz is installed)"
+        )
     text = to_dot(load_graph(graph_path))
     if out_path is None:
         click.echo(text, nl=False)

@@ -78,12 +78,26 @@ def _verdict(path: str, result: CheckResult) -> str:
     if plan is None:
         n = len(result.diagnostics)
         return f"{path}: invalid ({n} problem{'s' * (n != 1)})"
+    output = ""
+    est = result.estimate
+    if est is not None:
+        output = (
+            f"{est.unit_steps:,} unit steps, {est.telemetry_rows:,} telemetry rows, "
+            f"~{_size(est.output_bytes)} of output (at most {_size(est.worst_output_bytes)}); "
+        )
     return (
         f"{path}: valid ({len(plan.commands)} commands; estimate "
         f"{plan.estimated_energy_j:,.0f} of {plan.energy_budget_j:,.0f} J, "
         f"{plan.estimated_duration_s:,.0f} of {plan.duration_budget_s:,.0f} s; "
-        f"ends in {plan.end_posture})"
+        f"{output}ends in {plan.end_posture})"
     )
+
+
+def _size(n: int) -> str:
+    for scale, unit in ((1e9, "GB"), (1e6, "MB"), (1e3, "kB")):
+        if n >= scale:
+            return f"{n / scale:.3g} {unit}"
+    return f"{n} B"
 
 
 COMMANDS: list[click.Command] = [validate_command]

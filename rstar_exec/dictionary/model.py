@@ -150,7 +150,7 @@ class Command(_Strict):
     """One command ground may send: mnemonic, opcode, category and typed arguments."""
 
     name: Name
-    opcode: Annotated[int, Field(ge=0, le=0xFFFF)]
+    opcode: Annotated[int, Field(ge=1, le=0xFFFF)]  # 0 is no command (F Prime reserves it)
     category: Category
     description: Text = ""
     args: dict[ArgName, ArgDef] = Field(default_factory=dict, max_length=32)
@@ -247,9 +247,11 @@ PositiveFloat = Annotated[float, Field(gt=0.0, le=1e9, allow_inf_nan=False)]
 class Constants(_Strict):
     """Constants shared by the executive and the checker (seed 002 symbols in rstar.md)."""
 
-    xi_min_m: Annotated[float, Field(gt=0.0, le=1.0, allow_inf_nan=False)]
-    no_progress_distance_m: Annotated[float, Field(gt=0.0, le=10.0, allow_inf_nan=False)]
-    no_progress_time_s: PositiveFloat
+    # Physical minima: a tenth of a millimetre of progress is below what odometry can
+    # tell, and a no-progress window under a second is shorter than any primitive.
+    xi_min_m: Annotated[float, Field(ge=1e-4, le=1.0, allow_inf_nan=False)]
+    no_progress_distance_m: Annotated[float, Field(ge=1e-4, le=10.0, allow_inf_nan=False)]
+    no_progress_time_s: Annotated[float, Field(ge=1.0, le=1e9, allow_inf_nan=False)]
     sol_energy_budget_j: PositiveFloat
     sol_duration_budget_s: PositiveFloat
     alpha: Annotated[float, Field(gt=0.0, le=1.0, allow_inf_nan=False)]
@@ -257,6 +259,10 @@ class Constants(_Strict):
     lam: PositiveFloat
     rho: Annotated[float, Field(gt=0.0, lt=1.0, allow_inf_nan=False)]
     max_sequence_commands: Annotated[int, Field(ge=1, le=1_000_000)] = 100_000
+    # Output bounds of one sol (sequence.flight): nominal unit steps; worst-case bytes of
+    # telemetry.csv + events.jsonl with every TRAVERSE at the executive's step cap.
+    max_sol_unit_steps: Annotated[int, Field(ge=1, le=100_000_000)] = 200_000
+    max_sol_output_bytes: Annotated[int, Field(ge=1_000_000, le=100_000_000_000)] = 1_000_000_000
 
 
 class Dictionary(_Strict):

@@ -16,6 +16,8 @@ N_JOINTS = 32  # four limbs x (7 joints + wheel), limb by limb FR, RR, RL, FL
 Name = Annotated[str, Field(min_length=1, max_length=64, pattern=r"^[A-Z][A-Z0-9_]*$")]
 PositiveFloat = Annotated[float, Field(gt=0.0, le=1e9, allow_inf_nan=False)]
 JointTarget = Annotated[float, Field(ge=-7.0, le=7.0, allow_inf_nan=False)]
+# No primitive of a real robot completes in under a millisecond.
+Duration = Annotated[float, Field(ge=1e-3, le=1e9, allow_inf_nan=False)]
 
 
 class _Strict(BaseModel):
@@ -41,7 +43,7 @@ class Primitive(_Strict):
     to_posture: Name
     mode: Name | None = None
     distance_m: Annotated[float, Field(ge=0.0, le=100.0, allow_inf_nan=False)] = 0.0
-    duration_s: PositiveFloat
+    duration_s: Duration
     energy_j: PositiveFloat
     lower_bound_j_per_m: PositiveFloat | None = None
     description: str = Field(default="", max_length=500)

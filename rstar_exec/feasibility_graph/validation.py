@@ -35,6 +35,7 @@ from rstar_exec.feasibility_graph.planner import WEIGHTS, search, unwind, weigh
 from rstar_exec.yamlio import Document
 
 ZERO_COST = 1e-3  # J or s: below what a ground test can tell from nothing
+MIN_UNIT_DISTANCE_M = 1e-3  # a unit step shorter than a millimetre is below odometry
 REL_TOL = 1e-9  # float slack when comparing C̄·distance with energy_j
 SEARCH_BUDGET = 200_000  # postures settled, over all zero-cost-cycle searches
 
@@ -223,9 +224,12 @@ def _check_primitive(
             )
         return
     # mobility
-    if prim.distance_m <= 0.0:
+    if prim.distance_m < MIN_UNIT_DISTANCE_M:
         report(
-            "distance_m", "graph-bad-figure", "a mobility primitive must cover a unit distance > 0"
+            "distance_m",
+            "graph-bad-figure",
+            f"a mobility primitive must cover a unit distance of at least "
+            f"{MIN_UNIT_DISTANCE_M * 1000:g} mm, not {prim.distance_m:g} m",
         )
     if prim.lower_bound_j_per_m is None:
         report(

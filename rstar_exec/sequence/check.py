@@ -29,6 +29,7 @@ class CheckResult:
     path: str
     diagnostics: tuple[Diagnostic, ...]
     plan: Plan | None
+    estimate: Estimate | None = None  # the nominal walk, when the walk could run
 
     @property
     def ok(self) -> bool:
@@ -150,7 +151,7 @@ def check_document(doc: Document, dictionary: Dictionary, graph: FeasibilityGrap
         and not any(d.severity == "error" for d in diags)
     ):
         plan = _plan(sequence, dictionary, estimate)
-    return CheckResult(doc.path, tuple(diags), plan)
+    return CheckResult(doc.path, tuple(diags), plan, estimate)
 
 
 def check_file(path: str | Path, dictionary: Dictionary, graph: FeasibilityGraph) -> CheckResult:

@@ -8,6 +8,15 @@ a TRAVERSE (or manual SET_DISTANCE_GOAL) first moves to its mode's posture, then
 graph's primitives (their one home): mobility energy and duration per unit step, and
 the energy and duration of each transition path. WAIT and IMU_CALIBRATE add their
 ``duration_s``. R*'s deviations are not predicted: the estimate is nominal.
+
+The output a sol writes is bounded the same way: one telemetry row per primitive, so
+the nominal unit steps and transitions give the rows and bytes; and each TRAVERSE can
+take at most the executive's backstop cap of unit steps (``max_unit_steps``: 20 x
+nominal + 20 x the no-progress window in steps + 100), which bounds the worst case
+whatever the plant reports, even with the no-progress rule switched off. Two rules
+hold them under the dictionary's constants: ``unit-steps-budget`` (nominal unit steps,
+``max_sol_unit_steps``) and ``output-budget`` (worst-case telemetry and events,
+``max_sol_output_bytes``).
 """
 
 from __future__ import annotations
@@ -19,6 +28,7 @@ from dataclasses import dataclass, field
 from rstar_exec.diagnostics import Diagnostic
 from rstar_exec.dictionary.model import Dictionary
 from rstar_exec.errors import GraphError
+from rstar_exec.executive.decisions import max_unit_steps
 from rstar_exec.feasibility_graph import FeasibilityGraph, GraphPath
 from rstar_exec.sequence.model import Sequence, SequenceCommand
 
@@ -31,6 +41,21 @@ class Estimate:
     energy_j: float
     duration_s: float
     end_posture: str
+    unit_steps: int = 0  # nominal
+    telemetry_rows: int = 0  # nominal: unit steps and transitions
+    output_bytes: int = 0  # nominal telemetry.csv and events.jsonl
+    worst_output_bytes: int = 0  # every TRAVERSE at its backstop cap
+
+
+# Measured on surrogate sols (sequences/, telemetry.csv 115 B a row with small figures):
+# rows of a long sol carry longer numbers; events.jsonl is ~280 B a line, a few a command.
+TELEMETRY_ROW_BYTES = 160
+EVENT_BYTES_PER_COMMAND = 1_000
+
+
+def output_bytes(rows: int, commands: int) -> int:
+    """Return the projected bytes of telemetry.csv and events.jsonl."""
+    return rows * TELEMETRY_ROW_BYTES + commands * EVENT_BYTES_PER_COMMAND
 
 
 @dataclass(slots=True)
@@ -44,6 +69,13 @@ class _Walk:
     duration_s: float = 0.0
     energy_over_at: SequenceCommand | None = None
     duration_over_at: SequenceCommand | None = None
+    unit_steps: int = 0
+    worst_unit_steps: int = 0
+    transitions: int = 0
+    commands: int = 0
+    steps_over_at: SequenceCommand | None = None
+    output_over_at: SequenceCommand | None = None
+    no_progress_time_s: float = 0.0
     paths: dict[tuple[str, str], GraphPath | None] = field(default_factory=dict)
 
     def move(self, target: str) -> bool:
@@ -61,6 +93,7 @@ class _Walk:
             return False
         self.energy_j += path.energy_j
         self.duration_s += path.duration_s
+        self.transitions += len(path.primitives)
         self.posture = target
         return True
 
@@ -110,6 +143,10 @@ def _mobility(walk: _Walk, cmd: SequenceCommand) -> Diagnostic | None:
     steps = math.ceil(distance / primitive.distance_m - 1e-9)
     walk.energy_j += steps * primitive.energy_j
     walk.duration_s += steps * primitive.duration_s
+    walk.unit_steps += steps
+    walk.worst_unit_steps += max_unit_steps(
+        distance, primitive.distance_m, walk.no_progress_time_s, primitive.duration_s
+    )
     return None
 
 
@@ -179,9 +216,11 @@ def track(
             f"known: {', '.join(graph.postures)}",
         )
         return [diag], Estimate(start, 0.0, 0.0, start)
-    walk = _Walk(sequence, graph, start)
+    walk = _Walk(sequence, graph, start, no_progress_time_s=dictionary.constants.no_progress_time_s)
+    limits = dictionary.constants
     out: list[Diagnostic] = []
     for cmd in sequence.commands:
+        walk.commands += 1
         problem = _preconditions(walk, cmd, dictionary)
         effect = EFFECTS.get(cmd.name)
         if problem is None and effect is not None:
@@ -192,6 +231,10 @@ def track(
             walk.energy_over_at = cmd
         if walk.duration_over_at is None and walk.duration_s > duration_budget_s:
             walk.duration_over_at = cmd
+        if walk.steps_over_at is None and walk.unit_steps > limits.max_sol_unit_steps:
+            walk.steps_over_at = cmd
+        if walk.output_over_at is None and _worst_bytes(walk) > limits.max_sol_output_bytes:
+            walk.output_over_at = cmd
         if cmd.name == "STOP":
             break
     if sequence.commands and not graph.reachable(walk.posture, graph.safe_posture):
@@ -206,7 +249,56 @@ def track(
             )
         )
     out.extend(_budget_diagnostics(walk, energy_budget_j, duration_budget_s))
-    return out, Estimate(start, walk.energy_j, walk.duration_s, walk.posture)
+    out.extend(_output_diagnostics(walk, dictionary))
+    rows = walk.unit_steps + walk.transitions
+    return out, Estimate(
+        start,
+        walk.energy_j,
+        walk.duration_s,
+        walk.posture,
+        walk.unit_steps,
+        rows,
+        output_bytes(rows, walk.commands),
+        _worst_bytes(walk),
+    )
+
+
+def _worst_bytes(walk: _Walk) -> int:
+    return output_bytes(walk.worst_unit_steps + walk.transitions, walk.commands)
+
+
+def _output_diagnostics(walk: _Walk, dictionary: Dictionary) -> list[Diagnostic]:
+    c = dictionary.constants
+    out: list[Diagnostic] = []
+    if walk.steps_over_at is not None:
+        out.append(
+            _at(
+                walk,
+                walk.steps_over_at,
+                "unit-steps-budget",
+                f"the sol takes {walk.unit_steps:,} unit steps nominally, over the "
+                f"dictionary's max_sol_unit_steps of {c.max_sol_unit_steps:,} (first "
+                f"exceeded at this command); split it over several sols",
+            )
+        )
+    if walk.output_over_at is not None:
+        out.append(
+            _at(
+                walk,
+                walk.output_over_at,
+                "output-budget",
+                f"the sol could write {_mb(_worst_bytes(walk))} of telemetry and events "
+                f"({walk.worst_unit_steps:,} unit steps if every TRAVERSE ran to the "
+                f"executive's step cap), over the dictionary's max_sol_output_bytes of "
+                f"{_mb(c.max_sol_output_bytes)} (first exceeded at this command); split "
+                f"it over several sols",
+            )
+        )
+    return out
+
+
+def _mb(n: int) -> str:
+    return f"{n / 1e6:,.1f} MB"
 
 
 def _budget_diagnostics(

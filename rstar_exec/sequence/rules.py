@@ -33,6 +33,8 @@ RULES: dict[str, str] = {
     "unsafe-end": "the sequence ends where the safe posture cannot be reached",
     "energy-budget": "estimated energy exceeds the sol's energy budget",
     "duration-budget": "estimated duration exceeds the sol's duration budget",
+    "unit-steps-budget": "nominal unit steps exceed the dictionary's max_sol_unit_steps",
+    "output-budget": "worst-case telemetry and events exceed max_sol_output_bytes",
     "sequence-incomplete": "make_plan() on a sequence whose commands did not all type-check",
 }
 

@@ -21,7 +21,9 @@ constants:
   delta: 5000.0                # eq. 10 dead-band, J/m (README, dictionary: why)
   lam: 750.0                   # eq. 15 latching strength, J/m
   rho: 0.05                    # eq. 19 lower-bound learning rate
-  max_sequence_commands: 100000
+  max_sequence_commands: 15000  # the YAML door's 150,000-node cap holds ~17,000 commands
+  max_sol_unit_steps: 200000   # nominal unit steps of one sol (~116 h of driving)
+  max_sol_output_bytes: 1000000000 # worst-case telemetry + events of one sol (1 GB)
 
 commands:
   TRAVERSE:
