@@ -19,7 +19,7 @@ from typing import Any, Literal, Union, get_args, get_origin
 
 from pydantic import BaseModel, ValidationError
 
-from rstar_exec.diagnostics import Diagnostic
+from rstar_exec.diagnostics import MAX_SHOWN, Diagnostic
 from rstar_exec.yamlio import Document
 
 ErrorDict = dict[str, Any]
@@ -84,6 +84,25 @@ def did_you_mean(word: object, choices: Iterable[str]) -> str:
             return f"; did you mean '{best}'?"
     close = difflib.get_close_matches(text, options, n=1, cutoff=0.6)
     return f"; did you mean '{close[0]}'?" if close else ""
+
+
+class Hints:
+    """A :func:`did_you_mean` that stops suggesting after ``limit`` calls.
+
+    Only the first :data:`~rstar_exec.diagnostics.MAX_SHOWN` diagnostics are printed; a
+    hostile file with 70,000 unknown keys must not pay for 70,000 suggestions.
+    """
+
+    def __init__(self, limit: int = MAX_SHOWN) -> None:
+        """Allow ``limit`` suggestions."""
+        self.left = limit
+
+    def __call__(self, word: object, choices: Iterable[str]) -> str:
+        """Return :func:`did_you_mean`'s hint while the budget lasts, then ``""``."""
+        if self.left <= 0:
+            return ""
+        self.left -= 1
+        return did_you_mean(word, choices)
 
 
 def describe_pattern(pattern: str) -> str:
@@ -229,6 +248,7 @@ def plain_message(
     model: type[BaseModel] | None = None,
     nouns: Mapping[str, str] | None = None,
     prefix: Sequence[Hashable] = (),
+    hint: Callable[[object, Iterable[str]], str] = did_you_mean,
 ) -> str:
     """Say one pydantic error in plain words, naming where in the file it is.
 
@@ -238,6 +258,7 @@ def plain_message(
         model: the model validated (to name the fields and tags that exist).
         nouns: what a list's entries are called, by its field name (``slips`` -> ``slip``).
         prefix: the location in ``data`` of what ``model`` validated.
+        hint: the did-you-mean to use (a :class:`Hints` to bound the work).
     """
     loc = tuple(err.get("loc", ()))
     kind = err["type"]
@@ -250,14 +271,14 @@ def plain_message(
         allowed = fields_at(model, loc[:-1]) if model is not None else ()
         inside = f" in {parent}" if parent else ""
         known = f" (fields: {', '.join(allowed)})" if allowed else ""
-        return f"unknown field '{name}'{inside}{did_you_mean(str(name), allowed)}{known}"
+        return f"unknown field '{name}'{inside}{hint(str(name), allowed)}{known}"
     if kind == "missing":
         parent = show_path(path[:-1])
         return f"required field '{path[-1] if path else '?'}' is missing" + (
             f" in {parent}" if parent else ""
         )
     if kind in ("union_tag_invalid", "union_tag_not_found", "literal_error"):
-        return _tag_message(kind, ctx, path, value, nouns or {})
+        return _tag_message(kind, ctx, path, value, nouns or {}, hint)
     at = f"{where}: " if where else ""
     if kind in _RANGE_WORDS:
         limit = _RANGE_WORDS[kind].format(**{k: _num(v) for k, v in ctx.items()})
@@ -288,20 +309,22 @@ def _tag_message(
     path: Sequence[Hashable],
     value: Any,
     nouns: Mapping[str, str],
+    hint: Callable[[object, Iterable[str]], str],
 ) -> str:
     if kind == "literal_error":
         expected = re.findall(r"'([^']*)'", str(ctx.get("expected", "")))
         field = str(path[-1]) if path else "value"
         owner = next((str(s) for s in reversed(path[:-1]) if isinstance(s, str)), "")
-        hint = did_you_mean(value, expected)
+        suggestion = hint(value, expected)
         choices = ", ".join(expected)
         if field == "kind":
             noun = nouns.get(owner, owner.removesuffix("s"))
             inside = show_path(path[:-1])
             return (
-                f"unknown {noun} kind {_show(value)} in {inside}; expected one of {choices}{hint}"
+                f"unknown {noun} kind {_show(value)} in {inside}; expected one of "
+                f"{choices}{suggestion}"
             )
-        return f"{show_path(path)}: {_show(value)} is not one of {choices}{hint}"
+        return f"{show_path(path)}: {_show(value)} is not one of {choices}{suggestion}"
     owner = next((str(s) for s in reversed(path) if isinstance(s, str)), "")
     noun = nouns.get(owner, owner.removesuffix("s"))
     tag = str(ctx.get("discriminator", "kind")).strip("'")
@@ -312,7 +335,7 @@ def _tag_message(
     got = ctx.get("tag", "?")
     return (
         f"unknown {noun} {tag} '{got}' in {where}; expected one of "
-        f"{', '.join(expected)}{did_you_mean(got, expected)}"
+        f"{', '.join(expected)}{hint(got, expected)}"
     )
 
 
@@ -347,6 +370,7 @@ def located(
         nouns: what a list's entries are called, by field name, for tag messages.
     """
     out: list[Diagnostic] = []
+    hints = Hints()
     for err in exc.errors(include_url=False):
         if _echo(err):
             continue
@@ -354,7 +378,7 @@ def located(
         ctx = err.get("ctx") or {}
         if isinstance(ctx.get("where"), tuple):  # a validator named the exact value
             loc = (*prefix, *ctx["where"])
-        message = plain_message(err, doc.data, model, nouns, prefix)
+        message = plain_message(err, doc.data, model, nouns, prefix, hints)
         # An unknown key is best shown at the key itself.
         key = err["type"] == "extra_forbidden"
         rule_id = rule if isinstance(rule, str) else rule(err)
@@ -363,6 +387,7 @@ def located(
 
 
 __all__ = [
+    "Hints",
     "data_path",
     "describe_pattern",
     "did_you_mean",

@@ -18,6 +18,8 @@ API_ONLY = {
     "unsafe-end": "load_graph refuses a graph with a posture that cannot return to safe",
     "too-many-commands": "needs > 100,000 commands; tested with a small-cap dictionary",
     "sequence-incomplete": "only make_plan() on a partly parsed sequence",
+    "unit-steps-budget": "needs a 201-command file; generated in test_work_bounds",
+    "output-budget": "needs a 5,000-command file; generated in test_work_bounds",
 }
 
 
