@@ -18,11 +18,12 @@ from collections.abc import Callable, Hashable, Iterable, Mapping, Sequence
 from typing import Any, Literal, Union, get_args, get_origin
 
 from pydantic import BaseModel, ValidationError
+from pydantic_core import ErrorDetails
 
 from rstar_exec.diagnostics import MAX_SHOWN, Diagnostic
 from rstar_exec.yamlio import Document
 
-ErrorDict = dict[str, Any]
+ErrorDict = ErrorDetails
 RuleFor = Callable[[ErrorDict], str]
 
 _RANGE_WORDS = {
@@ -230,7 +231,7 @@ def type_at(model: Any, loc: Sequence[Hashable]) -> Any | None:
 def fields_at(model: Any, loc: Sequence[Hashable]) -> tuple[str, ...]:
     """Return the field names of the model at ``loc`` (empty if it is not a model)."""
     tp = type_at(model, loc)
-    return tuple(tp.model_fields) if _is_model(tp) else ()
+    return tuple(tp.model_fields) if tp is not None and _is_model(tp) else ()
 
 
 def _show(value: Any) -> str:

@@ -28,7 +28,7 @@ def _show(value: Any) -> str:
     return text if len(text) <= 60 else text[:57] + "..."
 
 
-def _header_diagnostics(doc: Document, exc: ValidationError, hint: Hints) -> list[Diagnostic]:
+def _header_diagnostics(doc: Document, exc: ValidationError, hints: Hints) -> list[Diagnostic]:
     out: list[Diagnostic] = []
     for err in exc.errors(include_url=False):
         loc = tuple(err["loc"])
@@ -43,7 +43,7 @@ def _header_diagnostics(doc: Document, exc: ValidationError, hint: Hints) -> lis
                 doc.diagnostic(
                     loc,
                     "unknown-field",
-                    f"unknown field '{dotted}'" + hint(str(loc[-1]), allowed),
+                    f"unknown field '{dotted}'" + hints(str(loc[-1]), allowed),
                     key=True,
                 )
             )
@@ -58,14 +58,14 @@ def _command_diagnostic(
     index: int,
     entry: Any,
     err: dict[str, Any],
-    hint: Hints,
+    hints: Hints,
 ) -> Diagnostic:
     base = ("commands", index)
     loc = tuple(err["loc"])
     kind = err["type"]
     name = entry.get("cmd") if isinstance(entry, dict) else None
     if kind == "union_tag_invalid":
-        hint = hint(str(name), dictionary.commands)
+        hint = hints(str(name), dictionary.commands)
         return doc.diagnostic(
             (*base, "cmd"), "unknown-command", f"unknown command {_show(name)}{hint}"
         )
@@ -98,7 +98,7 @@ def _command_diagnostic(
         return doc.diagnostic(
             (*base, field),
             "unknown-field",
-            f"unknown field '{field}' in a {name} entry" + hint(field, ("cmd", "args", ACK_FIELD)),
+            f"unknown field '{field}' in a {name} entry" + hints(field, ("cmd", "args", ACK_FIELD)),
             key=True,
         )
     if len(rest) == 1:
@@ -115,7 +115,7 @@ def _command_diagnostic(
     arg = command.args.get(arg_name)
     value = err.get("input")
     if kind == "extra_forbidden" or arg is None:
-        hint = hint(arg_name, command.args)
+        hint = hints(arg_name, command.args)
         known = ", ".join(command.args) or "none"
         return doc.diagnostic(
             where,
@@ -136,7 +136,7 @@ def _command_diagnostic(
             f"{name}.{arg_name} = {_show(value)} is out of range: {arg.describe()}",
         )
     if kind == "literal_error" and isinstance(value, str):
-        hint = hint(str(value), arg.values)
+        hint = hints(str(value), arg.values)
         return doc.diagnostic(
             where,
             "not-in-enum",
@@ -162,11 +162,11 @@ def parse_sequence(
     diags: list[Diagnostic] = []
     data = doc.data
     header: SequenceHeader | None = None
-    hint = Hints()
+    hints = Hints()
     try:
         header = SequenceHeader.model_validate(data)
     except ValidationError as exc:
-        diags.extend(_header_diagnostics(doc, exc, hint))
+        diags.extend(_header_diagnostics(doc, exc, hints))
     raw_commands = data.get("commands") if isinstance(data, dict) else None
     if not isinstance(raw_commands, list):
         return None, diags
@@ -180,7 +180,7 @@ def parse_sequence(
             )
         )
         return None, diags
-    commands, ok = _parse_commands(doc, dictionary, raw_commands, diags, hint)
+    commands, ok = _parse_commands(doc, dictionary, raw_commands, diags, hints)
     if header is None:
         return None, diags
     sequence = Sequence(
@@ -199,7 +199,7 @@ def parse_sequence(
 
 
 def _parse_commands(
-    doc: Document, dictionary: Dictionary, raw: list[Any], diags: list[Diagnostic], hint: Hints
+    doc: Document, dictionary: Dictionary, raw: list[Any], diags: list[Diagnostic], hints: Hints
 ) -> tuple[list[SequenceCommand], bool]:
     models = models_for(dictionary)
     try:  # fast path: the whole list in one pydantic call
@@ -217,7 +217,7 @@ def _parse_commands(
             except ValidationError as exc:
                 ok = False
                 diags.extend(
-                    _command_diagnostic(doc, dictionary, index, entry, err, hint)
+                    _command_diagnostic(doc, dictionary, index, entry, err, hints)
                     for err in exc.errors(include_url=False)
                 )
                 continue
