@@ -77,11 +77,15 @@ def did_you_mean(word: object, choices: Iterable[str]) -> str:
         return f"; did you mean '{by_upper[text.upper()]}'?"
     upper = text.upper()
     if len(upper) >= 3:
-        contained = [c for c in options if c.upper().startswith(upper)]
-        contained += [c for c in options if upper in c.upper() and c not in contained]
-        contained += [c for c in options if len(c) >= 3 and c.upper() in upper]
-        if contained:  # shortest first: the least that must be added
-            best = min(contained, key=lambda c: (abs(len(c) - len(text)), c))
+        # Rank: the word begins the choice, is inside it, or holds it; then the fewest
+        # letters to add or drop.
+        ranked = [
+            (0 if c.upper().startswith(upper) else 1 if upper in c.upper() else 2, c)
+            for c in options
+            if upper in c.upper() or (len(c) >= 3 and c.upper() in upper)
+        ]
+        if ranked:
+            best = min(ranked, key=lambda rc: (rc[0], abs(len(rc[1]) - len(text)), rc[1]))[1]
             return f"; did you mean '{best}'?"
     close = difflib.get_close_matches(text, options, n=1, cutoff=0.6)
     return f"; did you mean '{close[0]}'?" if close else ""
@@ -301,7 +305,7 @@ def plain_message(
     # A custom error type (PydanticCustomError) carries the project's own words.
     if kind.startswith(("union_", "dict_", "list_", "string_", "int_", "float_", "bool_")):
         return f"{at}is not valid here ({kind.replace('_', ' ')}, got {_show(value)})"
-    return at + str(err["msg"])
+    return at + str(err["msg"]).replace("Input should be", "must be")
 
 
 def _tag_message(

@@ -13,9 +13,13 @@ import re
 from pathlib import Path
 
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from rstar_exec.cli import main
+from rstar_exec.errors import InputError
 from rstar_exec.schema_errors import describe_pattern, did_you_mean
+from rstar_exec.yamlio import SKIPPED, load_text
 
 ROOT = Path(__file__).resolve().parent.parent
 DATA = Path(__file__).parent / "data"
@@ -195,6 +199,8 @@ def test_did_you_mean_prefers_case_then_prefix_then_edits() -> None:
     assert did_you_mean("slope", ["from_m", "slope_deg"]) == "; did you mean 'slope_deg'?"
     assert did_you_mean("TRAVRSE", ["TRAVERSE", "WAIT"]) == "; did you mean 'TRAVERSE'?"
     assert did_you_mean("xyzzy", ["TRAVERSE", "WAIT"]) == ""
+    # the word begins a choice: that beats a choice the word merely holds
+    assert did_you_mean("ABCDEF", ["ABCD", "ABCDEFGH"]) == "; did you mean 'ABCDEFGH'?"
     assert did_you_mean("ab", ["abc_long"]) == ""  # two letters match too much
 
 
@@ -335,3 +341,34 @@ def test_graph_dot_refuses_an_image_name(
     code, out, _ = run(["graph", "dot", "--out", str(tmp_path / "g.dot")], capsys)
     assert code == 0 and out == f"wrote {tmp_path / 'g.dot'}\n"  # once
     assert (tmp_path / "g.dot").read_text().startswith("digraph")
+
+
+YAML_ALPHABET = "ab1: -[]{}'\"\t\n #&*!|>%@`,?.\\\x00"
+
+
+@settings(max_examples=400, deadline=None)
+@given(st.text(alphabet=YAML_ALPHABET, min_size=1, max_size=40))
+def test_every_yaml_refusal_is_in_plain_words(text: str) -> None:
+    try:
+        load_text(text, "f.yaml")
+    except InputError as exc:
+        for d in exc.diagnostics:
+            assert d.message.endswith(SKIPPED)
+            assert d.rule.startswith("yaml-")
+            for phrase in LIBRARY_WORDS:
+                assert phrase not in d.message
+
+
+@given(
+    st.lists(st.from_regex(r"[A-Z][A-Z_]{3,12}", fullmatch=True), min_size=1, max_size=8),
+    st.data(),
+)
+def test_did_you_mean_finds_a_choice_from_its_start(
+    choices: list[str], data: st.DataObject
+) -> None:
+    target = data.draw(st.sampled_from(choices))
+    word = target[: data.draw(st.integers(3, len(target)))]
+    hint = did_you_mean(word, choices)
+    suggested = hint.removeprefix("; did you mean '").removesuffix("'?")
+    assert suggested in choices and word in suggested
+    assert did_you_mean(target.lower(), choices) == f"; did you mean '{target}'?"
