@@ -115,6 +115,13 @@ def vv() -> None:
     "(default: vv-out/<campaign name>, or <name>-2, -3, ... if taken).",
 )
 @click.option("--quiet", is_flag=True, help="No progress bar.")
+@click.option(
+    "--yes",
+    "allow_large",
+    is_flag=True,
+    help="Run a campaign above the work limits (run-steps, simulated seconds, report "
+    "size) anyway; the hard ceilings still apply.",
+)
 def run(
     campaign: str,
     runs: int | None,
@@ -124,6 +131,7 @@ def run(
     plant: str | None,
     out_dir: str | None,
     quiet: bool,
+    allow_large: bool,
 ) -> int:
     """Run CAMPAIGN (a shipped name such as fig8-noise, or a path) and write its report.
 
@@ -143,6 +151,7 @@ def run(
     if scheduler is None and given == click.core.ParameterSource.COMMANDLINE:
         raise click.UsageError("--wait-workers applies to --scheduler only")
     out = refuse_existing(out_dir) if out_dir else _default_out(loaded.campaign.campaign)
+    _check_work(loaded, runs, plant, allow_large)
     started = time.perf_counter()
     try:
         result = run_campaign(
@@ -172,6 +181,24 @@ def run(
         click.echo(_verdict_line(b))
     click.echo(f"report: {written[-1]}")
     return 0 if result.passed else 1
+
+
+def _check_work(loaded, runs: int | None, plant: str | None, allow_large: bool) -> None:  # noqa: ANN001 - shell glue
+    """Print the work estimate; refuse work above the limits (located, nothing written)."""
+    from rstar_exec.errors import InputError
+    from rstar_exec.yamlio import load_file
+    from vv.budget import estimate, work_diagnostics
+    from vv.worlds import shipped_graph
+
+    update = {k: v for k, v in (("runs", runs), ("plant", plant)) if v is not None}
+    work = estimate(loaded.campaign.model_copy(update=update), shipped_graph())
+    click.echo(work.line(), err=True)
+    given = f"--runs {runs:,}" if runs is not None else ""
+    problems = work_diagnostics(
+        work, load_file(loaded.path), allow_large=allow_large, runs_from=given
+    )
+    if problems:
+        raise InputError(problems)
 
 
 COMMANDS: list[click.Command] = [vv]

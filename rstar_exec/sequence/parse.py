@@ -7,8 +7,6 @@ error becomes a diagnostic with a rule id and the line of the value it is about.
 
 from __future__ import annotations
 
-import difflib
-from collections.abc import Iterable
 from types import MappingProxyType
 from typing import Any
 
@@ -16,6 +14,7 @@ from pydantic import ValidationError
 
 from rstar_exec.diagnostics import Diagnostic
 from rstar_exec.dictionary.model import Dictionary
+from rstar_exec.schema_errors import Hints, did_you_mean, plain_message
 from rstar_exec.sequence.commands import ACK_FIELD, ACK_MIN_CHARS, models_for
 from rstar_exec.sequence.model import Sequence, SequenceCommand, SequenceHeader
 from rstar_exec.yamlio import Document
@@ -24,22 +23,12 @@ _RANGE = {"greater_than_equal", "less_than_equal", "greater_than", "less_than"}
 _SHAPE = {"model_type", "model_attributes_type", "dict_type", "union_tag_invalid_type"}
 
 
-def did_you_mean(word: str, choices: Iterable[str]) -> str:
-    """Return ``"; did you mean 'X'?"`` for the closest choice, or ``""``."""
-    options = list(choices)
-    by_upper = {c.upper(): c for c in options}
-    if isinstance(word, str) and word.upper() in by_upper:
-        return f"; did you mean '{by_upper[word.upper()]}'?"
-    close = difflib.get_close_matches(str(word), options, n=1, cutoff=0.6)
-    return f"; did you mean '{close[0]}'?" if close else ""
-
-
 def _show(value: Any) -> str:
     text = repr(value)
     return text if len(text) <= 60 else text[:57] + "..."
 
 
-def _header_diagnostics(doc: Document, exc: ValidationError) -> list[Diagnostic]:
+def _header_diagnostics(doc: Document, exc: ValidationError, hints: Hints) -> list[Diagnostic]:
     out: list[Diagnostic] = []
     for err in exc.errors(include_url=False):
         loc = tuple(err["loc"])
@@ -54,29 +43,29 @@ def _header_diagnostics(doc: Document, exc: ValidationError) -> list[Diagnostic]
                 doc.diagnostic(
                     loc,
                     "unknown-field",
-                    f"unknown field '{dotted}'" + did_you_mean(str(loc[-1]), allowed),
+                    f"unknown field '{dotted}'" + hints(str(loc[-1]), allowed),
                     key=True,
                 )
             )
         else:
-            msg = err["msg"].removeprefix("Value error, ")
-            out.append(
-                doc.diagnostic(
-                    loc, "field-invalid", f"{dotted}: {msg} (got {_show(err.get('input'))})"
-                )
-            )
+            out.append(doc.diagnostic(loc, "field-invalid", plain_message(err, doc.data)))
     return out
 
 
 def _command_diagnostic(
-    doc: Document, dictionary: Dictionary, index: int, entry: Any, err: dict[str, Any]
+    doc: Document,
+    dictionary: Dictionary,
+    index: int,
+    entry: Any,
+    err: dict[str, Any],
+    hints: Hints,
 ) -> Diagnostic:
     base = ("commands", index)
     loc = tuple(err["loc"])
     kind = err["type"]
     name = entry.get("cmd") if isinstance(entry, dict) else None
     if kind == "union_tag_invalid":
-        hint = did_you_mean(str(name), dictionary.commands)
+        hint = hints(str(name), dictionary.commands)
         return doc.diagnostic(
             (*base, "cmd"), "unknown-command", f"unknown command {_show(name)}{hint}"
         )
@@ -109,8 +98,7 @@ def _command_diagnostic(
         return doc.diagnostic(
             (*base, field),
             "unknown-field",
-            f"unknown field '{field}' in a {name} entry"
-            + did_you_mean(field, ("cmd", "args", ACK_FIELD)),
+            f"unknown field '{field}' in a {name} entry" + hints(field, ("cmd", "args", ACK_FIELD)),
             key=True,
         )
     if len(rest) == 1:
@@ -127,7 +115,7 @@ def _command_diagnostic(
     arg = command.args.get(arg_name)
     value = err.get("input")
     if kind == "extra_forbidden" or arg is None:
-        hint = did_you_mean(arg_name, command.args)
+        hint = hints(arg_name, command.args)
         known = ", ".join(command.args) or "none"
         return doc.diagnostic(
             where,
@@ -148,7 +136,7 @@ def _command_diagnostic(
             f"{name}.{arg_name} = {_show(value)} is out of range: {arg.describe()}",
         )
     if kind == "literal_error" and isinstance(value, str):
-        hint = did_you_mean(str(value), arg.values)
+        hint = hints(str(value), arg.values)
         return doc.diagnostic(
             where,
             "not-in-enum",
@@ -174,10 +162,11 @@ def parse_sequence(
     diags: list[Diagnostic] = []
     data = doc.data
     header: SequenceHeader | None = None
+    hints = Hints()
     try:
         header = SequenceHeader.model_validate(data)
     except ValidationError as exc:
-        diags.extend(_header_diagnostics(doc, exc))
+        diags.extend(_header_diagnostics(doc, exc, hints))
     raw_commands = data.get("commands") if isinstance(data, dict) else None
     if not isinstance(raw_commands, list):
         return None, diags
@@ -191,7 +180,7 @@ def parse_sequence(
             )
         )
         return None, diags
-    commands, ok = _parse_commands(doc, dictionary, raw_commands, diags)
+    commands, ok = _parse_commands(doc, dictionary, raw_commands, diags, hints)
     if header is None:
         return None, diags
     sequence = Sequence(
@@ -210,7 +199,7 @@ def parse_sequence(
 
 
 def _parse_commands(
-    doc: Document, dictionary: Dictionary, raw: list[Any], diags: list[Diagnostic]
+    doc: Document, dictionary: Dictionary, raw: list[Any], diags: list[Diagnostic], hints: Hints
 ) -> tuple[list[SequenceCommand], bool]:
     models = models_for(dictionary)
     try:  # fast path: the whole list in one pydantic call
@@ -228,7 +217,7 @@ def _parse_commands(
             except ValidationError as exc:
                 ok = False
                 diags.extend(
-                    _command_diagnostic(doc, dictionary, index, entry, err)
+                    _command_diagnostic(doc, dictionary, index, entry, err, hints)
                     for err in exc.errors(include_url=False)
                 )
                 continue
