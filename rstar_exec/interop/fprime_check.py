@@ -30,12 +30,12 @@ from typing import Annotated, Any
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
 from rstar_exec.diagnostics import Diagnostic, sort_key
-from rstar_exec.dictionary.located_errors import located
 from rstar_exec.dictionary.model import Dictionary
 from rstar_exec.errors import InputError
 from rstar_exec.feasibility_graph import FeasibilityGraph
 from rstar_exec.interop.fprime_bin import Record, decode, read_capped
 from rstar_exec.interop.fprime_types import DESCRIPTOR_RELATIVE, Unexpressible, wire_dictionary
+from rstar_exec.schema_errors import located
 from rstar_exec.sequence import CheckResult, check_document, check_file
 from rstar_exec.sequence.commands import ACK_MIN_CHARS
 from rstar_exec.sequence.model import Budgets, DictionaryPin, PostureName, SequenceName
@@ -107,7 +107,7 @@ def _read_companion(path: Path) -> tuple[Companion | None, Document | None, list
     except InputError as exc:
         return None, None, list(exc.diagnostics)
     except ValidationError as exc:
-        return None, None, located(doc, exc)
+        return None, None, located(doc, exc, "fprime-companion", model=Companion)
 
 
 def _header_without_companion(path: Path, dictionary: Dictionary) -> dict[str, Any] | Diagnostic:

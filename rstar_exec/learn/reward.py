@@ -23,8 +23,8 @@ from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
-from rstar_exec.dictionary.located_errors import located
 from rstar_exec.errors import InputError
+from rstar_exec.schema_errors import located
 from rstar_exec.yamlio import load_file
 
 DEFAULT_REWARD_FILE = Path(__file__).parent / "data" / "reward.yaml"
@@ -62,7 +62,9 @@ def load_reward_config(path: Path | str | None = None) -> RewardConfig:
     try:
         return RewardConfig.model_validate(data["reward"])
     except ValidationError as exc:
-        raise InputError(located(doc, exc, prefix=("reward",))) from None
+        raise InputError(
+            located(doc, exc, "reward-schema", model=RewardConfig, prefix=("reward",))
+        ) from None
 
 
 @dataclass(frozen=True, slots=True)
