@@ -95,7 +95,7 @@ def uplink_command(
         click.echo(f"rstar uplink: {sequence} refused; nothing was executed", err=True)
         return EXIT_INVALID
     plan = result.plan
-    world = load_scenario(scenario)  # InputError -> diagnostics, exit 1, nothing written
+    world = load_scenario(scenario, plant)  # InputError -> diagnostics, exit 1, nothing written
 
     state_file = Path(state_path) if state_path else None
     if state_file is not None and not state_file.parent.resolve().is_dir():

@@ -20,6 +20,7 @@ FaultKind = Literal[
     "plant-error",
     "no-path",
     "internal-error",
+    "implausible-motion",
 ]
 
 
@@ -76,6 +77,119 @@ def check_outcome(outcome: Any, primitive: str) -> Fault | None:
             {"primitive": primitive, "values": bad},
         )
     return None
+
+
+@dataclass(frozen=True, slots=True)
+class MotionLimits:
+    """The plant-limits table: how far and how fast any primitive can move the body.
+
+    One home for the plausibility rule's figures; the derivation of each is in the
+    physics notes (docs: "Implausible motion") and summarised here.
+
+    Attributes:
+        forward_units: a mobility step gains at most this many of its unit distances.
+            Fastest legitimate gain measured inside the scenario limits: a drive step
+            rolling 1.99 units down a -10 deg slope (the wheels' voltage loop droops
+            under the downhill load); 2.5 leaves a quarter of margin.
+        slide_mps: a mobility step loses at most this speed times its graph duration.
+            Worst legitimate slide measured inside the limits: a walk step dragged
+            back 0.62 m in 10 s by a 350 N rope (0.062 m/s); 0.1 m/s leaves 60 %.
+        transition_factor: a posture transition moves the body at most this many times
+            the largest change of a wheel centre between its two postures (torso frame):
+            with one wheel pair held the body moves by about that change (measured
+            0.5x to 1.05x on firm ground, up to 1.1x at -10 deg).
+        transition_floor_m: added to every transition's and step's displacement bound
+            (a transition between near-identical postures still settles a little).
+        body_speed_mps: the torso's centre of mass never moves faster than this between
+            two physics ticks. The fastest commanded wheel-centre speed in the graph is
+            0.37 m/s (the walk's swing), the fastest body speed measured inside the
+            limits 0.63 m/s (a walk step on +10 deg); thrown bodies reached 4 to 60 m/s.
+    """
+
+    forward_units: float = 2.5
+    slide_mps: float = 0.1
+    transition_factor: float = 2.0
+    transition_floor_m: float = 0.05
+    body_speed_mps: float = 1.0
+
+
+MOTION_LIMITS = MotionLimits()
+
+
+@dataclass(frozen=True, slots=True)
+class MotionBound:
+    """What one primitive can physically do to the body.
+
+    Attributes:
+        forward_m: the most it can gain along the heading.
+        back_m: the most it can lose along the heading (a non-negative length).
+        shift_m: the most the body's centre can move in 3-D over the primitive.
+        speed_mps: the fastest the body's centre can move between two physics ticks.
+    """
+
+    forward_m: float
+    back_m: float
+    shift_m: float
+    speed_mps: float
+
+
+def motion_bound(
+    kind: str,
+    distance_m: float,
+    duration_s: float,
+    geometry_m: float,
+    limits: MotionLimits = MOTION_LIMITS,
+) -> MotionBound:
+    """Return the physical bound of one primitive from its graph figures.
+
+    Args:
+        kind: ``mobility`` or ``transition``.
+        distance_m: the primitive's unit distance (0 for a transition).
+        duration_s: its graph duration.
+        geometry_m: the largest change of a wheel centre between its start and end
+            postures, torso frame (0 for a mobility step, which returns to its posture).
+        limits: the plant-limits table.
+    """
+    if kind == "mobility":
+        forward = limits.forward_units * distance_m
+        back = limits.slide_mps * duration_s
+        reach = max(forward, back) + limits.transition_floor_m
+        return MotionBound(forward, back, reach, limits.body_speed_mps)
+    reach = limits.transition_factor * geometry_m + limits.transition_floor_m
+    return MotionBound(reach, reach, reach, limits.body_speed_mps)
+
+
+def check_motion(outcome: Any, primitive: str, bound: MotionBound) -> Fault | None:
+    """Apply the plausibility rule: no primitive moves the body further than it can.
+
+    Checks the measured distance along the heading against ``[-back_m, forward_m]`` and,
+    where the plant reports them (telemetry ``body_shift_m``, ``max_tick_jump_m`` and
+    ``tick_s``), the body's 3-D displacement and its largest jump between two ticks.
+    A value that is missing or not finite is left to :func:`check_outcome`.
+
+    Returns:
+        ``None``, or an ``implausible-motion`` fault naming every figure beyond its bound.
+    """
+    over: dict[str, dict[str, float]] = {}
+    d = getattr(outcome, "distance_m", None)
+    if _finite(d) and not (-bound.back_m <= d <= bound.forward_m):
+        over["distance_m"] = {"value": d, "min": -bound.back_m, "max": bound.forward_m}
+    tel = getattr(outcome, "telemetry", None) or {}
+    shift = tel.get("body_shift_m")
+    if _finite(shift) and shift > bound.shift_m:
+        over["body_shift_m"] = {"value": shift, "max": bound.shift_m}
+    jump, tick = tel.get("max_tick_jump_m"), tel.get("tick_s")
+    if _finite(jump) and _finite(tick) and tick > 0.0 and jump > bound.speed_mps * tick:
+        over["max_tick_jump_m"] = {"value": jump, "max": bound.speed_mps * tick}
+    if not over:
+        return None
+    names = ", ".join(f"{k} {v['value']:.3g}" for k, v in over.items())
+    return Fault(
+        "implausible-motion",
+        f"{primitive} moved the body further than it physically can ({names}): "
+        f"the measurement is not believed",
+        {"primitive": primitive, "beyond": over},
+    )
 
 
 def check_progress(

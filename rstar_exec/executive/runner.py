@@ -15,9 +15,18 @@ from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any, Literal
 
+import numpy as np
+
 from rstar_exec.executive.decisions import Emit
 from rstar_exec.executive.eventlog import Event, EventLog
-from rstar_exec.executive.faults import Fault, check_budgets, check_outcome
+from rstar_exec.executive.faults import (
+    Fault,
+    MotionBound,
+    check_budgets,
+    check_motion,
+    check_outcome,
+    motion_bound,
+)
 from rstar_exec.executive.onboard import Onboard
 from rstar_exec.executive.telemetry import TelemetryWriter
 
@@ -105,6 +114,26 @@ class Executive:
         self.cmd_name = ""
         self.step_no = 0
         self.stop_requested = False
+        self._bounds: dict[str, MotionBound] = {}
+
+    def motion_bound(self, primitive: Any) -> MotionBound:
+        """Return (and cache) what ``primitive`` can physically do, from the graph."""
+        bound = self._bounds.get(primitive.name)
+        if bound is None:
+            from rstar_exec.sim.pybullet.kinematics import posture_shift_m
+
+            geometry = 0.0
+            if primitive.kind == "transition":
+                postures = self.graph.postures
+                geometry = posture_shift_m(
+                    np.array(postures[primitive.from_posture].joints),
+                    np.array(postures[primitive.to_posture].joints),
+                )
+            bound = motion_bound(
+                primitive.kind, primitive.distance_m, primitive.duration_s, geometry
+            )
+            self._bounds[primitive.name] = bound
+        return bound
 
     # -- events and telemetry ----------------------------------------------------------
     def emit(self, event: Event, **args: Any) -> None:
@@ -182,6 +211,15 @@ class Executive:
                 {"primitive": primitive.name},
             )
         fault = check_outcome(outcome, primitive.name)
+        implausible = check_motion(outcome, primitive.name, self.motion_bound(primitive))
+        if implausible is not None:
+            # The body was thrown or slid beyond what the primitive can do: the time and
+            # energy were spent, but the distance is not believed (not counted, and the
+            # handler never feeds this step to R*).
+            e, t = outcome.energy_j, outcome.duration_s
+            if all(isinstance(v, (int, float)) and math.isfinite(v) for v in (e, t)):
+                self.onboard.account(None, 0.0, max(e, 0.0), max(t, 0.0), unit_step=False)
+            return outcome, implausible
         if fault is None or fault.kind == "primitive-fault":
             usable = all(
                 isinstance(v, (int, float)) and math.isfinite(v)
@@ -238,7 +276,14 @@ class Executive:
         target = self.graph.safe_posture
         reached = self.plant.posture == target
         problem = ""
-        if not reached:
+        if not reached and fault.kind == "implausible-motion":
+            # The ground does not hold the robot: articulating would throw it further. The
+            # stop ends at once, the robot held where it is (no further command is sent).
+            problem = (
+                f"the ground does not hold the robot: no posture change tried, "
+                f"held in {self.plant.posture}"
+            )
+        elif not reached:
             try:
                 path = self.graph.shortest_path(self.plant.posture, target)
             except Exception as exc:  # noqa: BLE001 - record, never raise, in a safe stop
@@ -251,6 +296,8 @@ class Executive:
                     if second is not None and second.kind not in ("energy-budget", "time-budget"):
                         # Budgets do not stop a safe stop; a broken primitive does.
                         problem = second.message
+                        if second.kind == "implausible-motion":
+                            problem += f"; stopped there, held in {self.plant.posture}"
                         break
                 reached = self.plant.posture == target
         self.onboard.mode = self.graph.posture(self.plant.posture).mode

@@ -86,6 +86,17 @@ class Segment(_Strict):
 
 ModeProgress = dict[ModeName, Progress]
 
+# What the robot survives, measured on the PyBullet robot (short runs of every gait and
+# transition; docs: "Scenario limits"). The types above keep the wider physical range so
+# that a program can still build a harsher world on purpose (the implausible-motion
+# tests do); a scenario *file* beyond these is refused at the door.
+SLOPE_LIMIT_DEG = 10.0  # on -15 deg a drive step rolls 2.4 units and a transition
+# slides 0.6 m; on -20 deg transitions slide 8 m (the braked pair cannot hold the
+# weight); on +15 deg driving rolls back (the wheels' voltage loop droops)
+PULL_LIMIT_N = 350.0  # held by driving, inch-worming and sculling under a continuous
+# pull; at 500 N a scull step is dragged back 1.3 m and a transition 3.4 m (friction 0.8)
+PATCH_PLANTS = ("surrogate",)  # plants that model a patch slip (PyBullet has no patch)
+
 
 class PullSlip(_Strict):
     """A backward pull (rope) of ``force_n`` for ``duration_s`` from when x reaches ``at_m``."""
@@ -264,6 +275,28 @@ def _semantic_checks(sc: Scenario, doc: Document) -> list[Diagnostic]:
                         f"at_m {item.at_m} is beyond length_m {sc.length_m}",
                     )
                 )
+    for i, seg in enumerate(sc.segments):
+        if abs(seg.slope_deg) > SLOPE_LIMIT_DEG:
+            diags.append(
+                doc.diagnostic(
+                    ("segments", i, "slope_deg"),
+                    "scenario-beyond-capability",
+                    f"slope_deg {seg.slope_deg:g} is beyond what the robot holds: at most "
+                    f"{SLOPE_LIMIT_DEG:g} deg either way (measured on PyBullet: steeper, "
+                    f"transitions slide and the drive rolls away downhill or back uphill)",
+                )
+            )
+    for i, slip in enumerate(sc.slips):
+        if isinstance(slip, PullSlip) and slip.force_n > PULL_LIMIT_N:
+            diags.append(
+                doc.diagnostic(
+                    ("slips", i, "force_n"),
+                    "scenario-beyond-capability",
+                    f"force_n {slip.force_n:g} N is beyond the pulls the robot holds: at most "
+                    f"{PULL_LIMIT_N:g} N (measured on PyBullet: at 500 N a transition is "
+                    f"dragged 3.4 m with its braked wheel pair sliding)",
+                )
+            )
     for i, slip in enumerate(sc.slips):
         missing = [m for m in MODES if m not in slip.progress]
         if missing:
@@ -297,8 +330,29 @@ def _pydantic_diagnostics(exc: ValidationError, doc: Document, rule: str) -> lis
     return out
 
 
-def scenario_from_document(doc: Document) -> Scenario:
+def _plant_diagnostics(sc: Scenario, doc: Document, plant: str) -> list[Diagnostic]:
+    """Return what ``plant`` cannot model in ``sc`` (a patch slip: only the surrogate)."""
+    if plant in PATCH_PLANTS:
+        return []
+    return [
+        doc.diagnostic(
+            ("slips", i, "kind"),
+            "scenario-plant-unsupported",
+            f"the {plant} plant does not model a patch slip (only "
+            f"{', '.join(PATCH_PLANTS)} does); use a pull, or a surface of lower "
+            f"friction over that stretch (segments)",
+        )
+        for i, slip in enumerate(sc.slips)
+        if isinstance(slip, PatchSlip)
+    ]
+
+
+def scenario_from_document(doc: Document, plant: str | None = None) -> Scenario:
     """Validate a read document into a :class:`Scenario`, every problem located.
+
+    Args:
+        doc: the read document.
+        plant: the plant it is for (None: any); refuses what that plant cannot model.
 
     Raises:
         InputError: with one diagnostic per problem found.
@@ -308,6 +362,8 @@ def scenario_from_document(doc: Document) -> Scenario:
     except ValidationError as exc:
         raise InputError(_pydantic_diagnostics(exc, doc, "scenario-schema")) from None
     diags = _semantic_checks(sc, doc)
+    if plant is not None:
+        diags += _plant_diagnostics(sc, doc, plant)
     if diags:
         raise InputError(diags)
     return sc
@@ -318,10 +374,11 @@ def shipped_scenarios() -> tuple[str, ...]:
     return tuple(sorted(p.stem for p in SCENARIO_DIR.glob("*.yaml")))
 
 
-def load_scenario(name_or_path: str | Path | None = None) -> Scenario:
+def load_scenario(name_or_path: str | Path | None = None, plant: str | None = None) -> Scenario:
     """Load a shipped scenario by name (None: ``flat``) or a scenario file by path.
 
     A bare name (no ``/``, no ``.yaml``) names a shipped scenario; anything else is a path.
+    With ``plant`` given, what that plant cannot model is refused too (located).
 
     Raises:
         InputError: located diagnostics for an unknown name or any problem in the file.
@@ -350,7 +407,7 @@ def load_scenario(name_or_path: str | Path | None = None) -> Scenario:
         path: Path = SCENARIO_DIR / f"{text}.yaml"
     else:
         path = Path(name_or_path)
-    return scenario_from_document(load_file(path))
+    return scenario_from_document(load_file(path), plant)
 
 
 def mode_index(mode: str) -> int:

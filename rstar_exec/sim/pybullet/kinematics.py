@@ -72,6 +72,15 @@ def wheel_centres(q32: np.ndarray) -> np.ndarray:
     return np.array([limb_fk(limb, q32[8 * i : 8 * i + 7])[0] for i, limb in enumerate(LIMBS)])
 
 
+def posture_shift_m(q_from: np.ndarray, q_to: np.ndarray) -> float:
+    """Return the largest move of a wheel centre (torso frame) between two configurations.
+
+    With a wheel pair on the ground the body moves about this far in a transition between
+    the two postures: the plausibility rule's geometric figure (executive ``faults``).
+    """
+    return float(np.linalg.norm(wheel_centres(q_to) - wheel_centres(q_from), axis=1).max())
+
+
 def limb_ik(
     limb: str,
     target: np.ndarray,

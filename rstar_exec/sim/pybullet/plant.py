@@ -19,7 +19,7 @@ from rstar_exec.sim.plant import Outcome
 from rstar_exec.sim.pybullet import gaits
 from rstar_exec.sim.pybullet.motor import LIMB_SLOTS, WHEEL_HOLD, EnergyMeter
 from rstar_exec.sim.pybullet.world import PhysicsWorld, WorldConfig
-from rstar_exec.sim.scenario import PullSlip
+from rstar_exec.sim.scenario import PatchSlip, PullSlip
 
 if TYPE_CHECKING:
     from rstar_exec.feasibility_graph import FeasibilityGraph
@@ -86,6 +86,9 @@ class PybulletPlant:
     ) -> None:
         if not (0.0002 <= dt <= 0.004):
             raise PlantError(f"dt {dt} s is outside [0.0002, 0.004] (PD stability, notes)")
+        if any(isinstance(s, PatchSlip) for s in scenario.slips):
+            # no silent flat-ground figures: the scenario door refuses this, located
+            raise PlantError("the pybullet plant does not model a patch slip")
         self.scenario = scenario
         self.graph = graph
         self.posture: str = graph.safe_posture if posture is None else posture
@@ -205,6 +208,7 @@ class PybulletPlant:
         if primitive.from_posture != self.posture:
             return Outcome(0.0, 0.0, 0.0, {"position_m": self.position_m}, fault="posture-mismatch")
         x0 = self.position_m
+        start = self.world.base_pose()[0]
         seg = self.scenario.segment_at(x0)
         self.world.set_friction(self.scenario.surfaces[seg.surface].friction)
         self.world.set_slope(seg.slope_deg)
@@ -240,6 +244,7 @@ class PybulletPlant:
         duration = n * self.config.dt
         self.time_s += duration
         true = self.position_m - x0
+        shift = float(np.linalg.norm(self.world.base_pose()[0] - start))
         err = float(np.max(np.abs(q[LIMB_SLOTS] - motion.target[LIMB_SLOTS])))
         tilt = self.world.tilt_rad()
         fault = injected if injected in ("locked-wheel", "joint-tracking") else None
@@ -274,5 +279,8 @@ class PybulletPlant:
             "tilt_rad": tilt,
             "joint_error_rad": err,
             "sim_steps": float(n),
+            "body_shift_m": shift,
+            "max_tick_jump_m": self.world.max_tick_jump_m,
+            "tick_s": self.config.dt,
         }
         return Outcome(measured, energy, duration, telemetry, fault=fault)

@@ -142,6 +142,7 @@ class PhysicsWorld:
         self.friction = friction
         self.slope_deg = 0.0
         self.external_force_n = 0.0
+        self.max_tick_jump_m = 0.0  # the largest body move between two ticks of the last run
         self._place(start_q)
 
     # -- state -------------------------------------------------------------------------
@@ -285,6 +286,9 @@ class PhysicsWorld:
             force_n: t -> backward pull on the torso in newtons (re-applied every step:
                 PyBullet clears external forces after each step).
             ki: the 32 integral gains for this run (None: the motor model's).
+
+        Also sets ``max_tick_jump_m``: the largest distance the torso's centre of mass
+        moved between two ticks of this run (the plausibility rule's per-tick evidence).
         """
         p, c, dt = self._p, self.cid, self.config.dt
         motor = self.config.motor
@@ -297,6 +301,8 @@ class PhysicsWorld:
         charged = np.zeros(N_JOINTS, bool)
         ki_dt = (ki_vector(motor) if ki is None else ki) * dt
         kd = kd_vector(motor)
+        base = p.getBasePositionAndOrientation(self.robot, physicsClientId=c)[0]
+        jump2 = 0.0
         for i in range(n):
             t = i * dt
             q_ref, qd_ref, wheel_mode, charged = reference(t)
@@ -331,4 +337,8 @@ class PhysicsWorld:
             self.t += dt
             q, qd = self.joint_state()
             meter.add(tau, qd, charged, self.k_cu, dt)
+            now = p.getBasePositionAndOrientation(self.robot, physicsClientId=c)[0]
+            d2 = (now[0] - base[0]) ** 2 + (now[1] - base[1]) ** 2 + (now[2] - base[2]) ** 2
+            jump2, base = max(jump2, d2), now
+        self.max_tick_jump_m = math.sqrt(jump2)
         return q, qd
