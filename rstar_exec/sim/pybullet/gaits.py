@@ -188,9 +188,10 @@ def transition(q_from: np.ndarray, q_to: np.ndarray, duration_s: float) -> Motio
     the free front pair rolls to take up the change of wheelbase.
     """
     c = _charged(True)
+    move = duration_s - SETTLE_S  # the settle is part of the primitive's (graph) duration
     return Motion(
         counter_rotated(
-            (Phase(duration_s, q_from, q_to, ANCHORED, _ZERO4, c), _settle(q_to, c, ANCHORED))
+            (Phase(move, q_from, q_to, ANCHORED, _ZERO4, c), _settle(q_to, c, ANCHORED))
         ),
         q_to,
         TRANSITION_KI,
@@ -199,9 +200,10 @@ def transition(q_from: np.ndarray, q_to: np.ndarray, duration_s: float) -> Motio
 
 def drive(q: np.ndarray, distance_m: float, duration_s: float) -> Motion:
     """Return one drive step: limbs braked, wheels roll ``distance_m`` in ``duration_s``."""
-    cruise = distance_m / WHEEL_RADIUS / (duration_s - 0.5 * (RAMP_UP_S + RAMP_DOWN_S))
+    roll = duration_s - SETTLE_S  # the settle is part of the primitive's (graph) duration
+    cruise = distance_m / WHEEL_RADIUS / (roll - 0.5 * (RAMP_UP_S + RAMP_DOWN_S))
     c = _charged(False, (0, 1, 2, 3))
-    ph = Phase(duration_s, q, q, np.full(4, WHEEL_DRIVE), WHEEL_SIGN * cruise, c)
+    ph = Phase(roll, q, q, np.full(4, WHEEL_DRIVE), WHEEL_SIGN * cruise, c)
     return Motion((ph, _settle(q, _charged(False))), q)
 
 

@@ -186,11 +186,16 @@ class PybulletPlant:
         return _GAITS[primitive.mode or ""](q_from, primitive.distance_m, primitive.duration_s)
 
     def _pull(self, x: float) -> list[tuple[float, float, float]]:
-        pulls = []
+        pulls: list[tuple[float, float, float]] = []
         for i, slip in enumerate(self.scenario.slips):
             if isinstance(slip, PullSlip):
                 if math.isnan(self._armed[i]) and x >= slip.at_m:
-                    self._armed[i] = self.time_s
+                    # One rope: a pull that comes due while another still acts starts when
+                    # that one ends. Summed, two pulls armed in one long step (a 0.2 m scull
+                    # step crossing 1.1 and 1.3 m) doubled the force to 700 N and threw the
+                    # body 6 m back (issue 12).
+                    busy = max((b for _, b, _ in pulls), default=self.time_s)
+                    self._armed[i] = max(self.time_s, busy)
                 if not math.isnan(self._armed[i]):
                     pulls.append((self._armed[i], self._armed[i] + slip.duration_s, slip.force_n))
         return pulls
