@@ -181,3 +181,60 @@ def test_the_limits_table_is_the_documented_one() -> None:
         MOTION_LIMITS.transition_floor_m,
         MOTION_LIMITS.body_speed_mps,
     ) == (2.5, 0.1, 2.0, 0.05, 1.0)
+
+
+@pytest.mark.parametrize(
+    ("segment", "slip", "refused"),
+    [
+        ("slope_deg: 10.0", "", False),
+        ("slope_deg: -10.0", "", False),
+        ("slope_deg: 10.5", "", True),
+        ("slope_deg: -30.0", "", True),
+        ("slope_deg: 0.0", "force_n: 350.0", False),
+        ("slope_deg: 0.0", "force_n: 351.0", True),
+    ],
+)
+def test_scenario_files_beyond_the_measured_limits_are_refused(
+    tmp_path: Path, segment: str, slip: str, refused: bool
+) -> None:
+    from rstar_exec.errors import InputError
+
+    text = (
+        "scenario: t\nlength_m: 5.0\nsurfaces:\n  g:\n    friction: 0.8\n    modes:\n"
+        + "".join(f"      {m}: {{cost_factor: 1.0, speed_factor: 1.0}}\n" for m in GRAPH.modes)
+        + f"segments:\n  - {{from_m: 0.0, surface: g, {segment}}}\n"
+    )
+    if slip:
+        text += (
+            f"slips:\n  - {{kind: pull, at_m: 1.0, {slip}, duration_s: 3.0, progress: "
+            "{DRIVE: 0.1, INCHWORM: 0.1, SCULL: 0.1, WALK: 0.1}}\n"
+        )
+    path = tmp_path / "t.yaml"
+    path.write_text(text)
+    if not refused:
+        load_scenario(path)
+        return
+    with pytest.raises(InputError) as info:
+        load_scenario(path)
+    (d,) = info.value.diagnostics
+    line = 12 if not slip else 14  # the flow mapping holding the value
+    assert (d.rule, d.line) == ("scenario-beyond-capability", line)
+    assert "beyond" in d.message and "measured" in d.message
+
+
+def test_a_patch_slip_is_refused_for_pybullet_only(tmp_path: Path) -> None:
+    from rstar_exec.errors import InputError
+
+    path = tmp_path / "patch.yaml"
+    path.write_text(
+        "scenario: t\nlength_m: 5.0\nsurfaces:\n  g:\n    friction: 0.8\n    modes:\n"
+        + "".join(f"      {m}: {{cost_factor: 1.0, speed_factor: 1.0}}\n" for m in GRAPH.modes)
+        + "segments:\n  - {from_m: 0.0, surface: g}\n"
+        + "slips:\n  - {kind: patch, at_m: 1.0, length_m: 1.0, progress: "
+        "{DRIVE: 0.1, INCHWORM: 0.1, SCULL: 0.1, WALK: 0.1}}\n"
+    )
+    load_scenario(path, "surrogate")
+    with pytest.raises(InputError) as info:
+        load_scenario(path, "pybullet")
+    (d,) = info.value.diagnostics
+    assert (d.rule, d.line) == ("scenario-plant-unsupported", 14)

@@ -45,6 +45,11 @@ def _finite(x: object) -> bool:
     return isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x)
 
 
+def _number(x: object) -> float | None:
+    """Return ``x`` as a float if it is a finite number, else None."""
+    return float(x) if _finite(x) else None  # type: ignore[arg-type]
+
+
 def check_outcome(outcome: Any, primitive: str) -> Fault | None:
     """Check one plant outcome: a fault code, or a missing / non-finite / impossible value.
 
@@ -171,15 +176,15 @@ def check_motion(outcome: Any, primitive: str, bound: MotionBound) -> Fault | No
         ``None``, or an ``implausible-motion`` fault naming every figure beyond its bound.
     """
     over: dict[str, dict[str, float]] = {}
-    d = getattr(outcome, "distance_m", None)
-    if _finite(d) and not (-bound.back_m <= d <= bound.forward_m):
-        over["distance_m"] = {"value": d, "min": -bound.back_m, "max": bound.forward_m}
     tel = getattr(outcome, "telemetry", None) or {}
-    shift = tel.get("body_shift_m")
-    if _finite(shift) and shift > bound.shift_m:
+    d = _number(getattr(outcome, "distance_m", None))
+    if d is not None and not (-bound.back_m <= d <= bound.forward_m):
+        over["distance_m"] = {"value": d, "min": -bound.back_m, "max": bound.forward_m}
+    shift = _number(tel.get("body_shift_m"))
+    if shift is not None and shift > bound.shift_m:
         over["body_shift_m"] = {"value": shift, "max": bound.shift_m}
-    jump, tick = tel.get("max_tick_jump_m"), tel.get("tick_s")
-    if _finite(jump) and _finite(tick) and tick > 0.0 and jump > bound.speed_mps * tick:
+    jump, tick = _number(tel.get("max_tick_jump_m")), _number(tel.get("tick_s"))
+    if jump is not None and tick is not None and tick > 0.0 and jump > bound.speed_mps * tick:
         over["max_tick_jump_m"] = {"value": jump, "max": bound.speed_mps * tick}
     if not over:
         return None
