@@ -53,6 +53,9 @@ _FIELD_TEXT: dict[str, dict[str, str]] = {
         "lam": "R* latching strength lambda (eq. 15), J/m.",
         "rho": "R* lower-bound learning rate (eq. 19).",
         "max_sequence_commands": "Most commands one sequence may hold.",
+        "max_sol_unit_steps": "Most unit primitives a sol may be planned to run (nominal).",
+        "max_sol_output_bytes": "Most bytes of events and telemetry a sol may be projected "
+        "to write (worst case).",
     },
     "Command": {
         "name": "The mnemonic (optional in a file: the key is the name).",
