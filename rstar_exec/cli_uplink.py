@@ -75,10 +75,11 @@ def uplink_command(
 ) -> int:
     """Validate SEQUENCE, then run it as one sol on the robot.
 
-    Writes OUT/events.jsonl and OUT/telemetry.csv as it goes, OUT/summary.json and
-    OUT/energy_vs_distance.png at the end. Exit 0: sequence completed; 1: refused
-    (invalid sequence, scenario or options: nothing moved, nothing written); 3: a fault
-    stopped the robot in its safe posture (the rest of the sol skipped).
+    Writes OUT/events.jsonl and OUT/telemetry.csv as it goes, OUT/summary.json,
+    OUT/energy_vs_distance.png and OUT/report.html (one self-contained page) at the end.
+    Exit 0: sequence completed; 1: refused (invalid sequence, scenario or options:
+    nothing moved, nothing written); 3: a fault stopped the robot in its safe posture
+    (the rest of the sol skipped).
     """
     from rstar_exec.cli import EXIT_INVALID, emit_diagnostics
     from rstar_exec.dictionary import load_dictionary
@@ -137,23 +138,28 @@ def uplink_command(
         f"seed {seed} -> {out}",
         err=True,
     )
-    report = session.run_sol(
-        plan=plan,
-        dictionary=dictionary,
-        graph=graph,
-        request=req,
-        loaded=loaded,
-        make_plant=_plant_factory(plant, world, graph),
-        progress=session.stderr_progress(),
-    )
+    from rstar_exec.progress import LineProgress
+
+    with LineProgress() as shown:
+        report = session.run_sol(
+            plan=plan,
+            dictionary=dictionary,
+            graph=graph,
+            request=req,
+            loaded=loaded,
+            make_plant=_plant_factory(plant, world, graph),
+            progress=shown,
+        )
     s = report.summary
     if report.resumed_at is not None:
-        click.echo(f"\nresumed at command {report.resumed_at}", err=True)
-    click.echo(f"\n{report.state_note}", err=True)
-    jpm = f"{s['j_per_m']:.1f} J/m" if s["j_per_m"] is not None else "- J/m"
+        click.echo(f"resumed at command {report.resumed_at + 1}", err=True)
+    if report.state_note:
+        click.echo(report.state_note, err=True)
+    jpm = f"{s['j_per_m']:,.1f} J/m" if s["j_per_m"] is not None else "- J/m"
     line = (
-        f"{s['status']}: {s['distance_m']:.3f} m, {s['energy_j']:.1f} J ({jpm}), "
-        f"{s['time_s']:.0f} s, {s['mode_switches']} mode switches, "
+        f"{s['status']}: {s['distance_m']:,.3f} m, {s['energy_j']:,.1f} J ({jpm}), "
+        f"{s['time_s']:,.0f} s, {s['rstar_switches']} R* mode switches, "
+        f"{s['commanded_mode_changes']} commanded mode changes, "
         f"{s['commands_uplinked']} commands uplinked; outputs in {out}"
     )
     click.echo(line)

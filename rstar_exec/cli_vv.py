@@ -65,9 +65,10 @@ def run(
 
     Writes report.json, report.html and the PNGs, and prints the bound verdicts.
     """
+    from rstar_exec.progress import LineProgress
     from vv.campaign import MAX_TRAVERSES, load_campaign
     from vv.report import write_report
-    from vv.runner import run_campaign, stderr_progress
+    from vv.runner import run_campaign
 
     loaded = load_campaign(campaign)  # InputError -> located diagnostics, exit 1
     cells = len(loaded.campaign.policies) * len(loaded.campaign.noise_levels)
@@ -79,15 +80,22 @@ def run(
     if os.path.exists(out) and not os.path.isdir(out):
         raise click.UsageError(f"--out {out} exists and is not a directory")
     started = time.perf_counter()
+    shown = LineProgress()
+
+    def chunk_done(done: int, total: int) -> None:
+        took = time.perf_counter() - started
+        shown(f"vv: {done}/{total} chunks done, {took:,.0f} s")
+
     try:
-        result = run_campaign(
-            loaded,
-            runs=runs,
-            workers=workers,
-            scheduler=scheduler,
-            plant=plant,
-            progress=None if quiet else stderr_progress,
-        )
+        with shown:
+            result = run_campaign(
+                loaded,
+                runs=runs,
+                workers=workers,
+                scheduler=scheduler,
+                plant=plant,
+                progress=None if quiet else chunk_done,
+            )
     except OSError as exc:
         if scheduler is not None:
             raise click.ClickException(

@@ -76,15 +76,15 @@ def test_every_mode_enum_is_the_same_list() -> None:
 def test_events_and_telemetry() -> None:
     assert set(EVENTS) <= set(D.events)
     assert len({e.id for e in D.events.values()}) == len(D.events)
-    for ch in ("time_s", "distance_m", "energy_j", "mode", "posture", "cost_j_per_m"):
+    for ch in ("time_s", "odometer_m", "energy_j", "mode", "posture", "cost_j_per_m"):
         assert ch in D.telemetry
     for mode in MODES:
         assert f"q_{mode}" in D.telemetry and f"lb_{mode}" in D.telemetry
     ev = D.events["MODE_SWITCH"]
-    assert ev.fields == ("from_mode", "to_mode", "distance_m")
+    assert ev.fields == ("from_mode", "to_mode", "odometer_m", "traverse_m")
     assert (
-        ev.render(from_mode="DRIVE", to_mode="INCHWORM", distance_m=1.23456)
-        == "mode DRIVE -> INCHWORM at 1.235 m"
+        ev.render(from_mode="DRIVE", to_mode="INCHWORM", odometer_m=1.23456, traverse_m=1.1)
+        == "mode DRIVE -> INCHWORM at odometer 1.235 m (1.100 m into the command)"
     )
 
 

@@ -72,7 +72,7 @@ def test_code_emits_only_declared_events() -> None:
 
 def test_telemetry_columns_are_declared_channels() -> None:
     header = columns(MODES, DICT.telemetry)
-    bookkeeping = {"sol", "cmd_index", "attempt", "step", "primitive", "kind"}
+    bookkeeping = {"sol", "command", "attempt", "step", "primitive", "kind"}
     assert set(header) - bookkeeping == set(DICT.telemetry)
 
 
@@ -107,7 +107,9 @@ LB = {"DRIVE": 12.0, "INCHWORM": 45.0, "SCULL": 70.0, "WALK": 140.0}
 def test_policy_effects_latch_release_golden() -> None:
     before = _view("DRIVE", {"DRIVE": 1.0, "INCHWORM": 0.0, "SCULL": 0.0, "WALK": 0.0}, LB)
     after = _view("INCHWORM", {"DRIVE": 2.0, "INCHWORM": 0.0, "SCULL": 0.0, "WALK": 0.0}, LB)
-    effects = dec.policy_effects(before, after, reference="DRIVE", cost=80.0, distance_m=1.0)
+    effects = dec.policy_effects(
+        before, after, reference="DRIVE", cost=80.0, odometer_m=1.0, traverse_m=1.0
+    )
     assert [e.event for e in effects] == [Event.MODE_SWITCH, Event.LATCH_RELEASE]
     assert effects[0].args["q"]["DRIVE"] == 2.0
     assert effects[0].args["lower_bounds"] == LB
@@ -117,7 +119,9 @@ def test_policy_effects_return_and_bound_golden() -> None:
     lb_after = dict(LB, INCHWORM=44.0)
     before = _view("INCHWORM", {"DRIVE": 0.5, "INCHWORM": 0.4, "SCULL": 0, "WALK": 0}, LB)
     after = _view("DRIVE", {"DRIVE": -0.1, "INCHWORM": 0.3, "SCULL": 0, "WALK": 0}, lb_after)
-    effects = dec.policy_effects(before, after, reference="DRIVE", cost=25.0, distance_m=2.0)
+    effects = dec.policy_effects(
+        before, after, reference="DRIVE", cost=25.0, odometer_m=2.0, traverse_m=2.0
+    )
     assert [e.event for e in effects] == [
         Event.LOWER_BOUND_UPDATE,
         Event.MODE_SWITCH,
@@ -128,13 +132,18 @@ def test_policy_effects_return_and_bound_golden() -> None:
     b = _view("INCHWORM", before.q, LB)
     a = _view("SCULL", after.q, LB)
     assert [
-        e.event for e in dec.policy_effects(b, a, reference="DRIVE", cost=80.0, distance_m=2.0)
+        e.event
+        for e in dec.policy_effects(
+            b, a, reference="DRIVE", cost=80.0, odometer_m=2.0, traverse_m=2.0
+        )
     ] == [Event.MODE_SWITCH]
 
 
 def test_policy_effects_nothing_when_nothing_changed() -> None:
     v = _view("DRIVE", {"DRIVE": -5.0, "INCHWORM": 0, "SCULL": 0, "WALK": 0}, LB)
-    assert dec.policy_effects(v, v, reference="DRIVE", cost=12.5, distance_m=0.1) == ()
+    assert (
+        dec.policy_effects(v, v, reference="DRIVE", cost=12.5, odometer_m=0.1, traverse_m=0.1) == ()
+    )
 
 
 @given(st.lists(st.floats(0.0, 400.0), min_size=1, max_size=120), st.sampled_from(MODES))
@@ -151,7 +160,7 @@ def test_effects_agree_with_policy_step_info(costs: list[float], reference: str)
         kinds = {
             e.event
             for e in dec.policy_effects(
-                before, after, reference=reference, cost=cost, distance_m=0.0
+                before, after, reference=reference, cost=cost, odometer_m=0.0, traverse_m=0.0
             )
         }
         assert (Event.MODE_SWITCH in kinds) == info.switched

@@ -118,7 +118,7 @@ def test_precondition_posture_is_reached_first(tmp_path: Path) -> None:
     assert report.exit_code == 0
     assert report.summary["final_state"]["posture"] == "STOWED"
     events = read_events(tmp_path / "out" / "events.jsonl")
-    reached = [e for e in events if e["event"] == "POSTURE_REACHED" and e["cmd_index"] == 1]
+    reached = [e for e in events if e["event"] == "POSTURE_REACHED" and e["command"] == 2]
     assert reached and reached[-1]["args"]["posture"] == "STOWED"
 
 
@@ -147,11 +147,11 @@ def test_books_balance_and_transitions_are_not_fed_to_update(tmp_path: Path) -> 
         seed=1,
     )
     s = report.summary
-    assert s["mode_switches"] >= 1
+    assert s["rstar_switches"] >= 1
     rows = read_telemetry(tmp_path / "out" / "telemetry.csv")
     energies = [float(r["energy_j"]) for r in rows]
     assert energies == sorted(energies)  # energy only accumulates
-    assert energies[-1] == pytest.approx(s["energy_j"])
+    assert energies[-1] == pytest.approx(s["energy_j"], abs=0.05)  # summary: to 0.1 J
     mobility = [r for r in rows if r["kind"] == "mobility"]
     transitions = [r for r in rows if r["kind"] == "transition"]
     assert all(r["cost_j_per_m"] for r in mobility)

@@ -89,7 +89,7 @@ def test_read_missing_and_write_state(tmp_path: Path) -> None:
 def test_event_log_appends_and_cuts_a_torn_record(tmp_path: Path) -> None:
     path = tmp_path / "events.jsonl"
     log = EventLog(path, DICT.events, sol=3)
-    log.emit(Event.RESUMED, {"index": 4}, time_s=1.5, cmd_index=4)
+    log.emit(Event.RESUMED, {"command": 5}, time_s=1.5, cmd_index=4)
     log.close()
     with path.open("a") as fh:
         fh.write('{"seq": 1, "event": "CMD_DISP')  # a kill mid-write
@@ -99,7 +99,8 @@ def test_event_log_appends_and_cuts_a_torn_record(tmp_path: Path) -> None:
     log.close()
     events = read_events(path)
     assert [e["seq"] for e in events] == [0, 1]
-    assert events[0]["message"] == "resumed at command 4"
+    assert events[0]["message"] == "resumed at command 5"
+    assert events[0]["command"] == 5  # the plan's index 4, counted from 1
     assert rec["message"] == "downlink queued: SUMMARY (priority 5)"
     assert events[1]["id"] == DICT.events["DOWNLINK"].id
 

@@ -240,7 +240,7 @@ class ExecutiveMachine(RuleBasedStateMachine):
 
     def _check_report(self, report: session.SolReport, plan, out: Path) -> None:  # noqa: ANN001
         events = read_events(out / "events.jsonl")
-        done = {e["cmd_index"] for e in events if e["event"] == "CMD_COMPLETED"}
+        done = {e["command"] - 1 for e in events if e["event"] == "CMD_COMPLETED"}
         failed = sum(e["event"] == "CMD_FAILED" for e in events)
         s = report.summary
         assert s["commands_executed"] == len(done)

@@ -51,7 +51,8 @@ def test_estimate_matches_flat_ground_run(
     capsys.readouterr()
     assert exc.value.code == 0
     summary = json.loads((out / "summary.json").read_text())
-    assert summary["status"] == "completed" and summary["mode_switches"] == 0
-    assert summary["energy_j"] == pytest.approx(plan.estimated_energy_j, rel=1e-9)
-    assert summary["time_s"] == pytest.approx(plan.estimated_duration_s, rel=1e-9)
+    assert summary["status"] == "completed" and summary["rstar_switches"] == 0
+    # The summary rounds energy to 0.1 J and time to the millisecond.
+    assert summary["energy_j"] == pytest.approx(plan.estimated_energy_j, abs=0.05)
+    assert summary["time_s"] == pytest.approx(plan.estimated_duration_s, abs=5e-4)
     assert summary["final_state"]["posture"] == plan.end_posture

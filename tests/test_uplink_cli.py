@@ -95,9 +95,11 @@ def test_clean_sol_completes_with_every_output(tmp_path: Path) -> None:
     assert summary["distance_m"] >= 3.0
     assert summary["commands_uplinked"] == 3
     assert summary["commands_per_m"] == pytest.approx(3 / summary["distance_m"])
-    assert summary["mode_switches"] == 0  # firm ground: latched on DRIVE
-    assert names(events)[0] == "STATE_LOADED"
-    assert names(events)[1] == "SEQUENCE_STARTED"
+    assert summary["rstar_switches"] == 0  # firm ground: latched on DRIVE
+    assert summary["commanded_mode_changes"] == 0
+    # No --state: no state event and no word about one on the terminal.
+    assert "STATE_LOADED" not in names(events) and "cold start" not in r.stderr
+    assert names(events)[0] == "SEQUENCE_STARTED"
     assert names(events)[-1] == "SEQUENCE_COMPLETE"
     assert names(events).count("CMD_COMPLETED") == 3
     assert [e["seq"] for e in events] == list(range(len(events)))
@@ -106,7 +108,7 @@ def test_clean_sol_completes_with_every_output(tmp_path: Path) -> None:
     assert len(mobility) == summary["unit_steps"] == 30
     assert {r["mode"] for r in mobility} == {"DRIVE"}
     assert all(r["q_DRIVE"] and r["lb_WALK"] for r in mobility)
-    assert float(rows[-1]["energy_j"]) == pytest.approx(summary["energy_j"])
+    assert float(rows[-1]["energy_j"]) == pytest.approx(summary["energy_j"], abs=0.05)
     assert (out / "energy_vs_distance.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert "sol 1" in r.stderr and "TRAVERSE" in r.stderr  # the progress line
 
@@ -118,7 +120,7 @@ def test_slip_sol_leaves_drive_and_returns(tmp_path: Path) -> None:
     summary, events = outputs(out)
     switches = summary["switches"]
     assert switches[0]["from_mode"] == "DRIVE" and switches[0]["to_mode"] != "DRIVE"
-    assert 0.9 <= switches[0]["at_m"] <= 1.5  # the rope pulls start at 0.9 m
+    assert 0.9 <= switches[0]["odometer_m"] <= 1.5  # the rope pulls start at 0.9 m
     assert switches[-1]["to_mode"] == "DRIVE"  # back to the reference
     n = names(events)
     assert n.count("LATCH_RELEASE") >= 1 and n.count("RETURN_TO_REFERENCE") >= 1
@@ -152,9 +154,9 @@ def test_ideal_slip_returns_after_the_forgetting_distance(tmp_path: Path) -> Non
     limb = min(("INCHWORM", "SCULL", "WALK"), key=bounds.__getitem__)
     assert (leave["from_mode"], leave["to_mode"]) == ("DRIVE", limb)
     assert (back["from_mode"], back["to_mode"]) == (limb, "DRIVE")
-    assert 0.9 <= leave["at_m"] <= 1.0
+    assert 0.9 <= leave["odometer_m"] <= 1.0
     inch = summary["by_mode"][limb]
-    assert 5 <= inch["steps"] <= 10 and back["at_m"] - leave["at_m"] > 1.0
+    assert 5 <= inch["steps"] <= 10 and back["odometer_m"] - leave["odometer_m"] > 1.0
 
 
 def test_invalid_sequence_refused_nothing_written(tmp_path: Path) -> None:
@@ -393,15 +395,15 @@ def test_kill_and_resume_matches_uninterrupted(tmp_path: Path) -> None:
 
     r2 = uplink(seq, "--scenario", sc, "--seed", "7", "--state", state, "--no-plot")
     assert r2.returncode == 0, r2.stderr
-    assert f"resumed at command {ck['next_index']}" in r2.stderr
+    assert f"resumed at command {ck['next_index'] + 1}" in r2.stderr  # counted from 1
     resumed = json.loads((out / "summary.json").read_text())  # same folder, from the state
     assert resumed == reference
     after = (out / "events.jsonl").read_bytes()
     assert after.startswith(before[: before.rfind(b"\n") + 1])  # the log only grew
     events = read_events(out / "events.jsonl")
     assert "RESUMED" in names(events)
-    done = {e["cmd_index"] for e in events if e["event"] == "CMD_COMPLETED"}
-    assert done == set(range(121)) and resumed["commands_executed"] == 121
+    done = {e["command"] for e in events if e["event"] == "CMD_COMPLETED"}
+    assert done == set(range(1, 122)) and resumed["commands_executed"] == 121
     final = json.loads(state.read_text())["payload"]
     assert final["lower_bounds"] == json.loads(ref_state.read_text())["payload"]["lower_bounds"]
 
@@ -422,6 +424,8 @@ def test_default_plant_is_pybullet(tmp_path: Path) -> None:
     )
     assert r.returncode == 0, r.stderr
     summary, _ = outputs(out)
+    # PyBullet's C banner at import is silenced (it used to land in the output).
+    assert "pybullet build time" not in r.stdout + r.stderr
     assert summary["plant"] == "pybullet" and summary["distance_m"] >= 0.19
     # transitions at the calibrated graph's kJ scale, not the surrogate's exact figures
     assert summary["energy_j"] > 1000.0

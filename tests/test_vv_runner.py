@@ -156,7 +156,7 @@ def test_dask_cluster_gives_the_local_results_bit_for_bit(tmp_path: Path) -> Non
         )
     assert json.dumps(local) == json.dumps(remote)
     assert proc.returncode == 0, proc.stderr
-    assert "vv: [" in proc.stderr  # the progress bar
+    assert "vv: 1/1 chunks done" in proc.stderr and "\r" not in proc.stderr  # progress, plain
     assert json.loads((tmp_path / "dask" / "report.json").read_text()) == local
 
 

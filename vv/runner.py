@@ -10,7 +10,6 @@ workers, the executor or the order tasks finish in: they are merged in task orde
 from __future__ import annotations
 
 import os
-import sys
 from collections.abc import Callable, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
@@ -134,17 +133,6 @@ def _run_dask(tasks: Sequence[Task], address: str, progress: Progress) -> list[l
             out.append(fut.result())
             progress(done, len(tasks))
         return out
-
-
-def stderr_progress(done: int, total: int) -> None:
-    """Print a plain-text progress bar on stderr (a new line per update off a terminal)."""
-    width = 30
-    filled = width * done // max(total, 1)
-    bar = "#" * filled + "." * (width - filled)
-    end = "\r" if sys.stderr.isatty() and done < total else "\n"
-    if sys.stderr.isatty() or done == total or done % max(total // 10, 1) == 0:
-        sys.stderr.write(f"vv: [{bar}] {done}/{total} chunks{end}")
-        sys.stderr.flush()
 
 
 def run_campaign(

@@ -43,7 +43,13 @@ def unit_cost(energy_j: float, distance_m: float, xi_min_m: float) -> float:
 
 
 def policy_effects(
-    before: PolicyView, after: PolicyView, *, reference: str, cost: float, distance_m: float
+    before: PolicyView,
+    after: PolicyView,
+    *,
+    reference: str,
+    cost: float,
+    odometer_m: float,
+    traverse_m: float,
 ) -> tuple[Emit, ...]:
     """Return the events one R* update caused.
 
@@ -52,7 +58,8 @@ def policy_effects(
         after: the policy just after (its ``action`` is a_{t+1}).
         reference: the commanded mode a' (latched, eq. 15).
         cost: the measured cost C fed to the update.
-        distance_m: distance travelled in the TRAVERSE so far, for the record.
+        odometer_m: the sol's odometer (metres since the sol started), for the record.
+        traverse_m: metres travelled in this command so far, for the record.
 
     Returns:
         ``LOWER_BOUND_UPDATE`` when C̄(a_t) dropped (eq. 19-20 only lower it), then, when
@@ -71,7 +78,8 @@ def policy_effects(
                     "old": old_lb,
                     "new": new_lb,
                     "cost_j_per_m": cost,
-                    "distance_m": distance_m,
+                    "odometer_m": odometer_m,
+                    "traverse_m": traverse_m,
                 },
             )
         )
@@ -84,7 +92,8 @@ def policy_effects(
                     "to_mode": nxt,
                     "reference": reference,
                     "cost_j_per_m": cost,
-                    "distance_m": distance_m,
+                    "odometer_m": odometer_m,
+                    "traverse_m": traverse_m,
                     "q": dict(after.q),
                     "lower_bounds": dict(after.lower_bounds),
                 },
@@ -99,7 +108,8 @@ def policy_effects(
                         "to_mode": nxt,
                         "q_reference": after.q[reference],
                         "q_to": after.q[nxt],
-                        "distance_m": distance_m,
+                        "odometer_m": odometer_m,
+                        "traverse_m": traverse_m,
                     },
                 )
             )
@@ -111,7 +121,8 @@ def policy_effects(
                         "mode": reference,
                         "from_mode": taken,
                         "q_reference": after.q[reference],
-                        "distance_m": distance_m,
+                        "odometer_m": odometer_m,
+                        "traverse_m": traverse_m,
                     },
                 )
             )

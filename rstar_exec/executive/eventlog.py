@@ -118,6 +118,14 @@ class EventLog:
     ) -> dict[str, Any]:
         """Write one event record and flush it.
 
+        Args:
+            event: a declared event.
+            args: its arguments (NaN and infinities become null).
+            time_s: the sol time stamp.
+            cmd_index: the 0-based index of the current command in the plan (None at sol
+                level); the record carries it as ``command``, counted from 1 as people
+                count (command 1 is the sequence's first).
+
         Raises:
             KeyError: the dictionary does not declare ``event`` (a bug in the executive).
         """
@@ -129,7 +137,7 @@ class EventLog:
             "id": definition.id,
             "severity": definition.severity,
             "sol": self.sol,
-            "cmd_index": cmd_index,
+            "command": None if cmd_index is None else cmd_index + 1,
             "time_s": round(float(time_s), 6),
             "args": clean,
             "message": render(definition.format, clean),

@@ -69,7 +69,14 @@ def _move(ex: Executive, goal_m: float, mode: str, agent: Any | None) -> Fault |
             ob.lower_bounds.update(after.lower_bounds)
             ex.record(prim, outcome, cost=cost, q=after.q)
             ex.apply(
-                policy_effects(before, after, reference=agent.reference, cost=cost, distance_m=d)
+                policy_effects(
+                    before,
+                    after,
+                    reference=agent.reference,
+                    cost=cost,
+                    odometer_m=ob.distance_m,
+                    traverse_m=d,
+                )
             )
             if after.action != before.action:
                 ob.switches.append(
@@ -184,7 +191,7 @@ def downlink(ex: Executive, step: Step) -> Fault | None:
         product=step.args.get("product") or "SUMMARY",
         priority=step.args.get("priority") or 5,
         label=step.args.get("label") or "",
-        distance_m=ob.distance_m,
+        odometer_m=ob.distance_m,
         energy_j=ob.energy_j,
         time_s=ob.time_s,
     )

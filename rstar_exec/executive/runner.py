@@ -68,7 +68,8 @@ class Executive:
             plant's randomness from (seed, index)).
         after_command: called with the next index after each completed command (and
             with the terminal status at the end): writes the checkpoint.
-        progress: receives a one-line progress text per unit step.
+        progress: receives a one-line progress text when a command starts and after
+            every primitive (command counted from 1, odometer, energy, mode, posture).
     """
 
     def __init__(
@@ -128,13 +129,13 @@ class Executive:
         ob = self.onboard
         row: dict[str, Any] = {
             "sol": self.sol,
-            "cmd_index": self.cmd_index,
+            "command": None if self.cmd_index is None else self.cmd_index + 1,
             "attempt": self.attempt,
             "step": self.step_no,
             "primitive": primitive.name,
             "kind": primitive.kind,
             "time_s": ob.time_s,
-            "distance_m": ob.distance_m,
+            "odometer_m": ob.distance_m,
             "energy_j": ob.energy_j,
             "mode": ob.mode,
             "posture": self.plant.posture,
@@ -149,12 +150,19 @@ class Executive:
                 row[name] = value
         self.telemetry.write(row)
         self.step_no += 1
-        if self._progress is not None:
-            self._progress(
-                f"sol {self.sol} cmd {(self.cmd_index or 0) + 1}/{len(self.steps)} "
-                f"{self.cmd_name} d={ob.distance_m:.2f} m mode={ob.mode or '-'} "
-                f"posture={self.plant.posture}"
-            )
+        self.show_progress()
+
+    def show_progress(self) -> None:
+        """Hand the progress display the current command, odometer, energy, mode, posture."""
+        if self._progress is None:
+            return
+        ob = self.onboard
+        number = "-" if self.cmd_index is None else str(self.cmd_index + 1)
+        self._progress(
+            f"sol {self.sol} command {number}/{len(self.steps)} {self.cmd_name}: "
+            f"odometer {ob.distance_m:.2f} m, {ob.energy_j:,.0f} J, {ob.time_s:,.0f} s, "
+            f"mode {ob.mode or '-'}, posture {self.plant.posture}"
+        )
 
     # -- primitives ----------------------------------------------------------------------
     def run_primitive(self, primitive: Any, *, unit_step: bool = False) -> tuple[Any, Fault | None]:
@@ -230,6 +238,7 @@ class Executive:
         if fault is None:
             mode = self.graph.posture(posture).mode
             self.onboard.mode = mode
+            self.show_progress()  # the display must not keep the mode left behind
         return fault
 
     # -- fault response ------------------------------------------------------------------
@@ -273,9 +282,10 @@ class Executive:
             self.cmd_index, self.cmd_name = step.index, step.name
             if self._before is not None:
                 self._before(step.index)
+            self.show_progress()
             self.emit(
                 Event.CMD_DISPATCHED,
-                index=step.index,
+                command=step.index + 1,
                 cmd=step.name,
                 line=step.line,
                 args=dict(step.args),
@@ -300,7 +310,7 @@ class Executive:
                 self.onboard.failed += 1
                 self.emit(
                     Event.CMD_FAILED,
-                    index=step.index,
+                    command=step.index + 1,
                     cmd=step.name,
                     reason=fault.message,
                     fault=fault.kind,
@@ -312,10 +322,10 @@ class Executive:
             self.onboard.executed += 1
             self.emit(
                 Event.CMD_COMPLETED,
-                index=step.index,
+                command=step.index + 1,
                 cmd=step.name,
                 response="OK",
-                distance_m=self.onboard.distance_m,
+                odometer_m=self.onboard.distance_m,
                 energy_j=self.onboard.energy_j,
             )
             if self._after is not None:

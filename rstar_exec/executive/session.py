@@ -4,7 +4,7 @@
 event, and cold-starting), decides whether this is a resume of an interrupted run of
 the same sequence/seed/scenario/plant, opens the event and telemetry writers in the
 output folder, runs the :class:`Executive`, writes a checkpoint after every completed
-command, and at the end the summary, the plot and the final state.
+command, and at the end the summary, the plot, the report page and the final state.
 
 Write order at each command boundary: ``CMD_COMPLETED`` is flushed and the log fsynced,
 *then* the checkpoint is replaced atomically. A kill between the two re-runs that
@@ -17,19 +17,19 @@ from __future__ import annotations
 
 import hashlib
 import json
-import sys
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 from rstar_exec.atomicfile import write_atomic
-from rstar_exec.executive import plant_memory
+from rstar_exec.executive import plant_memory, report_page
 from rstar_exec.executive import state as st
+from rstar_exec.executive.energyplot import plot_energy
 from rstar_exec.executive.eventlog import Event, EventLog
 from rstar_exec.executive.onboard import Onboard
 from rstar_exec.executive.runner import Budgets, Executive, SolResult
-from rstar_exec.executive.summary import build_summary, plot_energy
+from rstar_exec.executive.summary import build_summary
 from rstar_exec.executive.telemetry import TelemetryWriter, columns
 
 EVENTS_FILE = "events.jsonl"
@@ -120,7 +120,7 @@ def run_sol(
         ck.plant_snapshot is not None and plant_memory.restore(plant, ck.plant_snapshot)
     ):
         # This plant cannot be put back where it was: run the sol again from the start.
-        restart_note = f"plant {req.plant} cannot resume mid-sol; restarted from command 0"
+        restart_note = f"plant {req.plant} cannot resume mid-sol; restarted from command 1"
         plant = make_plant(req.seed, plan.start_posture)
         ck = None
     c = dictionary.constants
@@ -206,7 +206,7 @@ def run_sol(
         events.emit(
             Event.RESUMED,
             {
-                "index": start,
+                "command": start + 1,
                 "attempt": attempt,
                 "sequence": plan.sequence,
                 "executed": onboard.executed,
@@ -309,9 +309,11 @@ def _state_events(
         more = f"; interrupted sol '{abandoned['sequence']}' abandoned" if abandoned else ""
         return f"state {path} loaded{more}"
     if req.state_path is None:
-        path = "(none: cold start)"
+        # No state asked for: nothing to load, nothing to say (every sol starts from the
+        # graph's figures then).
+        return ""
     events.emit(Event.STATE_LOADED, {"path": path, "cold_start": True}, time_s=0.0, cmd_index=None)
-    return f"state {path}: cold start" if req.state_path else "no state file: cold start"
+    return f"state {path}: cold start"
 
 
 def _finish(
@@ -333,15 +335,18 @@ def _finish(
         else {
             "kind": result.fault.kind,
             "message": result.fault.message,
-            "cmd_index": result.next_index,
-            "details": result.fault.details,
+            "command": result.next_index + 1,
+            "details": {
+                k: round(v, 3) if isinstance(v, float) else v
+                for k, v in result.fault.details.items()
+            },
         }
     )
     if result.status != "faulted":
         ex.emit(
             Event.SEQUENCE_COMPLETE,
             sequence=plan.sequence,
-            distance_m=ob.distance_m,
+            odometer_m=ob.distance_m,
             energy_j=ob.energy_j,
             status=result.status,
             executed=ob.executed,
@@ -356,46 +361,38 @@ def _finish(
         status=result.status,
         fault=fault,
         commands_uplinked=len(plan.commands),
+        dispatched=plan.commands[: result.next_index + (result.status == "faulted")],
         onboard=ob,
         posture=ex.plant.posture,
         position_m=plant_memory.position(ex.plant),
         dictionary_sha256=dictionary.sha256,
+        budgets={"energy_j": plan.energy_budget_j, "time_s": plan.duration_budget_s},
     )
     ex.events.close()
     ex.telemetry.close()
     write_atomic(
         req.out_dir / SUMMARY_FILE, json.dumps(summary, indent=2, allow_nan=False).encode() + b"\n"
     )
+    nominal = {m: float(v) for m, v in graph.lower_bounds().items()}
     if req.plot:
-        nominal = {m: float(v) for m, v in graph.lower_bounds().items()}
         plot_energy(
             req.out_dir / TELEMETRY_FILE,
             req.out_dir / PLOT_FILE,
             nominal,
             f"sol {plan.sol} {plan.sequence}: {result.status}",
         )
+    code = EXIT_FAULT if result.status == "faulted" else EXIT_OK
+    report_page.write(
+        req.out_dir,
+        summary,
+        exit_code=code,
+        nominal_j_per_m=nominal,
+        telemetry_csv=req.out_dir / TELEMETRY_FILE,
+        events_jsonl=req.out_dir / EVENTS_FILE,
+        plot_png=req.out_dir / PLOT_FILE if req.plot else None,
+    )
     if req.state_path is not None:
         status = "faulted" if result.status == "faulted" else "completed"
         reason = "" if result.fault is None else result.fault.message
         st.write_state(req.state_path, payload(result.next_index, status, reason))
-    code = EXIT_FAULT if result.status == "faulted" else EXIT_OK
     return SolReport(code, req.out_dir, summary, resumed_at, note)
-
-
-def stderr_progress() -> Callable[[str], None]:
-    """Return a progress printer: one rewritten line on a terminal, else one per command."""
-    tty = sys.stderr.isatty()
-    last = {"key": None}
-
-    def show(text: str) -> None:
-        if tty:
-            sys.stderr.write("\r\x1b[2K" + text)
-            sys.stderr.flush()
-            return
-        key = text.split(" d=")[0]
-        if key != last["key"]:
-            last["key"] = key
-            sys.stderr.write(text + "\n")
-            sys.stderr.flush()
-
-    return show

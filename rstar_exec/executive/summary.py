@@ -1,20 +1,59 @@
-"""The end-of-sol summary (``summary.json``) and the energy-vs-distance plot (seed 002 Fig. 7).
+"""The end-of-sol summary (``summary.json``).
 
 The summary is a pure function of the on-board memory and the plan, so a resumed run
-and an uninterrupted one with the same seed produce the same file. The plot reads the
-telemetry file back (the last attempt of each command) and draws, dotted, the expected
-energy of each mode from the graph's nominal J/m (the dotted lines of Fig. 7).
+and an uninterrupted one with the same seed produce the same file. Its figures are
+rounded to what they mean (millimetres, tenths of a joule, milliseconds); the resume
+state keeps full precision. The plot is :mod:`rstar_exec.executive.energyplot`'s.
 """
 
 from __future__ import annotations
 
-import os
 from collections.abc import Mapping, Sequence
-from pathlib import Path
 from typing import Any
 
 from rstar_exec.executive.decisions import progress_rate
 from rstar_exec.executive.onboard import Onboard
+
+COUNTING = {
+    "odometer_m": "the sol's odometer: metres travelled along the heading since the sol "
+    "started (the same odometer in events.jsonl, telemetry.csv and this file)",
+    "command": "commands are counted from 1, the sequence's first command",
+    "rstar_switches": "mode changes R* decided on board inside TRAVERSE commands "
+    "(listed in switches)",
+    "commanded_mode_changes": "changes of mode the sequence itself asked for: a mobility "
+    "command (TRAVERSE, SET_DISTANCE_GOAL) naming another mode than the one before it",
+    "stance_changes": "distance and energy of the posture transitions (unstow, stance "
+    "changes, stow), which belong to no mode",
+}
+"""One sentence per counted or named figure, written into the summary for its reader."""
+
+MOBILITY_COMMANDS = ("TRAVERSE", "SET_DISTANCE_GOAL")
+
+
+def mm(x: float | None) -> float | None:
+    """Round a distance (m) to the millimetre."""
+    return None if x is None else round(float(x), 3)
+
+
+def dj(x: float | None) -> float | None:
+    """Round an energy (J) or a cost (J/m) to a tenth."""
+    return None if x is None else round(float(x), 1)
+
+
+def ms(x: float | None) -> float | None:
+    """Round a time (s) to the millisecond."""
+    return None if x is None else round(float(x), 3)
+
+
+def commanded_mode_changes(steps: Sequence[Any]) -> int:
+    """Count the mode changes the commands themselves asked for (a pure count of the plan).
+
+    Args:
+        steps: the commands that were dispatched, in order (anything with ``name`` and
+            ``args``).
+    """
+    modes = [s.args["mode"] for s in steps if s.name in MOBILITY_COMMANDS]
+    return sum(1 for a, b in zip(modes, modes[1:], strict=False) if a != b)
 
 
 def build_summary(
@@ -27,17 +66,36 @@ def build_summary(
     status: str,
     fault: Mapping[str, Any] | None,
     commands_uplinked: int,
+    dispatched: Sequence[Any],
     onboard: Onboard,
     posture: str,
     position_m: float | None,
     dictionary_sha256: str,
+    budgets: Mapping[str, float] | None = None,
 ) -> dict[str, Any]:
-    """Return the summary of one sol as plain JSON values."""
+    """Return the summary of one sol as plain JSON values, figures rounded to their meaning.
+
+    Distances to the millimetre, energies and J/m to 0.1, times to the millisecond (the
+    resume state keeps full precision; this file is for people and scripts reading it).
+    ``dispatched`` is the plan's commands that were started (for the commanded mode
+    changes); the other arguments are the sol's identity, outcome and end state.
+    """
     ob = onboard
     by_mode = {
-        m: {"distance_m": a.distance_m, "energy_j": a.energy_j, "steps": a.steps}
+        m: {
+            "distance_m": mm(a.distance_m),
+            "energy_j": dj(a.energy_j),
+            "j_per_m": dj(a.energy_j / a.distance_m) if a.distance_m > 1e-9 else None,
+            "steps": a.steps,
+        }
         for m, a in sorted(ob.by_mode.items())
     }
+    stance_d = ob.distance_m - sum(a.distance_m for a in ob.by_mode.values())
+    stance_e = ob.energy_j - sum(a.energy_j for a in ob.by_mode.values())
+    final = ob.final_state(posture, position_m)
+    final["position_m"] = mm(position_m)
+    final["lower_bounds"] = {m: dj(v) for m, v in final["lower_bounds"].items()}
+    rate = progress_rate(ob.distance_m, commands_uplinked)
     return {
         "sequence": sequence,
         "sol": sol,
@@ -47,77 +105,31 @@ def build_summary(
         "dictionary_sha256": dictionary_sha256,
         "status": status,
         "fault": dict(fault) if fault else None,
-        "distance_m": ob.distance_m,
-        "energy_j": ob.energy_j,
-        "j_per_m": ob.energy_j / ob.distance_m if ob.distance_m > 1e-9 else None,
-        "time_s": ob.time_s,
+        "distance_m": mm(ob.distance_m),
+        "energy_j": dj(ob.energy_j),
+        "j_per_m": dj(ob.energy_j / ob.distance_m) if ob.distance_m > 1e-9 else None,
+        "time_s": ms(ob.time_s),
+        "budgets": None
+        if budgets is None
+        else {"energy_j": dj(budgets["energy_j"]), "time_s": ms(budgets["time_s"])},
         "unit_steps": ob.steps,
-        "mode_switches": ob.mode_switches,
-        "switches": list(ob.switches),
+        "rstar_switches": ob.mode_switches,
+        "commanded_mode_changes": commanded_mode_changes(dispatched),
+        "switches": [
+            {
+                "command": s["cmd_index"] + 1,
+                "odometer_m": mm(s["at_m"]),
+                "from_mode": s["from_mode"],
+                "to_mode": s["to_mode"],
+            }
+            for s in ob.switches
+        ],
         "by_mode": by_mode,
+        "stance_changes": {"distance_m": mm(stance_d), "energy_j": dj(stance_e)},
         "commands_uplinked": commands_uplinked,
-        "commands_per_m": progress_rate(ob.distance_m, commands_uplinked),
+        "commands_per_m": None if rate is None else round(rate, 3),
         "commands_executed": ob.executed,
         "commands_failed": ob.failed,
-        "final_state": ob.final_state(posture, position_m),
+        "final_state": final,
+        "counting": dict(COUNTING),
     }
-
-
-def last_attempt_rows(rows: Sequence[Mapping[str, str]]) -> list[Mapping[str, str]]:
-    """Keep, per command, only the rows of its last attempt (a killed attempt is redone)."""
-    last: dict[str, str] = {}
-    for r in rows:
-        key = r["cmd_index"]
-        if key not in last or int(r["attempt"]) > int(last[key]):
-            last[key] = r["attempt"]
-    return [r for r in rows if last[r["cmd_index"]] == r["attempt"]]
-
-
-def plot_energy(
-    telemetry_csv: Path, png: Path, nominal_j_per_m: Mapping[str, float], title: str
-) -> None:
-    """Draw integrated energy against distance, with each mode's expected slope dotted."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    from rstar_exec.executive.telemetry import read_telemetry
-
-    rows = last_attempt_rows(read_telemetry(telemetry_csv)) if telemetry_csv.exists() else []
-    xs = [0.0] + [float(r["distance_m"]) for r in rows]
-    ys = [0.0] + [float(r["energy_j"]) for r in rows]
-    fig, ax = plt.subplots(figsize=(7, 4.5))
-    span = max(max(xs), 0.1)
-    # Anchor the expected slopes where the first unit step starts (after any unstowing),
-    # as Fig. 7 draws them from the start of the traverse.
-    first = next((k for k, r in enumerate(rows) if r["kind"] == "mobility"), None)
-    x0, y0 = (xs[first], ys[first]) if first is not None else (0.0, 0.0)
-    for mode, slope in nominal_j_per_m.items():
-        ax.plot(
-            [x0, span],
-            [y0, y0 + slope * (span - x0)],
-            linestyle=":",
-            linewidth=1.2,
-            label=f"expected {mode} ({slope:g} J/m)",
-        )
-    ax.plot(xs, ys, color="tab:blue", linewidth=2.0, label="measured")
-    modes = [r["mode"] for r in rows]
-    for k in range(1, len(rows)):
-        if modes[k] != modes[k - 1] and rows[k]["kind"] == "mobility":
-            ax.annotate(
-                modes[k], (xs[k], ys[k]), fontsize=7, textcoords="offset points", xytext=(4, -10)
-            )
-    top = max(ys) if ys else 1.0
-    ax.set_ylim(0.0, max(top * 1.3, 1.0))
-    ax.set_xlim(min(min(xs), 0.0), span * 1.02)
-    ax.set_xlabel("distance (m)")
-    ax.set_ylabel("energy (J)")
-    ax.set_title(title)
-    ax.legend(fontsize=7, loc="upper left")
-    ax.grid(alpha=0.3)
-    fig.tight_layout()
-    tmp = png.with_name(f".{png.stem}.tmp.png")
-    fig.savefig(tmp, dpi=110)
-    plt.close(fig)
-    os.replace(tmp, png)

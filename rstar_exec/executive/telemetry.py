@@ -1,7 +1,9 @@
 """The telemetry file: one CSV row per primitive executed, flushed per row.
 
-Columns: bookkeeping (``sol, cmd_index, attempt, step, primitive, kind``), then the
-executive's channels (``time_s, distance_m, energy_j, mode, posture, cost_j_per_m``,
+Columns: bookkeeping (``sol, command, attempt, step, primitive, kind``; ``command`` counts
+from 1, the sequence's first command), then the executive's channels (``time_s,
+odometer_m, energy_j, mode, posture, cost_j_per_m``, where ``odometer_m`` is the sol's
+odometer, the distance travelled since the sol started, as in every output file,
 ``q_<MODE>`` and ``lb_<MODE>`` per mode, where ``lb`` is the learned lower bound C̄),
 then any other dictionary-declared channel the plant reports. ``attempt`` counts
 resumes: rows of a command cut short by a kill stay in the file under the earlier
@@ -16,8 +18,8 @@ from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
-BOOKKEEPING = ("sol", "cmd_index", "attempt", "step", "primitive", "kind")
-CORE = ("time_s", "distance_m", "energy_j", "mode", "posture", "cost_j_per_m")
+BOOKKEEPING = ("sol", "command", "attempt", "step", "primitive", "kind")
+CORE = ("time_s", "odometer_m", "energy_j", "mode", "posture", "cost_j_per_m")
 
 
 def columns(modes: Sequence[str], declared: Iterable[str] = ()) -> tuple[str, ...]:

@@ -149,17 +149,17 @@ events:
   SEQUENCE_STARTED:    {id: 0x0001, severity: ACTIVITY_HI,
                         format: "sequence {sequence} started (sol {sol}, {commands} commands)"}
   CMD_DISPATCHED:      {id: 0x0002, severity: COMMAND,
-                        format: "command {index} {cmd} dispatched (line {line})"}
+                        format: "command {command} {cmd} dispatched (line {line})"}
   CMD_COMPLETED:       {id: 0x0003, severity: COMMAND,
-                        format: "command {index} {cmd} completed"}
+                        format: "command {command} {cmd} completed at odometer {odometer_m:.3f} m"}
   CMD_FAILED:          {id: 0x0004, severity: WARNING_HI,
-                        format: "command {index} {cmd} failed: {reason}"}
+                        format: "command {command} {cmd} failed: {reason}"}
   MODE_SWITCH:         {id: 0x0010, severity: ACTIVITY_HI,
-                        format: "mode {from_mode} -> {to_mode} at {distance_m:.3f} m"}
+                        format: "mode {from_mode} -> {to_mode} at odometer {odometer_m:.3f} m ({traverse_m:.3f} m into the command)"}
   LATCH_RELEASE:       {id: 0x0011, severity: ACTIVITY_HI,
-                        format: "reference mode {mode} released at {distance_m:.3f} m"}
+                        format: "reference mode {mode} released at odometer {odometer_m:.3f} m"}
   RETURN_TO_REFERENCE: {id: 0x0012, severity: ACTIVITY_HI,
-                        format: "returned to reference mode {mode} at {distance_m:.3f} m"}
+                        format: "returned to reference mode {mode} at odometer {odometer_m:.3f} m"}
   LOWER_BOUND_UPDATE:  {id: 0x0013, severity: ACTIVITY_LO,
                         format: "lower bound of {mode}: {old:.3f} -> {new:.3f} J/m"}
   POSTURE_REACHED:     {id: 0x0020, severity: ACTIVITY_LO,
@@ -168,13 +168,13 @@ events:
   SAFE_STOP:           {id: 0x0031, severity: FATAL,
                         format: "safe stop in posture {posture}: {reason}"}
   SEQUENCE_COMPLETE:   {id: 0x0005, severity: ACTIVITY_HI,
-                        format: "sequence {sequence} complete: {distance_m:.3f} m, {energy_j:.1f} J"}
+                        format: "sequence {sequence} complete: odometer {odometer_m:.3f} m, {energy_j:.1f} J"}
   STATE_LOADED:        {id: 0x0040, severity: ACTIVITY_LO,
                         format: "on-board state loaded from {path}"}
   STATE_REFUSED:       {id: 0x0041, severity: WARNING_LO,
                         format: "on-board state {path} refused: {reason}; cold start"}
   RESUMED:             {id: 0x0042, severity: ACTIVITY_HI,
-                        format: "resumed at command {index}"}
+                        format: "resumed at command {command}"}
   PARAMS_SET:          {id: 0x0050, severity: ACTIVITY_LO,
                         format: "R* parameters set: {params}"}
   DOWNLINK:            {id: 0x0060, severity: ACTIVITY_LO,
@@ -182,7 +182,7 @@ events:
 
 telemetry:
   time_s:         {type: float, units: s, min: 0.0, description: time since sequence start}
-  distance_m:     {type: float, units: m, description: distance travelled along the heading}
+  odometer_m:     {type: float, units: m, description: "sol odometer: distance travelled along the heading since the sol started"}
   energy_j:       {type: float, units: J, min: 0.0, description: energy spent so far}
   mode:           {type: enum, values: [DRIVE, INCHWORM, SCULL, WALK]}
   posture:        {type: string}

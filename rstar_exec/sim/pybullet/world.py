@@ -48,6 +48,44 @@ class WorldConfig:
     motor: MotorModel = MotorModel()
 
 
+def import_pybullet():  # noqa: ANN201 - the pybullet module (untyped)
+    """Import pybullet with its ``pybullet build time: ...`` banner silenced.
+
+    The banner is printed from C at import (to file descriptor 1 on a terminal, 2
+    otherwise), past Python's ``sys.stdout``, so it would land in the output of
+    ``rstar uplink``. Both descriptors point at the null device for the import, and C's
+    stdio buffers are flushed before they are put back.
+    """
+    if "pybullet" in sys.modules:
+        return sys.modules["pybullet"]
+    sys.stdout.flush()
+    sys.stderr.flush()
+    saved = (os.dup(1), os.dup(2))
+    null = os.open(os.devnull, os.O_WRONLY)
+    try:
+        os.dup2(null, 1)
+        os.dup2(null, 2)
+        import pybullet
+
+        _flush_c_stdio()
+    finally:
+        os.dup2(saved[0], 1)
+        os.dup2(saved[1], 2)
+        for fd in (*saved, null):
+            os.close(fd)
+    return pybullet
+
+
+def _flush_c_stdio() -> None:
+    """Flush C's stdio buffers (a buffered banner would be written after the restore)."""
+    import ctypes
+
+    try:
+        ctypes.CDLL(None).fflush(None)
+    except (OSError, AttributeError):  # no C library to ask: nothing buffered by us
+        pass
+
+
 # A reference provider: t -> (q_ref[32], qd_ref[32], wheel_mode[4], charged[32])
 Reference = Callable[[float], tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]]
 
@@ -61,8 +99,7 @@ class PhysicsWorld:
         Raises:
             PlantError: when PyBullet cannot connect or load the robot.
         """
-        import pybullet as p
-
+        p = import_pybullet()
         self._p = p
         self.config = config
         self.cid = -1
