@@ -26,8 +26,8 @@ MODE_COLOURS = {
 CAPTION = (
     "Dotted: each mode's expected energy, the graph's nominal J/m drawn from the start of "
     "each segment of unit steps in that mode. Grey: posture transitions (unstow, stance "
-    "changes, stow); they cost energy and may move the body back, so the trace can run "
-    "leftwards there."
+    "changes, stow). Where the body moved back (a stance change shifting it, a pull "
+    "dragging it) the odometer falls and the trace runs leftwards."
 )
 
 
