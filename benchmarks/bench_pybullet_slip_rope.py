@@ -92,7 +92,7 @@ def _plot(rows: list[dict[str, str]], slopes: dict[str, float], events: list[dic
     base = float(rows[first - 1]["energy_j"]) if first else 0.0  # energy before the traverse
     trav = rows[first:]
     fig, ax = plt.subplots(figsize=(8, 5))
-    d = [0.0] + [float(r["distance_m"]) for r in trav]
+    d = [0.0] + [float(r["odometer_m"]) for r in trav]
     e = [0.0] + [float(r["energy_j"]) - base for r in trav]
     for mode, slope in slopes.items():
         ax.plot(
@@ -110,7 +110,7 @@ def _plot(rows: list[dict[str, str]], slopes: dict[str, float], events: list[dic
         if ev["event"] == "MODE_SWITCH":
             ax.annotate(
                 f"{ev['args']['from_mode']}->{ev['args']['to_mode']}",
-                (ev["args"]["distance_m"], 0),
+                (ev["args"]["odometer_m"], 0),  # the sol odometer, as the x axis
                 rotation=90,
                 fontsize=7,
                 xytext=(0, 4),
@@ -118,7 +118,7 @@ def _plot(rows: list[dict[str, str]], slopes: dict[str, float], events: list[dic
             )
     ax.set_ylim(0, max(e) * 1.2)
     ax.set_xlim(min(0.0, min(d)), 3.2)
-    ax.set_xlabel("distance along the heading (m)")
+    ax.set_xlabel("odometer: distance since the sol started (m)")
     ax.set_ylabel("energy since the traverse started (J)")
     ax.set_title("slip-rope on PyBullet (seed 002 Fig. 7): thick = mobility steps by mode")
     ax.legend(fontsize=7, loc="upper left")

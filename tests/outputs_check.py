@@ -33,6 +33,17 @@ def uplink(*args: str | Path, timeout: float = 300) -> subprocess.CompletedProce
     )
 
 
+def vv_smoke(out: Path, *extra: str) -> subprocess.CompletedProcess:
+    """Run a small real ``rstar vv run ci-smoke`` (8 runs, in-process) into ``out``."""
+    return subprocess.run(
+        [*RSTAR, "vv", "run", "ci-smoke", "--runs", "8", "--workers", "1", "--out", str(out)]
+        + list(extra),
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+
+
 def sequence_file(tmp: Path, body: str, name: str = "sol-0098-outputs") -> Path:
     """Write a sequence YAML with the given commands."""
     path = tmp / f"{name}.yaml"

@@ -14,7 +14,7 @@ import sys
 from pathlib import Path
 
 import numpy as np
-from outputs_check import SEQ, uplink
+from outputs_check import SEQ, uplink, vv_smoke
 
 from rstar_exec.dictionary import load_dictionary
 from rstar_exec.executive import session
@@ -128,23 +128,7 @@ def test_uplink_off_a_terminal_prints_plain_lines(tmp_path: Path) -> None:
 
 
 def test_vv_run_uses_the_same_display(tmp_path: Path) -> None:
-    r = subprocess.run(
-        [
-            str(Path(sys.executable).with_name("rstar")),
-            "vv",
-            "run",
-            "ci-smoke",
-            "--runs",
-            "8",
-            "--workers",
-            "1",
-            "--out",
-            str(tmp_path / "vv"),
-        ],
-        capture_output=True,
-        text=True,
-        timeout=300,
-    )
+    r = vv_smoke(tmp_path / "vv")
     assert r.returncode in (0, 1), r.stderr
     assert re.search(r"^vv: 1/1 chunks done, \d+ s$", r.stderr, re.M) and "\r" not in r.stderr
 

@@ -15,11 +15,10 @@ import os
 import re
 import shutil
 import subprocess
-import sys
 from pathlib import Path
 
 import pytest
-from outputs_check import SEQ, uplink
+from outputs_check import SEQ, uplink, vv_smoke
 
 WIDTH = 1280
 CANDIDATES = ("chromium", "chromium-browser", "google-chrome", "google-chrome-stable")
@@ -120,24 +119,7 @@ def test_uplink_page_renders(tmp_path: Path) -> None:
 def test_vv_page_renders(tmp_path: Path) -> None:
     browser()
     out = tmp_path / "vv"
-    r = subprocess.run(
-        [
-            str(Path(sys.executable).with_name("rstar")),
-            "vv",
-            "run",
-            "ci-smoke",
-            "--runs",
-            "8",
-            "--workers",
-            "1",
-            "--quiet",
-            "--out",
-            str(out),
-        ],
-        capture_output=True,
-        text=True,
-        timeout=300,
-    )
+    r = vv_smoke(out, "--quiet")
     assert r.returncode in (0, 1), r.stderr  # 1: a bound verdict, the page is still written
     check(measure(out / "report.html", tmp_path), images=3)
 
