@@ -17,7 +17,9 @@ from rstar_exec.executive.onboard import Onboard
 COUNTING = {
     "odometer_m": "the sol's odometer: metres travelled along the heading since the sol "
     "started (the same odometer in events.jsonl, telemetry.csv and this file)",
+    "distance_m": "the odometer's reading at the end of the sol (metres)",
     "command": "commands are counted from 1, the sequence's first command",
+    "by_mode": "per mode, the unit steps in it: metres, joules, J/m and how many",
     "rstar_switches": "mode changes R* decided on board inside TRAVERSE commands "
     "(listed in switches)",
     "commanded_mode_changes": "changes of mode the sequence itself asked for: a mobility "
