@@ -294,7 +294,7 @@ def _state_events(
             and resumable_checkpoint(loaded, req) is None
         ):
             # An interrupted sol of another sequence (or seed, scenario, plant): not resumed.
-            abandoned = {"sequence": old.sequence_name, "next_index": old.next_index}
+            abandoned = {"sequence": old.sequence_name, "next_command": old.next_index + 1}
         events.emit(
             Event.STATE_LOADED,
             {
