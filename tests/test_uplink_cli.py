@@ -110,7 +110,7 @@ def test_clean_sol_completes_with_every_output(tmp_path: Path) -> None:
     assert all(r["q_DRIVE"] and r["lb_WALK"] for r in mobility)
     assert float(rows[-1]["energy_j"]) == pytest.approx(summary["energy_j"], abs=0.05)
     assert (out / "energy_vs_distance.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
-    assert "sol 1" in r.stderr and "TRAVERSE" in r.stderr  # the progress line
+    assert "sol 1 command 1/3" in r.stderr and "command 3/3" in r.stderr  # progress: first, last
 
 
 def test_slip_sol_leaves_drive_and_returns(tmp_path: Path) -> None:
@@ -373,19 +373,21 @@ def test_kill_and_resume_matches_uninterrupted(tmp_path: Path) -> None:
             str(out),
             "--no-plot",
         ],
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
     )
     killed_at = None
     deadline = time.monotonic() + 60
-    assert proc.stderr is not None
-    for line in proc.stderr:
-        if " cmd 30/" in line:
+    log = out / "events.jsonl"
+    # Kill once the log shows 30 completed commands (off a terminal the progress display
+    # prints only every few seconds, so the log is the clock here).
+    while proc.poll() is None and time.monotonic() < deadline:
+        done = log.read_bytes().count(b'"CMD_COMPLETED"') if log.exists() else 0
+        if done >= 30:
             os.kill(proc.pid, signal.SIGKILL)
-            killed_at = line
+            killed_at = done
             break
-        assert time.monotonic() < deadline
+        time.sleep(0.002)
     proc.wait(timeout=30)
     assert killed_at is not None and proc.returncode == -signal.SIGKILL
     assert not (out / "summary.json").exists()  # it really died mid-sequence
