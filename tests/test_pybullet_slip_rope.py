@@ -43,7 +43,7 @@ def test_rope_pull_makes_rstar_leave_driving_inchworm_and_come_back(tmp_path: Pa
     assert (first["from_mode"], first["to_mode"]) == ("DRIVE", "SCULL")
     assert any(s["to_mode"] == "INCHWORM" for s in switches)
     # the first pull acts from 0.9 m and drags the driving robot back before R* switches
-    assert 0.5 <= first["distance_m"] <= 1.0
+    assert 0.5 <= first["odometer_m"] <= 1.0  # the sol odometer (0.805 m on seed 0)
     assert any(e["event"] == "RETURN_TO_REFERENCE" for e in events)
     assert switches[-1]["to_mode"] == "DRIVE"
     summary = json.loads((out / "summary.json").read_text())
