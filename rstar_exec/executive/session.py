@@ -5,7 +5,8 @@ or implausible one, with an event, and cold-starting), decides whether this is a
 of an interrupted run of the same sequence/seed/scenario/plant *in the same output
 folder*, claims the output folder (:mod:`outfolder`), opens the event and telemetry
 writers, writes the first checkpoint, runs the :class:`Executive`, writes a checkpoint
-after every completed command, and at the end the summary, the plot and the final state.
+after every completed command, and at the end the summary, the plot, the report page and
+the final state.
 
 Before the robot moves, any problem is a :class:`~rstar_exec.errors.RunRefused` (exit 1,
 nothing moved). Once :meth:`Executive.run` is entered, every failure is a fault with a
@@ -24,7 +25,6 @@ from __future__ import annotations
 import hashlib
 import json
 import os
-import sys
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
@@ -34,14 +34,15 @@ from pydantic import ValidationError
 
 from rstar_exec.atomicfile import write_atomic
 from rstar_exec.errors import OutputError, RunRefused, StateError
-from rstar_exec.executive import outfolder, plant_memory, state_check
+from rstar_exec.executive import outfolder, plant_memory, report_page, state_check
 from rstar_exec.executive import state as st
+from rstar_exec.executive.energyplot import plot_energy
 from rstar_exec.executive.eventlog import Event, EventLog
 from rstar_exec.executive.faults import fault_from_exception
 from rstar_exec.executive.onboard import Onboard
 from rstar_exec.executive.outfolder import EVENTS_FILE, PLOT_FILE, SUMMARY_FILE, TELEMETRY_FILE
 from rstar_exec.executive.runner import Budgets, Executive, SolResult
-from rstar_exec.executive.summary import build_summary, plot_energy
+from rstar_exec.executive.summary import build_summary
 from rstar_exec.executive.telemetry import TelemetryWriter, columns
 from rstar_exec.filedoor import read_regular
 from rstar_exec.yamlio import DEFAULT_LIMITS
@@ -179,7 +180,7 @@ def run_sol(
             plant = make_plant(req.seed, plan.start_posture)
         elif not restored:
             # This plant cannot be put back where it was: run the sol again from the start.
-            restart_note = f"plant {req.plant} cannot resume mid-sol; restarted from command 0"
+            restart_note = f"plant {req.plant} cannot resume mid-sol; restarted from command 1"
             plant = make_plant(req.seed, plan.start_posture)
             ck = None
     if folder_ck is not None:
@@ -417,7 +418,7 @@ def _state_events(
             and resumable_checkpoint(loaded, req) is None
         ):
             # An interrupted sol of another sequence (or seed, scenario, plant): not resumed.
-            abandoned = {"sequence": old.sequence_name, "next_index": old.next_index}
+            abandoned = {"sequence": old.sequence_name, "next_command": old.next_index + 1}
         events.emit(
             Event.STATE_LOADED,
             {
@@ -432,9 +433,11 @@ def _state_events(
         more = f"; interrupted sol '{abandoned['sequence']}' abandoned" if abandoned else ""
         return f"state {path} loaded{more}"
     if req.state_path is None:
-        path = "(none: cold start)"
+        # No state asked for: nothing to load, nothing to say (every sol starts from the
+        # graph's figures then).
+        return ""
     events.emit(Event.STATE_LOADED, {"path": path, "cold_start": True}, time_s=0.0, cmd_index=None)
-    return f"state {path}: cold start" if req.state_path else "no state file: cold start"
+    return f"state {path}: cold start"
 
 
 def _finish(
@@ -458,8 +461,11 @@ def _finish(
         else {
             "kind": result.fault.kind,
             "message": result.fault.message,
-            "cmd_index": result.next_index,
-            "details": result.fault.details,
+            "command": result.next_index + 1,
+            "details": {
+                k: round(v, 3) if isinstance(v, float) else v
+                for k, v in result.fault.details.items()
+            },
         }
     )
     problems: list[str] = []
@@ -476,7 +482,7 @@ def _finish(
             lambda: ex.emit(
                 Event.SEQUENCE_COMPLETE,
                 sequence=plan.sequence,
-                distance_m=ob.distance_m,
+                odometer_m=ob.distance_m,
                 energy_j=ob.energy_j,
                 status=result.status,
                 executed=ob.executed,
@@ -492,17 +498,19 @@ def _finish(
         status=result.status,
         fault=fault,
         commands_uplinked=len(plan.commands),
+        dispatched=plan.commands[: result.next_index + (result.status == "faulted")],
         onboard=ob,
         posture=ex.plant.posture,
         position_m=plant_memory.position(ex.plant),
         dictionary_sha256=dictionary.sha256,
+        budgets={"energy_j": plan.energy_budget_j, "time_s": plan.duration_budget_s},
     )
     attempt("events", ex.events.close)
     attempt("telemetry", ex.telemetry.close)
     body = json.dumps(summary, indent=2, allow_nan=False).encode() + b"\n"
     attempt(SUMMARY_FILE, lambda: write_atomic(out / SUMMARY_FILE, body))
+    nominal = {m: float(v) for m, v in graph.lower_bounds().items()}
     if req.plot:
-        nominal = {m: float(v) for m, v in graph.lower_bounds().items()}
         title = f"sol {plan.sol} {plan.sequence}: {result.status}"
         attempt(
             PLOT_FILE,
@@ -513,23 +521,17 @@ def _finish(
     attempt("state", lambda: write_checkpoint(result.next_index, status, reason))
     # The robot moved: an output lost at the end is a failure too (exit 3), never exit 1.
     code = EXIT_FAULT if result.status == "faulted" or problems else EXIT_OK
+    attempt(
+        report_page.REPORT_FILE,
+        lambda: report_page.write(
+            out,
+            summary,
+            exit_code=code,
+            nominal_j_per_m=nominal,
+            telemetry_csv=out / TELEMETRY_FILE,
+            events_jsonl=out / EVENTS_FILE,
+            plot_png=out / PLOT_FILE if req.plot and (out / PLOT_FILE).exists() else None,
+        ),
+    )
+    code = EXIT_FAULT if result.status == "faulted" or problems else EXIT_OK
     return SolReport(code, out, summary, resumed_at, note, tuple(dict.fromkeys(problems)))
-
-
-def stderr_progress() -> Callable[[str], None]:
-    """Return a progress printer: one rewritten line on a terminal, else one per command."""
-    tty = sys.stderr.isatty()
-    last = {"key": None}
-
-    def show(text: str) -> None:
-        if tty:
-            sys.stderr.write("\r\x1b[2K" + text)
-            sys.stderr.flush()
-            return
-        key = text.split(" d=")[0]
-        if key != last["key"]:
-            last["key"] = key
-            sys.stderr.write(text + "\n")
-            sys.stderr.flush()
-
-    return show
