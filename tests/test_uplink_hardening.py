@@ -59,19 +59,23 @@ def start(seq: Path, *args: str | Path) -> subprocess.Popen:
     )
 
 
-def wait_for(proc: subprocess.Popen, text: str, then=None) -> list[str]:  # noqa: ANN001
-    """Read the process's stderr until ``text`` shows (30 s bound), then call ``then``."""
-    seen = []
+def wait_for(proc: subprocess.Popen, log: Path, completed: int, then=None) -> list[str]:  # noqa: ANN001
+    """Poll ``log`` until ``completed`` commands completed (30 s bound), then call ``then``.
+
+    The log, not the terminal, says how far the sol is: off a terminal the progress
+    display prints a line every few seconds only.
+    """
     deadline = time.monotonic() + 30
-    assert proc.stderr is not None
-    for line in proc.stderr:
-        seen.append(line)
-        if text in line:
+    while time.monotonic() < deadline:
+        done = log.read_bytes().count(b'"CMD_COMPLETED"') if log.exists() else 0
+        if done >= completed:
             if then is not None:
                 then()
-            return seen
-        assert time.monotonic() < deadline, "".join(seen)
-    raise AssertionError(f"never saw {text!r}: {''.join(seen)}")
+            return []
+        if proc.poll() is not None:
+            break
+        time.sleep(0.002)
+    raise AssertionError(f"never saw {completed} completed commands in {log}")
 
 
 def edit_state(path: Path, change) -> None:  # noqa: ANN001
@@ -88,7 +92,7 @@ def interrupted(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, Path, P
     tmp = tmp_path_factory.mktemp("interrupted")
     seq, state, out = long_sequence(tmp), tmp / "state.json", tmp / "run"
     proc = start(seq, "--scenario", SCEN, "--seed", "7", "--state", state, "--out", out)
-    wait_for(proc, " cmd 20/", lambda: os.kill(proc.pid, signal.SIGKILL))
+    wait_for(proc, out / "events.jsonl", 20, lambda: os.kill(proc.pid, signal.SIGKILL))
     proc.wait(timeout=30)
     assert json.loads(state.read_text())["payload"]["checkpoint"]["status"] == "running"
     return seq, state, out
@@ -146,7 +150,7 @@ def stderr_records(text: str) -> list[dict]:
 def test_out_disk_full_mid_sol_is_a_fault_and_a_safe_stop(tmp_path: Path, tiny_fs: Path) -> None:
     seq, state, out = long_sequence(tmp_path), tmp_path / "state.json", tiny_fs / "out"
     proc = start(seq, "--scenario", SCEN, "--state", state, "--out", out)
-    seen = wait_for(proc, " cmd 10/", lambda: fill(tiny_fs))
+    seen = wait_for(proc, out / "events.jsonl", 10, lambda: fill(tiny_fs))
     _, err = proc.communicate(timeout=60)
     err = "".join(seen) + err
     assert proc.returncode == 3, err
@@ -181,7 +185,7 @@ def test_out_file_size_limit_mid_sol_is_a_fault(tmp_path: Path) -> None:
 def test_state_disk_full_mid_sol_is_a_fault_and_a_safe_stop(tmp_path: Path, tiny_fs: Path) -> None:
     seq, state, out = long_sequence(tmp_path), tiny_fs / "state.json", tmp_path / "out"
     proc = start(seq, "--scenario", SCEN, "--state", state, "--out", out)
-    wait_for(proc, " cmd 10/", lambda: fill(tiny_fs))
+    wait_for(proc, out / "events.jsonl", 10, lambda: fill(tiny_fs))
     _, err = proc.communicate(timeout=60)
     assert proc.returncode == 3, err
     summary = json.loads((out / "summary.json").read_text())
@@ -360,29 +364,30 @@ def test_resume_needs_the_folders_own_marker(interrupted, tmp_path: Path) -> Non
 
 
 def test_second_process_on_the_same_state_is_refused(tmp_path: Path) -> None:
-    seq, state = long_sequence(tmp_path), tmp_path / "state.json"
+    # Long enough that the first is still flying when the second starts.
+    seq, state = long_sequence(tmp_path, 1500), tmp_path / "state.json"
     first = start(seq, "--scenario", SCEN, "--state", state, "--out", tmp_path / "a")
     try:
-        wait_for(first, " cmd 3/")
+        wait_for(first, tmp_path / "a" / "events.jsonl", 3)
         second = uplink(seq, "--scenario", SCEN, "--state", state, "--out", tmp_path / "b")
         assert second.returncode == 1, second.stderr
         assert "in use by another rstar process" in second.stderr
         assert "nothing was executed" in second.stderr and not (tmp_path / "b").exists()
     finally:
+        first.kill()
         first.communicate(timeout=60)
-    assert first.returncode == 0
 
 
 def test_second_process_on_the_same_out_is_refused(tmp_path: Path) -> None:
-    seq, out = long_sequence(tmp_path), tmp_path / "o"
+    seq, out = long_sequence(tmp_path, 1500), tmp_path / "o"
     first = start(seq, "--scenario", SCEN, "--state", tmp_path / "s1.json", "--out", out)
     try:
-        wait_for(first, " cmd 3/")
+        wait_for(first, out / "events.jsonl", 3)
         second = uplink(seq, "--scenario", SCEN, "--state", tmp_path / "s2.json", "--out", out)
         assert second.returncode == 1 and "in use by another rstar process" in second.stderr
         assert not (tmp_path / "s2.json").exists()
     finally:
+        first.kill()
         first.communicate(timeout=60)
-    assert first.returncode == 0
     seqs = [e["seq"] for e in read_events(out / "events.jsonl")]
     assert seqs == list(range(len(seqs)))  # one log, no interleaving
