@@ -21,6 +21,8 @@ frozen :class:`Scenario`. Both the surrogate and the PyBullet plant read the sam
   ``nan-odometry``, ``nan-power``, ``joint-tracking``), for ``count`` mobility primitives
   (None: for the rest of the traverse), in the listed modes.
 - ``noise``: the plant's own measurement noise (odometry, power), seeded by the plant.
+- ``terrain``: optional shaped ground, scanner and IMU (:mod:`terrain_geometry`); the
+  surrogate ignores it.
 """
 
 from __future__ import annotations
@@ -35,6 +37,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
 from rstar_exec.diagnostics import Diagnostic
 from rstar_exec.errors import InputError
+from rstar_exec.sim.terrain_geometry import TerrainSpec, terrain_diagnostics
 from rstar_exec.yamlio import Document, load_file
 
 if TYPE_CHECKING:
@@ -159,6 +162,7 @@ class Scenario(_Strict):
     slips: tuple[Slip, ...] = Field(default=(), max_length=1000, strict=False)
     faults: tuple[Fault, ...] = Field(default=(), max_length=1000, strict=False)
     noise: PlantNoise = PlantNoise()
+    terrain: TerrainSpec | None = None  # shaped ground (terrain_geometry.py); None: a plane
 
     def segment_index(self, x: float) -> int:
         """Return the index of the segment under distance ``x`` (before 0: the first)."""
@@ -308,6 +312,7 @@ def scenario_from_document(doc: Document) -> Scenario:
     except ValidationError as exc:
         raise InputError(_pydantic_diagnostics(exc, doc, "scenario-schema")) from None
     diags = _semantic_checks(sc, doc)
+    diags = diags or terrain_diagnostics(sc, doc)
     if diags:
         raise InputError(diags)
     return sc
