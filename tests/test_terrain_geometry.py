@@ -298,3 +298,25 @@ def test_box_volume_matches_its_footprint(at: float, length: float, width: float
     # a half-open sample footprint: within one sample row/column of the true area
     err = (length + width + 2 * h.resolution) * h.resolution * height
     assert abs(vol - length * width * height) <= err + 1e-9
+
+
+def test_shipped_training_and_test_obstacles_share_no_feature_kind() -> None:
+    train = {n for n in shipped_scenarios() if n.startswith("train-")}
+    test = {n for n in shipped_scenarios() if n.startswith("test-")}
+    assert train == {"train-pallet", "train-pallet-stairs", "train-shoal"}
+    assert test == {
+        "test-logs",
+        "test-rock-field",
+        "test-mound-side-slope",
+        "test-ditch",
+        "test-parallel-logs",
+    }
+
+    def kinds(names: set[str]) -> set[str]:
+        return {f.kind for n in names for f in load_scenario(n).terrain.features}
+
+    assert kinds(train) & kinds(test) == set()
+    stairs = load_scenario("train-pallet-stairs").terrain.height_map()
+    assert stairs.height_at(3.5, 0.0) == pytest.approx(3 * 0.144)
+    logs = load_scenario("test-parallel-logs").terrain.features
+    assert logs[1].at_m - logs[0].at_m == pytest.approx(0.926 + 0.24, abs=0.01)

@@ -20,6 +20,9 @@ FaultKind = Literal[
     "plant-error",
     "no-path",
     "internal-error",
+    "tip-over",
+    "stuck",
+    "fall",
 ]
 
 
@@ -125,5 +128,83 @@ def check_budgets(
             "time-budget",
             f"sol time {time_s:.1f} s exceeds the budget {time_budget_s:.1f} s",
             {"time_s": time_s, "budget_s": time_budget_s},
+        )
+    return None
+
+
+# -- physics faults: read from the plant's Observation (sim/observation.py) -----------------
+
+
+@dataclass(frozen=True, slots=True)
+class PhysicsLimits:
+    """Limits of the physics fault rules.
+
+    Attributes:
+        tilt_rad: tip-over beyond this pitch or roll (29 deg: well past the 20 deg
+            ramps the gaits are asked to climb, short of where the body rolls over).
+        stuck_fraction: a commanded unit step that gains less than this fraction of its
+            unit distance (forward or back) is stuck.
+        fall_margin_m: a fall when the body comes this far below its stance height
+            above the ground under it.
+    """
+
+    tilt_rad: float = 0.5
+    stuck_fraction: float = 0.1
+    fall_margin_m: float = 0.2
+
+
+PHYSICS_KINDS = ("tip-over", "stuck", "fall")
+
+
+def check_physics(
+    outcome: Any, primitive: Any, limits: PhysicsLimits = PhysicsLimits()
+) -> Fault | None:
+    """Apply the fall, tip-over and stuck rules (in that order) to one outcome's observation.
+
+    A fall comes first: a robot that drops nose first into a ditch also tilts, and the
+    drop is what happened.
+
+    ``stuck`` applies on shaped terrain only (an observation with a DEM): on the plane
+    scenarios a pulled step gaining little is slip, R*'s to answer by switching mode.
+
+    Args:
+        outcome: the plant's ``Outcome``; no observation, no physics faults.
+        primitive: the graph primitive it ran (``name``, ``kind``, ``distance_m``).
+        limits: the rules' limits.
+    """
+    obs = getattr(outcome, "observation", None)
+    if obs is None or len(obs.trace) == 0:
+        return None
+    name = primitive.name
+    low = float(obs.channel("body_height_m").min())
+    stance = float(obs.stance_height_m)
+    if math.isfinite(stance) and low < stance - limits.fall_margin_m:
+        return Fault(
+            "fall",
+            f"{name}: body {low:.3f} m above the ground, its stance holds it at {stance:.3f} m",
+            {"primitive": name, "body_height_m": low, "stance_height_m": stance},
+        )
+    pitch = float(abs(obs.channel("pitch_rad")).max())
+    roll = float(abs(obs.channel("roll_rad")).max())
+    if max(pitch, roll) > limits.tilt_rad:
+        return Fault(
+            "tip-over",
+            f"{name}: body tilted to pitch {pitch:.3f} / roll {roll:.3f} rad "
+            f"(limit {limits.tilt_rad} rad)",
+            {"primitive": name, "pitch_rad": pitch, "roll_rad": roll},
+        )
+    gained = getattr(outcome, "distance_m", math.nan)
+    unit = float(getattr(primitive, "distance_m", 0.0) or 0.0)
+    if (
+        obs.dem is not None
+        and primitive.kind == "mobility"
+        and unit > 0.0
+        and _finite(gained)
+        and abs(gained) < limits.stuck_fraction * unit
+    ):
+        return Fault(
+            "stuck",
+            f"{name}: gained {gained:.4f} m of a commanded {unit} m",
+            {"primitive": name, "distance_m": gained, "unit_distance_m": unit},
         )
     return None

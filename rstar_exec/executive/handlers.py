@@ -177,11 +177,27 @@ def stop(ex: Executive, step: Step) -> Fault | None:
 
 
 def downlink(ex: Executive, step: Step) -> Fault | None:
-    """DOWNLINK: queue a product (recorded as an event with the running figures)."""
+    """DOWNLINK: queue a product (recorded as an event with the running figures).
+
+    ``DEM`` writes the last DEM the robot made (``dem_<n>.npy`` and ``.png``, numbered by
+    the command) into the run directory; a plant that cannot see has none to send.
+    """
     ob = ex.onboard
+    product = step.args.get("product") or "SUMMARY"
+    files: list[str] = []
+    if product == "DEM" and ex.last_observation is not None and ex.out_dir is not None:
+        from rstar_exec.executive.dem_product import write_dem_product
+
+        files = write_dem_product(
+            ex.out_dir,
+            f"dem_{step.index:04d}",
+            ex.last_observation,
+            f"sol {ex.sol} command {step.index}: DEM at {ob.distance_m:.2f} m",
+        )
     ex.emit(
         Event.DOWNLINK,
-        product=step.args.get("product") or "SUMMARY",
+        product=product,
+        files=files,
         priority=step.args.get("priority") or 5,
         label=step.args.get("label") or "",
         distance_m=ob.distance_m,

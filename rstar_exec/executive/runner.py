@@ -17,7 +17,13 @@ from typing import Any, Literal
 
 from rstar_exec.executive.decisions import Emit
 from rstar_exec.executive.eventlog import Event, EventLog
-from rstar_exec.executive.faults import Fault, check_budgets, check_outcome
+from rstar_exec.executive.faults import (
+    PHYSICS_KINDS,
+    Fault,
+    check_budgets,
+    check_outcome,
+    check_physics,
+)
 from rstar_exec.executive.onboard import Onboard
 from rstar_exec.executive.telemetry import TelemetryWriter
 
@@ -102,6 +108,8 @@ class Executive:
         self._after = after_command
         self._progress = progress
         self.cmd_index: int | None = None
+        self.out_dir: Any = None  # where products go (DOWNLINK DEM); None: nowhere
+        self.last_observation: Any = None  # the last Observation with a DEM
         self.cmd_name = ""
         self.step_no = 0
         self.stop_requested = False
@@ -181,8 +189,12 @@ class Executive:
                 f"plant failed on {primitive.name}: {type(exc).__name__}: {exc}",
                 {"primitive": primitive.name},
             )
-        fault = check_outcome(outcome, primitive.name)
-        if fault is None or fault.kind == "primitive-fault":
+        obs = getattr(outcome, "observation", None)
+        if obs is not None and getattr(obs, "dem", None) is not None:
+            self.last_observation = obs
+        # the physics rules first: a tipped robot also fails its joint tracking
+        fault = check_physics(outcome, primitive) or check_outcome(outcome, primitive.name)
+        if fault is None or fault.kind in ("primitive-fault", *PHYSICS_KINDS):
             usable = all(
                 isinstance(v, (int, float)) and math.isfinite(v)
                 for v in (outcome.distance_m, outcome.energy_j, outcome.duration_s)

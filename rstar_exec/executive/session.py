@@ -248,6 +248,7 @@ def run_sol(
         after_command=checkpoint,
         progress=progress,
     )
+    ex.out_dir = out
     result = ex.run(start)
     return _finish(
         ex,

@@ -138,7 +138,8 @@ def _shape(
         return k * f.rise_m, x >= f.at_m, None
     if isinstance(f, tg.Ramp):
         run = np.clip(x - f.at_m, 0.0, f.length_m)
-        return run * np.tan(np.radians(f.angle_deg)), x >= f.at_m, None
+        incline = (x >= f.at_m) & (x <= f.at_m + f.length_m)
+        return run * np.tan(np.radians(f.angle_deg)), incline, None
     if isinstance(f, tg.SideSlope):
         t = f.transition_m
         u = x - f.at_m

@@ -13,6 +13,7 @@ from typing import TYPE_CHECKING, Protocol, runtime_checkable
 
 if TYPE_CHECKING:
     from rstar_exec.feasibility_graph.model import Primitive
+    from rstar_exec.sim.observation import Observation
 
 
 @dataclass(frozen=True, slots=True)
@@ -26,6 +27,8 @@ class Outcome:
         duration_s: time the primitive took.
         telemetry: channel name -> value (NaN allowed), for the telemetry file.
         fault: None, or a fault code (``locked-wheel``, ``joint-tracking``, ...).
+        observation: what the robot sensed (``observation.py``); None from a plant
+            that cannot see (the surrogate).
     """
 
     distance_m: float
@@ -33,6 +36,7 @@ class Outcome:
     duration_s: float
     telemetry: Mapping[str, float] = field(default_factory=dict)
     fault: str | None = None
+    observation: Observation | None = None
 
 
 @runtime_checkable

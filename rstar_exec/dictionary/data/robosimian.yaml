@@ -122,7 +122,7 @@ commands:
     category: system
     description: Queue a data product for the next downlink pass.
     args:
-      product: {type: enum, values: [SUMMARY, EVENTS, TELEMETRY, ALL], required: false,
+      product: {type: enum, values: [SUMMARY, EVENTS, TELEMETRY, ALL, DEM], required: false,
                 default: SUMMARY}
       priority: {type: int, min: 1, max: 9, required: false, default: 5}
       label: {type: string, max_length: 80, required: false, default: ""}
@@ -195,3 +195,68 @@ telemetry:
   lb_INCHWORM:    {type: float, units: J/m, min: 0.0, description: R* lower bound of INCHWORM}
   lb_SCULL:       {type: float, units: J/m, min: 0.0, description: R* lower bound of SCULL}
   lb_WALK:        {type: float, units: J/m, min: 0.0, description: R* lower bound of WALK}
+  # per-step summaries of the PyBullet robot's senses (sim/observation.py): mean and max
+  # over the 10 Hz trace of one primitive; empty for a plant that cannot see
+  obs_pitch_rad_mean:
+    {type: float, units: rad, description: "body pitch nose up (IMU); mean over the step"}
+  obs_pitch_rad_max:
+    {type: float, units: rad, description: "body pitch nose up (IMU); max over the step"}
+  obs_roll_rad_mean:
+    {type: float, units: rad, description: "body roll left up (IMU); mean over the step"}
+  obs_roll_rad_max:
+    {type: float, units: rad, description: "body roll left up (IMU); max over the step"}
+  obs_speed_cmd_mps_mean:
+    {type: float, units: m/s, min: 0.0, description: "commanded speed; mean over the step"}
+  obs_speed_cmd_mps_max:
+    {type: float, units: m/s, min: 0.0, description: "commanded speed; max over the step"}
+  obs_speed_mps_mean:
+    {type: float, units: m/s, description: "body speed along its heading; mean over the step"}
+  obs_speed_mps_max:
+    {type: float, units: m/s, description: "body speed along its heading; max over the step"}
+  obs_lateral_speed_mps_mean:
+    {type: float, units: m/s, description: "body speed to its left; mean over the step"}
+  obs_lateral_speed_mps_max:
+    {type: float, units: m/s, description: "body speed to its left; max over the step"}
+  obs_vertical_speed_mps_mean:
+    {type: float, units: m/s, description: "body speed up; mean over the step"}
+  obs_vertical_speed_mps_max:
+    {type: float, units: m/s, description: "body speed up; max over the step"}
+  obs_body_height_m_mean:
+    {type: float, units: m, description: "body centre above the ground under it; mean over the step"}
+  obs_body_height_m_max:
+    {type: float, units: m, description: "body centre above the ground under it; max over the step"}
+  obs_limb_torque_nm_mean_FR:
+    {type: float, units: N m, min: 0.0, description: "torque magnitude of limb FR joints 1-7; mean over the step"}
+  obs_limb_torque_nm_max_FR:
+    {type: float, units: N m, min: 0.0, description: "torque magnitude of limb FR joints 1-7; max over the step"}
+  obs_limb_torque_nm_mean_RR:
+    {type: float, units: N m, min: 0.0, description: "torque magnitude of limb RR joints 1-7; mean over the step"}
+  obs_limb_torque_nm_max_RR:
+    {type: float, units: N m, min: 0.0, description: "torque magnitude of limb RR joints 1-7; max over the step"}
+  obs_limb_torque_nm_mean_RL:
+    {type: float, units: N m, min: 0.0, description: "torque magnitude of limb RL joints 1-7; mean over the step"}
+  obs_limb_torque_nm_max_RL:
+    {type: float, units: N m, min: 0.0, description: "torque magnitude of limb RL joints 1-7; max over the step"}
+  obs_limb_torque_nm_mean_FL:
+    {type: float, units: N m, min: 0.0, description: "torque magnitude of limb FL joints 1-7; mean over the step"}
+  obs_limb_torque_nm_max_FL:
+    {type: float, units: N m, min: 0.0, description: "torque magnitude of limb FL joints 1-7; max over the step"}
+  obs_wheel_torque_nm_mean_FR:
+    {type: float, units: N m, min: 0.0, description: "torque magnitude of wheel FR; mean over the step"}
+  obs_wheel_torque_nm_max_FR:
+    {type: float, units: N m, min: 0.0, description: "torque magnitude of wheel FR; max over the step"}
+  obs_wheel_torque_nm_mean_RR:
+    {type: float, units: N m, min: 0.0, description: "torque magnitude of wheel RR; mean over the step"}
+  obs_wheel_torque_nm_max_RR:
+    {type: float, units: N m, min: 0.0, description: "torque magnitude of wheel RR; max over the step"}
+  obs_wheel_torque_nm_mean_RL:
+    {type: float, units: N m, min: 0.0, description: "torque magnitude of wheel RL; mean over the step"}
+  obs_wheel_torque_nm_max_RL:
+    {type: float, units: N m, min: 0.0, description: "torque magnitude of wheel RL; max over the step"}
+  obs_wheel_torque_nm_mean_FL:
+    {type: float, units: N m, min: 0.0, description: "torque magnitude of wheel FL; mean over the step"}
+  obs_wheel_torque_nm_max_FL:
+    {type: float, units: N m, min: 0.0, description: "torque magnitude of wheel FL; max over the step"}
+  obs_time_in_mode_s: {type: float, units: s, min: 0.0, description: time in the current mode}
+  obs_dem_coverage:
+    {type: float, min: 0.0, max: 1.0, description: "fraction of DEM cells seen after the step"}

@@ -10,7 +10,7 @@ electrical energy of the torques commanded (``motor.py``).
 from __future__ import annotations
 
 import math
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -18,12 +18,14 @@ from rstar_exec.errors import PlantError
 from rstar_exec.sim.plant import Outcome
 from rstar_exec.sim.pybullet import gaits
 from rstar_exec.sim.pybullet.motor import LIMB_SLOTS, WHEEL_HOLD, EnergyMeter
+from rstar_exec.sim.pybullet.senses import Senses, stance_height
 from rstar_exec.sim.pybullet.world import PhysicsWorld, WorldConfig
 from rstar_exec.sim.scenario import PullSlip
 
 if TYPE_CHECKING:
     from rstar_exec.feasibility_graph import FeasibilityGraph
     from rstar_exec.feasibility_graph.model import Primitive
+    from rstar_exec.sim.observation import Observation
     from rstar_exec.sim.scenario import Scenario
 
 JOINT_TOLERANCE_RAD = 0.08  # a primitive must end within this of its target posture:
@@ -37,12 +39,21 @@ START_SETTLE_S = 3.0  # long enough for the pitch integrators to take up the wei
 # so that a campaign's many plants in one process share one client (never reload).
 _WORLDS: dict[tuple, tuple[PhysicsWorld, int]] = {}
 
+_START: dict[int, dict] = {}  # each world's start state as values (terrain worlds reset to it)
+
 _GAITS = {
     "DRIVE": gaits.drive,
     "INCHWORM": gaits.inchworm,
     "SCULL": gaits.scull,
     "WALK": gaits.walk,
 }
+
+
+def _entropy(seed: int | np.random.SeedSequence) -> list[int]:
+    if isinstance(seed, np.random.SeedSequence):
+        e: Any = seed.entropy
+        return [int(v) for v in (e if isinstance(e, (list, tuple)) else [e or 0])]
+    return [int(seed)]
 
 
 def _world(config: WorldConfig, friction: float, q0: np.ndarray) -> tuple[PhysicsWorld, int]:
@@ -54,6 +65,7 @@ def _world(config: WorldConfig, friction: float, q0: np.ndarray) -> tuple[Physic
         zero = np.zeros(len(q0))
         world.run(lambda t: (q0, zero, gaits.ANCHORED, charged), START_SETTLE_S, meter, hold)
         entry = (world, world.save())
+        _START[id(world)] = world.full_state()
         if config.gui:
             return entry
         _WORLDS[key] = entry
@@ -96,9 +108,24 @@ class PybulletPlant:
         q0 = np.array(graph.postures[self.posture].joints)
         friction = scenario.surface_at(0.0).friction
         self.world, state = _world(self.config, friction, q0)
-        self.world.restore(state)
+        if scenario.terrain is None:
+            self.world.terrain.set(None)  # the placeholder back first: the state restores
+            self.world.restore(state)
+            self.world.terrain.set(None)
+        else:
+            # restoreState refuses a world holding a heightfield (measured): reset the
+            # robot to the saved start instead (not bit-identical across plants: the
+            # contact solver's warm start is not reset; pybullet-notes)
+            self.world.terrain.set(scenario.terrain.height_map())
+            self.world.reset_to(_START[id(self.world)])
         self.world.set_friction(friction)
         self.world.set_slope(scenario.segment_at(0.0).slope_deg)
+        # the IMU's noise has its own stream: the odometry/power draws stay the surrogate's
+        self._senses = Senses(
+            self.world, scenario.terrain, np.random.default_rng([0x1A4, *_entropy(seed)])
+        )
+        self._mode: str | None = graph.posture(self.posture).mode
+        self._mode_time_s = 0.0
         self._x_origin = float(self.world.base_pose()[0][0])
         self.time_s = 0.0
         self.steps = 0
@@ -161,8 +188,9 @@ class PybulletPlant:
         self.posture, self.time_s, self.steps, self._x_origin = posture, clock, steps, x0
         self._wheel_hold[:] = hold
         self._armed, self._fault_left = armed, left
+        self._senses.reset()
         seg = self.scenario.segment_at(self.position_m)
-        self.world.set_friction(self.scenario.surfaces[seg.surface].friction)
+        self.world.set_friction(self._friction_here(seg.surface))
         self.world.set_slope(seg.slope_deg)
 
     def reseed(self, rng: np.random.Generator) -> None:
@@ -173,6 +201,16 @@ class PybulletPlant:
         """Release a viewer world (cached headless worlds stay for re-use)."""
         if self.config.gui:
             self.world.close()
+
+    def _friction_here(self, segment_surface: str) -> float:
+        # a terrain feature's surface under the body centre wins over the segment's
+        # (one friction for the whole robot: per-wheel friction is not modelled)
+        name = segment_surface
+        hmap = self.world.terrain.hmap
+        if hmap is not None:
+            pos = self.world.base_pose()[0]
+            name = hmap.surface_at(float(pos[0]), float(pos[1])) or segment_surface
+        return self.scenario.surfaces[name].friction
 
     # -- one edge ------------------------------------------------------------------
     def _motion(self, primitive: Primitive) -> gaits.Motion:
@@ -206,7 +244,7 @@ class PybulletPlant:
             return Outcome(0.0, 0.0, 0.0, {"position_m": self.position_m}, fault="posture-mismatch")
         x0 = self.position_m
         seg = self.scenario.segment_at(x0)
-        self.world.set_friction(self.scenario.surfaces[seg.surface].friction)
+        self.world.set_friction(self._friction_here(seg.surface))
         self.world.set_slope(seg.slope_deg)
         motion = self._motion(primitive)
         mobility = primitive.kind == "mobility"
@@ -227,6 +265,7 @@ class PybulletPlant:
 
         meter = EnergyMeter()
         self.world.t = self.time_s  # pulls are timed on the plant's clock
+        self._senses.begin(primitive.distance_m / primitive.duration_s if mobility else 0.0)
         q, _ = self.world.run(
             reference,
             motion.duration_s,
@@ -234,6 +273,7 @@ class PybulletPlant:
             self._wheel_hold,
             force if pulls else None,
             motion.ki,
+            monitor=self._senses.monitor,
         )
         n = int(round(motion.duration_s / self.config.dt))
         self.steps += n
@@ -275,4 +315,23 @@ class PybulletPlant:
             "joint_error_rad": err,
             "sim_steps": float(n),
         }
-        return Outcome(measured, energy, duration, telemetry, fault=fault)
+        observation = self._observe(primitive, duration)
+        telemetry.update(observation.summary())
+        return Outcome(measured, energy, duration, telemetry, fault=fault, observation=observation)
+
+    def _observe(self, primitive: Primitive, duration: float) -> Observation:
+        mode = self.graph.posture(self.posture).mode
+        if mode != self._mode:
+            self._mode, self._mode_time_s = mode, 0.0
+        self._mode_time_s += duration
+        stance = min(
+            stance_height(np.array(self.graph.postures[p].joints))
+            for p in (primitive.from_posture, primitive.to_posture)
+        )
+        return self._senses.finish(
+            mode=primitive.mode,
+            posture=self.posture,
+            time_in_mode_s=self._mode_time_s,
+            step=self.steps,
+            stance_height_m=stance,
+        )

@@ -32,6 +32,7 @@ from rstar_exec.sim.pybullet.motor import (
     ki_vector,
     pd_torques,
 )
+from rstar_exec.sim.pybullet.terrain_body import TerrainSlot
 
 GRAVITY = 9.81
 WHEEL_ROLLING_FRICTION = 0.0024  # m: rolling-resistance coefficient 0.02 x wheel radius 0.12
@@ -111,6 +112,9 @@ class PhysicsWorld:
         ]
         if tuple(names) != joint_names():
             raise PlantError("robot joints are not in the shared order")
+        # the terrain body exists from the start, so every saved state restores, and it
+        # comes last: rebuilt, it is appended where it was (terrain_body)
+        self.terrain = TerrainSlot(p, c, self.ground)
         self.joints = list(range(N_JOINTS))
         # activationState goes in a call of its own: given together with lateralFriction,
         # pybullet 3.2.7 silently drops the friction (measured: links kept the default 0.5)
@@ -165,6 +169,12 @@ class PhysicsWorld:
     def restore(self, state_id: int, t: float = 0.0) -> None:
         """Restore a saved state (motor commands are re-sent every step, so nothing is lost)."""
         self._p.restoreState(stateId=state_id, physicsClientId=self.cid)
+        self.t = t
+        self.integral[:] = 0.0
+
+    def reset_to(self, state: dict[str, list[float]], t: float = 0.0) -> None:
+        """Put the robot back in a :meth:`full_state` as :meth:`restore` would (no integral)."""
+        self.set_full_state(state)
         self.t = t
         self.integral[:] = 0.0
 
@@ -254,8 +264,9 @@ class PhysicsWorld:
         """Return how many wheels touch the ground now."""
         n = 0
         for link in range(7, N_JOINTS, 8):
-            if self._p.getContactPoints(
-                self.robot, self.ground, linkIndexA=link, physicsClientId=self.cid
+            if any(
+                self._p.getContactPoints(self.robot, g, linkIndexA=link, physicsClientId=self.cid)
+                for g in self.terrain.ground_bodies()
             ):
                 n += 1
         return n
@@ -273,6 +284,7 @@ class PhysicsWorld:
         wheel_hold: np.ndarray,
         force_n: Callable[[float], float] | None = None,
         ki: np.ndarray | None = None,
+        monitor: Callable[[float, np.ndarray], None] | None = None,
     ) -> tuple[np.ndarray, np.ndarray]:
         """Step for ``duration_s`` tracking ``reference``; meter the energy; return (q, qd).
 
@@ -285,6 +297,8 @@ class PhysicsWorld:
             force_n: t -> backward pull on the torso in newtons (re-applied every step:
                 PyBullet clears external forces after each step).
             ki: the 32 integral gains for this run (None: the motor model's).
+            monitor: called after every physics step with (t since the start of this
+                run, the torques applied); it only reads the world (the senses).
         """
         p, c, dt = self._p, self.cid, self.config.dt
         motor = self.config.motor
@@ -331,4 +345,6 @@ class PhysicsWorld:
             self.t += dt
             q, qd = self.joint_state()
             meter.add(tau, qd, charged, self.k_cu, dt)
+            if monitor is not None:
+                monitor((i + 1) * dt, tau)
         return q, qd

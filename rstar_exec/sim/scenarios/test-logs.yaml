@@ -1,0 +1,39 @@
+# Test set obstacle: shaped terrain for the PyBullet robot (terrain_geometry.py).
+scenario: test-logs
+description: >-
+  test set: three logs of different diameters and lengths, staggered across the path (nothing like the training pallets).
+  The surrogate ignores the shape (its figures are the firm ground's); what each mode can do here is measured on PyBullet.
+length_m: 4.5
+surfaces:
+  firm:
+    description: compacted soil or rock, the graph's ground
+    friction: 0.8
+    modes:
+      DRIVE: {cost_factor: 1.0, speed_factor: 1.0}
+      INCHWORM: {cost_factor: 1.0, speed_factor: 1.0}
+      SCULL: {cost_factor: 1.0, speed_factor: 1.0}
+      WALK: {cost_factor: 1.0, speed_factor: 1.0}
+  concrete:
+    description: cast concrete
+    friction: 1.0
+    modes:
+      DRIVE: {cost_factor: 1.0, speed_factor: 1.0}
+      INCHWORM: {cost_factor: 1.0, speed_factor: 1.0}
+      SCULL: {cost_factor: 1.0, speed_factor: 1.0}
+      WALK: {cost_factor: 1.0, speed_factor: 1.0}
+  wood:
+    description: pallet boards, dry
+    friction: 0.6
+    modes:
+      DRIVE: {cost_factor: 1.0, speed_factor: 1.0}
+      INCHWORM: {cost_factor: 1.0, speed_factor: 1.0}
+      SCULL: {cost_factor: 1.0, speed_factor: 1.0}
+      WALK: {cost_factor: 1.0, speed_factor: 1.0}
+segments:
+  - {from_m: 0.0, surface: firm}
+terrain:
+  x_max_m: 6.0
+  features:
+    - {kind: log, at_m: 1.5, diameter_m: 0.10, y_m: -0.5, length_m: 1.6}
+    - {kind: log, at_m: 2.6, diameter_m: 0.18, y_m: 0.4, length_m: 1.8}
+    - {kind: log, at_m: 3.6, diameter_m: 0.12}

@@ -1,0 +1,37 @@
+# Test set obstacle: shaped terrain for the PyBullet robot (terrain_geometry.py).
+scenario: test-rock-field
+description: >-
+  test set: a seeded rock field, 6 rocks per square metre of 5-25 cm, over 3 m.
+  The surrogate ignores the shape (its figures are the firm ground's); what each mode can do here is measured on PyBullet.
+length_m: 4.5
+surfaces:
+  firm:
+    description: compacted soil or rock, the graph's ground
+    friction: 0.8
+    modes:
+      DRIVE: {cost_factor: 1.0, speed_factor: 1.0}
+      INCHWORM: {cost_factor: 1.0, speed_factor: 1.0}
+      SCULL: {cost_factor: 1.0, speed_factor: 1.0}
+      WALK: {cost_factor: 1.0, speed_factor: 1.0}
+  concrete:
+    description: cast concrete
+    friction: 1.0
+    modes:
+      DRIVE: {cost_factor: 1.0, speed_factor: 1.0}
+      INCHWORM: {cost_factor: 1.0, speed_factor: 1.0}
+      SCULL: {cost_factor: 1.0, speed_factor: 1.0}
+      WALK: {cost_factor: 1.0, speed_factor: 1.0}
+  wood:
+    description: pallet boards, dry
+    friction: 0.6
+    modes:
+      DRIVE: {cost_factor: 1.0, speed_factor: 1.0}
+      INCHWORM: {cost_factor: 1.0, speed_factor: 1.0}
+      SCULL: {cost_factor: 1.0, speed_factor: 1.0}
+      WALK: {cost_factor: 1.0, speed_factor: 1.0}
+segments:
+  - {from_m: 0.0, surface: firm}
+terrain:
+  x_max_m: 6.0
+  features:
+    - {kind: rubble, at_m: 1.5, length_m: 3.0, density_per_m2: 6.0, size_min_m: 0.05, size_max_m: 0.25, seed: 11}
