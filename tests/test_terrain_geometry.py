@@ -320,3 +320,27 @@ def test_shipped_training_and_test_obstacles_share_no_feature_kind() -> None:
     assert stairs.height_at(3.5, 0.0) == pytest.approx(3 * 0.144)
     logs = load_scenario("test-parallel-logs").terrain.features
     assert logs[1].at_m - logs[0].at_m == pytest.approx(0.926 + 0.24, abs=0.01)
+
+
+def test_observation_summaries_are_frozen_values() -> None:
+    from rstar_exec.dictionary import load_dictionary
+    from rstar_exec.sim.observation import CHANNELS, Observation, summary_channels
+
+    trace = np.arange(3 * len(CHANNELS), dtype=float).reshape(3, len(CHANNELS))
+    ob = Observation.build(
+        np.array([0.0, 0.1, 0.2]), trace, mode="DRIVE", posture="DRIVE_STANCE", time_in_mode_s=2.0
+    )
+    s = ob.summary()
+    assert s["obs_pitch_rad_mean"] == trace[:, 0].mean() and s["obs_pitch_rad_max"] == trace[2, 0]
+    assert s["obs_wheel_torque_nm_max_FL"] == trace[2, -1]
+    assert "obs_dem_coverage" not in s  # no scanner, no coverage
+    with pytest.raises(ValueError):
+        ob.trace[0, 0] = 1.0  # read-only
+    again = Observation.build(
+        np.array([0.0, 0.1, 0.2]), trace, mode="DRIVE", posture="DRIVE_STANCE", time_in_mode_s=2.0
+    )
+    assert ob == again and ob != Observation.build(
+        np.zeros(3), trace, mode="DRIVE", posture="DRIVE_STANCE", time_in_mode_s=2.0
+    )
+    # every summary channel is declared in the dictionary (telemetry needs declared names)
+    assert set(summary_channels()) <= set(load_dictionary().telemetry)

@@ -106,6 +106,26 @@ class Observation:
             **arrays,  # type: ignore[arg-type]
         )
 
+    def __eq__(self, other: object) -> bool:
+        """Return whether two observations hold the same values (NaN equals NaN)."""
+        if not isinstance(other, Observation):
+            return NotImplemented
+        for f in self.__slots__:  # type: ignore[attr-defined]
+            a, b = getattr(self, f), getattr(other, f)
+            if isinstance(a, np.ndarray) or isinstance(b, np.ndarray):
+                if not (
+                    isinstance(a, np.ndarray)
+                    and isinstance(b, np.ndarray)
+                    and a.shape == b.shape
+                    and np.array_equal(a, b, equal_nan=a.dtype.kind == "f")
+                ):
+                    return False
+            elif a != b and not (a != a and b != b):  # NaN scalars compare equal here
+                return False
+        return True
+
+    __hash__ = None  # type: ignore[assignment]
+
     def channel(self, name: str) -> np.ndarray:
         """Return one channel's trace."""
         return self.trace[:, self.names.index(name)]
