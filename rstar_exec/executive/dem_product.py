@@ -1,8 +1,8 @@
 """The ``DEM`` downlink product: the last DEM as ``.npy`` and a PNG heat map (seed 001 Fig. 3).
 
 The heat map draws the cells in the robot's heading frame (forward up, left to the
-left), missing cells (no ray hit, or hidden by synthetic occlusion) hatched grey so they
-never read as flat ground, and the robot's footprint (torso and wheels) behind the grid.
+left), missing cells (no ray hit, or hidden by synthetic occlusion) cross-hatched black
+on white so they never read as flat ground, and the robot's footprint (torso, wheels).
 Both files go through the one atomic writer.
 """
 
@@ -41,9 +41,9 @@ def _png(obs: Observation, title: str) -> bytes:
             extent[:1] + extent[2:3],
             extent[1] - extent[0],
             extent[3] - extent[2],
-            facecolor="0.85",
-            hatch="xx",
-            edgecolor="0.6",
+            facecolor="white",
+            hatch="xxx",
+            edgecolor="0.2",
             linewidth=0,
             zorder=0,
         )
