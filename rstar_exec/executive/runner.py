@@ -21,11 +21,13 @@ from rstar_exec.errors import OutputError
 from rstar_exec.executive.decisions import Emit
 from rstar_exec.executive.eventlog import Event, EventLog
 from rstar_exec.executive.faults import (
+    PHYSICS_KINDS,
     Fault,
     MotionBound,
     check_budgets,
     check_motion,
     check_outcome,
+    check_physics,
     fault_from_exception,
     motion_bound,
 )
@@ -114,6 +116,8 @@ class Executive:
         self._after = after_command
         self._progress = progress
         self.cmd_index: int | None = None
+        self.out_dir: Any = None  # where products go (DOWNLINK DEM); None: nowhere
+        self.last_observation: Any = None  # the last Observation with a DEM
         self.cmd_name = ""
         self.step_no = 0
         self.stop_requested = False
@@ -220,7 +224,11 @@ class Executive:
                 f"plant failed on {primitive.name}: {type(exc).__name__}: {exc}",
                 {"primitive": primitive.name},
             )
-        fault = check_outcome(outcome, primitive.name)
+        obs = getattr(outcome, "observation", None)
+        if obs is not None and getattr(obs, "dem", None) is not None:
+            self.last_observation = obs
+        # the physics rules first: a tipped robot also fails its joint tracking
+        fault = check_physics(outcome, primitive) or check_outcome(outcome, primitive.name)
         implausible = check_motion(outcome, primitive.name, self.motion_bound(primitive))
         if implausible is not None:
             # The body was thrown or slid beyond what the primitive can do: the time and
@@ -230,7 +238,7 @@ class Executive:
             if all(isinstance(v, (int, float)) and math.isfinite(v) for v in (e, t)):
                 self.onboard.account(None, 0.0, max(e, 0.0), max(t, 0.0), unit_step=False)
             return outcome, implausible
-        if fault is None or fault.kind == "primitive-fault":
+        if fault is None or fault.kind in ("primitive-fault", *PHYSICS_KINDS):
             usable = all(
                 isinstance(v, (int, float)) and math.isfinite(v)
                 for v in (outcome.distance_m, outcome.energy_j, outcome.duration_s)

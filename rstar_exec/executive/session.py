@@ -326,6 +326,7 @@ def _run_in(  # noqa: PLR0913 - the session's locals, handed over once
         after_command=write_checkpoint,
         progress=progress,
     )
+    ex.out_dir = out
     try:
         result = ex.run(start)
     except Exception as exc:  # noqa: BLE001 - run() answers its own failures; a bug still stops
