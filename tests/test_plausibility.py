@@ -156,7 +156,7 @@ def test_no_counted_step_exceeds_its_bound(factors: list[float]) -> None:
         tmp = Path(d)
         report = _sol(tmp, factors)
         rows = [r for r in read_telemetry(tmp / "out" / "telemetry.csv") if r["kind"] == "mobility"]
-        counted = np.diff([0.0] + [float(r["distance_m"]) for r in rows])
+        counted = np.diff([0.0] + [float(r["odometer_m"]) for r in rows])
         assert np.all(counted <= bound.forward_m + 1e-12)
         assert np.all(counted >= -bound.back_m - 1e-12)
         events = read_events(tmp / "out" / "events.jsonl")

@@ -116,9 +116,9 @@ def _counted_steps_within_bounds(out: Path) -> None:
                 np.array(GRAPH.postures[prim.to_posture].joints),
             )
         b = motion_bound(prim.kind, prim.distance_m, prim.duration_s, geometry)
-        step = float(row["distance_m"]) - prev
+        step = float(row["odometer_m"]) - prev
         assert -b.back_m <= step <= b.forward_m, (row["primitive"], step)
-        prev = float(row["distance_m"])
+        prev = float(row["odometer_m"])
 
 
 def test_slippery_slope_inside_the_limits_faults_through_the_cli(tmp_path: Path) -> None:

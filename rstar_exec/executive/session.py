@@ -362,7 +362,7 @@ def _start_event(  # noqa: PLR0913 - one record, many fields
         events.emit(
             Event.RESUMED,
             {
-                "index": start,
+                "command": start + 1,
                 "attempt": attempt,
                 "sequence": plan.sequence,
                 "executed": onboard.executed,
