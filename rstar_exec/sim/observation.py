@@ -110,7 +110,7 @@ class Observation:
         """Return whether two observations hold the same values (NaN equals NaN)."""
         if not isinstance(other, Observation):
             return NotImplemented
-        for f in self.__slots__:  # type: ignore[attr-defined]
+        for f in self.__slots__:
             a, b = getattr(self, f), getattr(other, f)
             if isinstance(a, np.ndarray) or isinstance(b, np.ndarray):
                 if not (

@@ -45,13 +45,13 @@ from rstar_exec.yamlio import Document, load_file
 if TYPE_CHECKING:
     from rstar_exec.feasibility_graph import FeasibilityGraph
 
-MODES: tuple[str, ...] = ("DRIVE", "INCHWORM", "SCULL", "WALK")
+ModeName = Literal["DRIVE", "INCHWORM", "SCULL", "WALK"]
+MODES: tuple[ModeName, ...] = ("DRIVE", "INCHWORM", "SCULL", "WALK")
 """The mobility modes, in the policy's action order (docs/algorithms.md)."""
 
 SCENARIO_DIR = Path(__file__).with_name("scenarios")
 DEFAULT_SCENARIO = "flat"
 
-ModeName = Literal["DRIVE", "INCHWORM", "SCULL", "WALK"]
 Name = Annotated[str, Field(min_length=1, max_length=64, pattern=r"^[a-z][a-z0-9_-]*$")]
 Metres = Annotated[float, Field(ge=0.0, le=10_000.0, allow_inf_nan=False)]
 Factor = Annotated[float, Field(gt=0.0, le=100.0, allow_inf_nan=False)]

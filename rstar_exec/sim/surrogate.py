@@ -41,7 +41,7 @@ if TYPE_CHECKING:
     from rstar_exec.feasibility_graph import FeasibilityGraph
     from rstar_exec.feasibility_graph.model import Primitive
 
-_MODE_INDEX = {m: i for i, m in enumerate(MODES)}
+_MODE_INDEX: dict[str, int] = {m: i for i, m in enumerate(MODES)}
 _NO_PROGRESS = (FAULT_CODES.index("locked-wheel"), FAULT_CODES.index("joint-tracking"))
 _NAN_ODOMETRY = FAULT_CODES.index("nan-odometry")
 _NAN_POWER = FAULT_CODES.index("nan-power")

@@ -140,8 +140,10 @@ def counter_rotated(
         for i in range(4):
             if ph.wheel_mode[i] == WHEEL_HOLD:
                 offset[i] -= _link_pitch(ph.q0, ph.q1, i)
-            elif ph.wheel_mode[i] == WHEEL_DRIVE and rolls is not None and rolls[k] is not None:
-                offset[i] += rolls[k][i]  # a driven wheel's speed follows the limbs
+            elif ph.wheel_mode[i] == WHEEL_DRIVE and rolls is not None:
+                roll = rolls[k]
+                if roll is not None:
+                    offset[i] += roll[i]  # a driven wheel's speed follows the limbs
         q1[WHEEL_SLOTS] = offset
         out.append(Phase(ph.duration_s, q0, q1, ph.wheel_mode, ph.wheel_speed, ph.charged))
     return tuple(out)

@@ -261,7 +261,7 @@ class PybulletPlant:
         reference = motion.reference
         if injected == "locked-wheel":
             # the FR wheel's brake seizes: the wheel is held whatever the gait asks
-            def reference(t: float, _ref=motion.reference):  # type: ignore[no-untyped-def]
+            def reference(t: float, _ref: Any = motion.reference) -> Any:
                 q, qd, modes, charged = _ref(t)
                 modes = modes.copy()
                 modes[0] = WHEEL_HOLD
