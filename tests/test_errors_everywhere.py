@@ -249,10 +249,13 @@ def test_unknown_scenario_lists_the_shipped_ones(
         ["uplink", str(SEQ), "--scenario", name, "--out", str(tmp_path / "o")], capsys
     )
     assert code == 1 and not (tmp_path / "o").exists()
+    from rstar_exec.sim.scenario import shipped_scenarios
+
+    shipped = shipped_scenarios()
+    assert {"flat", "slip-rope", "test-ditch", "train-pallet"} <= set(shipped)
     assert err == (
         f"rstar: error[scenario-unknown]: no scenario '{name}': it is neither a file nor a "
-        "shipped scenario (shipped: flat, locked-wheel, mixed-terrain, slip-rope, "
-        f"slip-rope-noisy){hint}\n"
+        f"shipped scenario (shipped: {', '.join(shipped)}){hint}\n"
     )
     assert f"{name}:1:1" not in err
 
