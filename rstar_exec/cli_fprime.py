@@ -96,7 +96,7 @@ def sequence_export_command(sequence: str, fmt: str, out: str | None, companion:
     reading F.bin.yaml for what the binary cannot hold. Exit 1 when SEQUENCE is invalid
     or holds a value the .seq grammar cannot write; nothing is written then.
     """
-    import yaml  # type: ignore[import-untyped]  # the project's stubs-free PyYAML
+    import yaml
 
     from rstar_exec.cli import EXIT_INVALID, emit_diagnostics
     from rstar_exec.dictionary import load_dictionary

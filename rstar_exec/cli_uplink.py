@@ -2,9 +2,16 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import click
+
+if TYPE_CHECKING:  # the plants import numpy: keep `rstar --help` fast
+    from rstar_exec.feasibility_graph import FeasibilityGraph
+    from rstar_exec.sim.plant import Plant
+    from rstar_exec.sim.scenario import Scenario
 
 PLANTS = ("surrogate", "pybullet")
 DEFAULT_PLANT = "pybullet"  # issue 7: the physics robot; --plant surrogate for speed
@@ -16,11 +23,13 @@ def _fresh_out_dir(sequence: str) -> Path:
     return Path(tempfile.mkdtemp(prefix=f"uplink-{sequence}-", dir=Path.cwd()))
 
 
-def _plant_factory(name: str, scenario, graph):  # noqa: ANN001, ANN202 - shell glue
+def _plant_factory(
+    name: str, scenario: Scenario, graph: FeasibilityGraph
+) -> Callable[[int, str], Plant]:
     """Return (seed, posture) -> plant for the named plant, through the closed factory."""
     from rstar_exec.sim.plants import make_plant
 
-    def build(seed: int, posture: str):  # noqa: ANN202
+    def build(seed: int, posture: str) -> Plant:
         return make_plant(name, scenario, graph, seed, posture=posture)
 
     return build

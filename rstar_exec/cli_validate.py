@@ -7,6 +7,7 @@ from typing import TYPE_CHECKING
 import click
 
 if TYPE_CHECKING:
+    from rstar_exec.diagnostics import Diagnostic
     from rstar_exec.sequence import CheckResult
 
 
@@ -53,7 +54,7 @@ def validate_command(
     # A dictionary or graph that fails to load raises InputError: cli.main prints it, exit 1.
     dictionary = load_dictionary(dictionary_path)
     graph = load_graph(graph_path)
-    diagnostics = []
+    diagnostics: list[Diagnostic] = []
     verdicts = []
     for path in sequences:
         result = check_path(path, dictionary, graph)  # YAML, or F Prime .bin

@@ -18,6 +18,7 @@ import click
 
 if TYPE_CHECKING:  # vv imports numpy: keep `rstar --help` fast
     from vv.bounds import BoundResult
+    from vv.campaign import LoadedCampaign
 
 
 def _scheduler_address(ctx: click.Context, param: click.Parameter, value: str | None) -> str | None:
@@ -191,7 +192,9 @@ def run(
     return 0 if result.passed else 1
 
 
-def _check_work(loaded, runs: int | None, plant: str | None, allow_large: bool) -> None:  # noqa: ANN001 - shell glue
+def _check_work(
+    loaded: LoadedCampaign, runs: int | None, plant: str | None, allow_large: bool
+) -> None:
     """Print the work estimate; refuse work above the limits (located, nothing written)."""
     from rstar_exec.errors import InputError
     from rstar_exec.yamlio import load_file

@@ -26,11 +26,11 @@ import re
 from collections.abc import Hashable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, cast
 
 import yaml
 
-from rstar_exec.diagnostics import Diagnostic
+from rstar_exec.diagnostics import Diagnostic, Severity
 from rstar_exec.errors import InputError
 from rstar_exec.filedoor import FileDoorError, read_regular
 
@@ -95,11 +95,11 @@ class Document:
         message: str,
         *,
         key: bool = False,
-        severity: str = "error",
+        severity: Severity = "error",
     ) -> Diagnostic:
         """Build a diagnostic located at ``loc`` (at the key itself when ``key``)."""
         line, col = self.locate_key(loc) if key else self.locate(loc)
-        return Diagnostic(self.path, line, col, rule, message, severity)  # type: ignore[arg-type]
+        return Diagnostic(self.path, line, col, rule, message, severity)
 
 
 _AMBIGUOUS_BOOL = {"yes", "no", "on", "off", "y", "n"}
@@ -129,7 +129,8 @@ def _scalar(path: str, ev: yaml.ScalarEvent, limits: Limits) -> Any:
         )
     if ev.style is not None and ev.style != "":  # quoted or block scalar: always a string
         return value
-    tag = _resolver.resolve(yaml.ScalarNode, value, (True, False))
+    # types-PyYAML leaves Resolver.resolve unannotated; it returns the tag string.
+    tag: str = _resolver.resolve(yaml.ScalarNode, value, (True, False))  # type: ignore[no-untyped-call]
     if tag.endswith(":null"):
         return None
     if tag.endswith(":bool"):
@@ -433,7 +434,7 @@ def _build(text: str, path: str, limits: Limits, expect_mapping: bool) -> Docume
 
     return_loc: dict[int, Loc] = {}
 
-    def open_container(container: dict | list, ev: Any) -> None:
+    def open_container(container: dict[str, Any] | list[Any], ev: Any) -> None:
         if stack and isinstance(stack[-1][0], dict) and stack[-1][2] is _NO_KEY:
             raise _fail(
                 path,
@@ -457,12 +458,14 @@ def _build(text: str, path: str, limits: Limits, expect_mapping: bool) -> Docume
     for ev in yaml.parse(text, Loader=_Loader):
         kind = type(ev)  # exact event classes: one dict-free branch per kind, no isinstance
         if kind is _ScalarEvent or kind is _MappingStart or kind is _SequenceStart:
-            if ev.anchor is not None:
+            # The exact-class tests do not narrow `ev` for mypy; cast only informs the checker.
+            node = cast("yaml.ScalarEvent | yaml.CollectionStartEvent", ev)
+            if node.anchor is not None:
                 raise _fail(
                     path,
                     ev.start_mark,
                     "yaml-alias",
-                    f"anchor '&{ev.anchor}': anchors and aliases are not allowed",
+                    f"anchor '&{node.anchor}': anchors and aliases are not allowed",
                 )
             nodes += 1
             if nodes > limits.max_nodes:
@@ -472,18 +475,19 @@ def _build(text: str, path: str, limits: Limits, expect_mapping: bool) -> Docume
                     "yaml-too-many-nodes",
                     f"more than {limits.max_nodes:,} nodes",
                 )
-            if ev.tag is not None:
+            if node.tag is not None:
                 raise _fail(
                     path,
                     ev.start_mark,
                     "yaml-tag",
-                    f"explicit tag '{ev.tag}': YAML tags are not allowed",
+                    f"explicit tag '{node.tag}': YAML tags are not allowed",
                 )
             if kind is _ScalarEvent:
-                is_plain = not ev.style
+                sev = cast("yaml.ScalarEvent", ev)
+                is_plain = not sev.style
                 if (
                     is_plain
-                    and ev.value == "<<"
+                    and sev.value == "<<"
                     and stack
                     and type(stack[-1][0]) is dict
                     and stack[-1][2] is _NO_KEY
@@ -491,12 +495,12 @@ def _build(text: str, path: str, limits: Limits, expect_mapping: bool) -> Docume
                     raise _fail(
                         path, ev.start_mark, "yaml-merge-key", "merge keys ('<<') are not allowed"
                     )
-                if is_plain and ev.value in plain:
-                    value = plain[ev.value]
+                if is_plain and sev.value in plain:
+                    value = plain[sev.value]
                 else:
-                    value = _scalar(path, ev, limits)
+                    value = _scalar(path, sev, limits)
                     if is_plain:
-                        plain[ev.value] = value
+                        plain[sev.value] = value
                 attach(value, ev.start_mark)
             elif kind is _MappingStart:
                 open_container({}, ev)
@@ -509,7 +513,7 @@ def _build(text: str, path: str, limits: Limits, expect_mapping: bool) -> Docume
                 path,
                 ev.start_mark,
                 "yaml-alias",
-                f"alias '*{ev.anchor}': anchors and aliases are not allowed",
+                f"alias '*{cast(yaml.AliasEvent, ev).anchor}': anchors and aliases are not allowed",
             )
         elif kind is yaml.DocumentStartEvent:
             documents += 1
@@ -523,14 +527,14 @@ def _build(text: str, path: str, limits: Limits, expect_mapping: bool) -> Docume
     if not root_set or root is None:
         raise InputError([Diagnostic(path, 1, 1, "yaml-empty", "the file holds no data")])
     if expect_mapping and not isinstance(root, dict):
-        kind = "a list" if isinstance(root, list) else f"a {type(root).__name__}"
+        found = "a list" if isinstance(root, list) else f"a {type(root).__name__}"
         raise InputError(
             [
                 Diagnostic(
                     path,
                     *doc.positions.get((), (1, 1)),
                     "yaml-not-mapping",
-                    f"the top level must be a mapping, not {kind}",
+                    f"the top level must be a mapping, not {found}",
                 )
             ]
         )

@@ -223,13 +223,13 @@ def _semantic_checks(c: Campaign, doc: Document) -> list[Diagnostic]:
     for i, p in enumerate(c.policies):
         if p.policy.name in ("rstar", "epsilon-rstar"):
             given = p.policy.params()
-            missing = [k for k in ("alpha", "delta", "lam", "rho") if k not in given]
-            if missing:
+            absent = [k for k in ("alpha", "delta", "lam", "rho") if k not in given]
+            if absent:
                 diags.append(
                     doc.diagnostic(
                         ("policies", i, "policy"),
                         "campaign-policy-params",
-                        f"policy {p.policy.name} needs {', '.join(missing)}",
+                        f"policy {p.policy.name} needs {', '.join(absent)}",
                     )
                 )
         if (

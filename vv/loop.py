@@ -19,12 +19,14 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
-from rstar_exec.feasibility_graph import FeasibilityGraph
+from rstar_exec.feasibility_graph import FeasibilityGraph, GraphPath
 from rstar_exec.policy import batched as batched_policies
 from rstar_exec.policy.factory import make_policy
+from rstar_exec.policy.rstar import RStar
 from rstar_exec.sim.noise import (
     NoiseLevel,
     NoiseStream,
@@ -91,7 +93,11 @@ class BatchResult:
 
 def initial_lower_bounds(campaign: Campaign, graph: FeasibilityGraph) -> dict[str, float]:
     """Return the C-bar the policies start from: the campaign's, else the graph's."""
-    lb = campaign.lower_bounds if campaign.lower_bounds is not None else graph.lower_bounds()
+    # Keyed by ModeName literals (the campaign's) or by plain str (the graph's); MODES is
+    # typed tuple[str, ...], so the key type is left open here.
+    lb: Mapping[Any, float] = (
+        campaign.lower_bounds if campaign.lower_bounds is not None else graph.lower_bounds()
+    )
     return {m: float(lb[m]) for m in MODES}
 
 
@@ -110,8 +116,8 @@ def traverse_batch(
     """
     if worlds is None:
         worlds = chunk_worlds(campaign.master_seed, runs)
-    runs = np.asarray(worlds.runs, dtype=np.int64)
-    n = len(runs)
+    run_ids = np.asarray(worlds.runs, dtype=np.int64)
+    n = len(run_ids)
     seed = campaign.master_seed
     loop = campaign.loop
     tt = transition_tables(graph)
@@ -123,7 +129,10 @@ def traverse_batch(
     policy = None
     if not family:
         policy = batched_policies.make_batched_policy(
-            spec, n, actions=MODES, rngs=[stream_rng(seed, int(i), POLICY_STREAM, 0) for i in runs]
+            spec,
+            n,
+            actions=MODES,
+            rngs=[stream_rng(seed, int(i), POLICY_STREAM, 0) for i in run_ids],
         )
     start = campaign.start_mode or campaign.reference[0].mode
     cur = np.full(n, _MODE_INDEX[start], dtype=np.int64)
@@ -163,7 +172,7 @@ def traverse_batch(
                 reference=leg.mode,
                 actions=MODES,
                 rngs=(
-                    [stream_rng(seed, int(i), POLICY_STREAM, leg_no) for i in runs]
+                    [stream_rng(seed, int(i), POLICY_STREAM, leg_no) for i in run_ids]
                     if spec.name == "epsilon-rstar"
                     else None
                 ),
@@ -209,10 +218,11 @@ def traverse_batch(
                 transition(nxt, sw)
             active = alive & (d < goal)
         if family:
+            assert isinstance(policy, batched_policies.BatchedRStar)  # the R* family's class
             lb = policy.lower_bounds
             bounds = {m: np.array(lb[:, j]) for j, m in enumerate(MODES)}
     metrics = RunMetrics(
-        runs=runs,
+        runs=run_ids,
         final_energy_j=energy,
         mobility_energy_j=mob,
         final_distance_m=d,
@@ -259,7 +269,7 @@ def traverse_scalar_traced(
     change no maximum, minimum or first crossing), like the batched loop's idle rows.
     """
     matrix = graph.transition_matrix(MODES)
-    cols: list[tuple] = [
+    cols: list[tuple[Any, ...]] = [
         _scalar_run(campaign, scenario, graph, matrix, entry, level, int(i), plant) for i in runs
     ]
     arr = list(zip(*cols, strict=True)) if cols else [()] * 15
@@ -294,12 +304,12 @@ def _scalar_run(
     campaign: Campaign,
     scenario: Scenario,
     graph: FeasibilityGraph,
-    matrix: Mapping,
+    matrix: Mapping[tuple[str, str], GraphPath],
     entry: PolicyEntry,
     level: NoiseLevel,
     run: int,
     plant_name: str,
-) -> tuple:
+) -> tuple[Any, ...]:
     seed = campaign.master_seed
     loop = campaign.loop
     spec = entry.policy
@@ -319,7 +329,7 @@ def _scalar_run(
         if family
         else make_policy(spec, actions=MODES, rng=stream_rng(seed, run, POLICY_STREAM, 0))
     )
-    cur = start
+    cur: str = start
     d = energy = mob = clock = 0.0
     steps = switches = 0
     alive, stalled, fault = True, False, 0
@@ -380,6 +390,7 @@ def _scalar_run(
                 switches += 1
                 go(nxt)
         if family:
+            assert isinstance(policy, RStar)  # the R* family's class (EpsilonRStar is one)
             bounds = dict(policy.lower_bounds)
     return (
         energy,

@@ -10,6 +10,7 @@ from __future__ import annotations
 import base64
 import html
 import math
+from typing import Any
 
 # What each figure shows, in a sentence, under its heading.
 CAPTIONS = {
@@ -53,7 +54,7 @@ def plain(x: float | None, unit: str = "") -> str:
     return f"{text} {unit}".rstrip()
 
 
-def _bound_rows(report: dict) -> str:
+def _bound_rows(report: dict[str, Any]) -> str:
     esc = html.escape
     rows = []
     for b in report["bounds"]:
@@ -69,7 +70,7 @@ def _bound_rows(report: dict) -> str:
     return "".join(rows)
 
 
-def _bound_sentences(report: dict) -> str:
+def _bound_sentences(report: dict[str, Any]) -> str:
     esc = html.escape
     items = []
     for b in report["bounds"]:
@@ -86,7 +87,7 @@ def _bound_sentences(report: dict) -> str:
     return "".join(items)
 
 
-def _cell_rows(report: dict) -> str:
+def _cell_rows(report: dict[str, Any]) -> str:
     esc = html.escape
     return "".join(
         f"<tr><td>{esc(c['policy'])}</td><td>{esc(c['noise'])}</td>"
@@ -103,7 +104,7 @@ def _cell_rows(report: dict) -> str:
     )
 
 
-def _footer(report: dict) -> str:
+def _footer(report: dict[str, Any]) -> str:
     esc = html.escape
     versions = ", ".join(
         f"{esc(k)} {esc(str(v) if v is not None else 'not installed')}"
@@ -127,14 +128,14 @@ figcaption{color:#333;margin:0.3em 0}footer{margin-top:2em;border-top:1px solid 
 color:#444;font-size:90%;overflow-wrap:anywhere}code{overflow-wrap:anywhere}"""
 
 
-def _envelope(env: dict) -> str:
+def _envelope(env: dict[str, Any]) -> str:
     lo, hi = env["c_lo_j_per_m"], env["c_hi_j_per_m"]
     if lo == hi:
         return f"envelope: the reference mode's cost level, {plain(lo, 'J/m')}"
     return f"envelope from {plain(lo, 'J/m')} (cheapest reference mode) to {plain(hi, 'J/m')}"
 
 
-def render_html(report: dict, pngs: dict[str, bytes]) -> str:
+def render_html(report: dict[str, Any], pngs: dict[str, bytes]) -> str:
     """Return a self-contained HTML page: tables, sentences and every PNG inline (base64)."""
     esc = html.escape
     imgs = "".join(

@@ -7,7 +7,7 @@ numbers are in report.json.
 from __future__ import annotations
 
 import io
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import matplotlib
 
@@ -16,8 +16,12 @@ import matplotlib.lines  # noqa: E402
 import matplotlib.patches  # noqa: E402
 import matplotlib.pyplot as plt  # noqa: E402
 from matplotlib.ticker import StrMethodFormatter  # noqa: E402
+from matplotlib.transforms import Bbox  # noqa: E402
 
 from vv.page import plain  # noqa: E402
+
+if TYPE_CHECKING:
+    from matplotlib.typing import LineStyleType
 
 THOUSANDS = StrMethodFormatter("{x:,.0f}")  # axis figures as 17,500, never 1.75e4
 
@@ -43,14 +47,14 @@ def _png(fig: Any) -> bytes:
     return buf.getvalue()
 
 
-def _colour(report: dict, label: str) -> str:
+def _colour(report: dict[str, Any], label: str) -> str:
     labels = [p["label"] for p in report["policies"]]
     return _COLOURS[labels.index(label) % len(_COLOURS)]
 
 
-def _far_end(report: dict, key: str) -> float:
+def _far_end(report: dict[str, Any], key: str) -> float:
     """Return the longest distance any plotted trace reaches (traces overshoot the goal)."""
-    far = report["grid_m"][-1]
+    far: float = report["grid_m"][-1]
     for cell in report["cells"]:
         for t in (*cell["samples"], *cell["worst"].values()):
             far = max(far, max((x for x in t["d"] if x is not None), default=far))
@@ -67,12 +71,12 @@ def envelope_labels(c_lo: float, c_hi: float) -> list[tuple[str, float]]:
     ]
 
 
-def energy_vs_distance(report: dict, energy: str) -> bytes:
+def energy_vs_distance(report: dict[str, Any], energy: str) -> bytes:
     """Return the PNG of :func:`energy_figure`."""
     return _png(energy_figure(report, energy))
 
 
-def energy_figure(report: dict, energy: str) -> Any:
+def energy_figure(report: dict[str, Any], energy: str) -> Any:
     """Energy vs distance, one panel per noise level (Fig. 8: no noise left, noise right).
 
     Thin lines: sample runs; thick: the worst case over all runs at each distance;
@@ -131,9 +135,10 @@ def energy_figure(report: dict, energy: str) -> Any:
         Line([], [], color="0.3", linewidth=2.2, label="thick: largest energy of any run"),
         Line([], [], color="0.3", alpha=0.5, linewidth=0.8, label="thin: sample runs"),
     ]
+    styles: tuple[LineStyleType, ...] = ("--", ":")
     handles += [
         Line([], [], color="k", linestyle=style, linewidth=1.1, label=label)
-        for (label, _), style in zip(lines, ("--", ":"), strict=False)
+        for (label, _), style in zip(lines, styles, strict=False)
     ]
     fig.legend(
         handles=handles, loc="outside lower center", ncol=legend_cols, fontsize=10, frameon=False
@@ -160,7 +165,7 @@ def _box_legend(ax: Any, box: str) -> None:
     )
 
 
-def final_energy(report: dict) -> bytes:
+def final_energy(report: dict[str, Any]) -> bytes:
     """Distribution of each run's total energy, per policy and noise level (box: p5-p95)."""
     cells = report["cells"]
     fig, ax = plt.subplots(figsize=(min(12.8, max(7.0, 1.1 * len(cells) + 2)), 4.2))
@@ -193,7 +198,7 @@ def final_energy(report: dict) -> bytes:
     return _png(fig)
 
 
-def mode_switches(report: dict) -> bytes:
+def mode_switches(report: dict[str, Any]) -> bytes:
     """Mode switches per run: mean (bar) and maximum (marker), per cell."""
     cells = report["cells"]
     fig, ax = plt.subplots(figsize=(min(12.8, max(7.0, 1.1 * len(cells) + 2)), 4.0))
@@ -214,7 +219,7 @@ def mode_switches(report: dict) -> bytes:
     return _png(fig)
 
 
-def bounds_table(report: dict) -> bytes:
+def bounds_table(report: dict[str, Any]) -> bytes:
     """The pass/fail table of the bounds, one row per (bound, cell)."""
     rows = [
         [
@@ -243,7 +248,7 @@ def bounds_table(report: dict) -> bytes:
             "status",
         ],
         cellLoc="left",
-        bbox=[0.0, 0.0, 1.0, 1.0],
+        bbox=Bbox.from_bounds(0.0, 0.0, 1.0, 1.0),  # the whole axes, as [0, 0, 1, 1] was
         colWidths=[0.32, 0.06, 0.12, 0.16, 0.1, 0.09, 0.15],
     )
     table.auto_set_font_size(False)
@@ -255,7 +260,7 @@ def bounds_table(report: dict) -> bytes:
     return _png(fig)
 
 
-def return_distance(report: dict) -> bytes:
+def return_distance(report: dict[str, Any]) -> bytes:
     """Distance from leaving the reference to returning to it, per policy (slip recovery)."""
     cells = [c for c in report["cells"] if c["return_distance_m"]["count"]]
     fig, ax = plt.subplots(figsize=(min(12.8, max(7.0, 1.1 * len(cells) + 2)), 4.0))

@@ -13,6 +13,7 @@ import json
 import math
 import os
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -33,7 +34,7 @@ def _f(x: float) -> float | None:
     return x if math.isfinite(x) else None
 
 
-def _stats(a: np.ndarray) -> dict:
+def _stats(a: np.ndarray) -> dict[str, Any]:
     a = np.asarray(a, dtype=float)
     a = a[np.isfinite(a)]
     if a.size == 0:
@@ -60,11 +61,11 @@ def _stats(a: np.ndarray) -> dict:
     }
 
 
-def _trace(t: dict) -> dict:
+def _trace(t: dict[str, Any]) -> dict[str, Any]:
     return {k: ([_f(x) for x in v] if isinstance(v, list) else v) for k, v in t.items()}
 
 
-def _cell(entry_label: str, noise: str, s: ChunkSummary) -> dict:
+def _cell(entry_label: str, noise: str, s: ChunkSummary) -> dict[str, Any]:
     m = s.metrics
     left = ~np.isnan(m.leave_m)
     returned = left & ~np.isnan(m.return_m)
@@ -103,7 +104,7 @@ def _cell(entry_label: str, noise: str, s: ChunkSummary) -> dict:
     }
 
 
-def build_report(result: CampaignResult) -> dict:
+def build_report(result: CampaignResult) -> dict[str, Any]:
     """Return the report as plain JSON types: campaign, cells, bounds, verdict."""
     c = result.campaign
     return {

@@ -185,7 +185,8 @@ def _run_dask(
             "pip install 'rstar-exec[dask]'"
         ) from exc
 
-    with Client(address, set_as_default=False, timeout="10s") as client:
+    # distributed ships type information but leaves Client.__init__ unannotated.
+    with Client(address, set_as_default=False, timeout="10s") as client:  # type: ignore[no-untyped-call]
         _check_cluster(client, address, wait_workers_s)
         futures = client.map(run_task, list(tasks), pure=False)
         out = []

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass, field, fields
+from typing import Any
 
 import numpy as np
 
@@ -78,8 +79,8 @@ class ChunkSummary:
     outside: dict[str, np.ndarray]  # bound name -> (n,) left the envelope beyond tolerance
     grid_total: tuple[np.ndarray, np.ndarray]  # (max, min) over runs, (G,)
     grid_mobility: tuple[np.ndarray, np.ndarray]
-    samples: list[dict] = field(default_factory=list)
-    worst: dict[str, dict] = field(default_factory=dict)  # "total"/"mobility" -> trace
+    samples: list[dict[str, Any]] = field(default_factory=list)
+    worst: dict[str, dict[str, Any]] = field(default_factory=dict)  # "total"/"mobility" -> trace
 
 
 def summarise(

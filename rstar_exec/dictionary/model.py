@@ -108,17 +108,20 @@ class ArgDef(_Strict):
         if self.type == "bool":
             return isinstance(value, bool)
         if self.type == "int":
+            # The model validator refuses a numeric argument without both bounds.
+            assert self.min is not None and self.max is not None
             return (
                 isinstance(value, int)
                 and not isinstance(value, bool)
                 and self.min <= value <= self.max
-            )  # type: ignore[operator]
+            )
         if self.type == "float":
+            assert self.min is not None and self.max is not None
             return (
                 isinstance(value, int | float)
                 and not isinstance(value, bool)
                 and self.min <= value <= self.max
-            )  # type: ignore[operator]
+            )
         if self.type == "enum":
             return isinstance(value, str) and value in self.values
         return isinstance(value, str) and len(value) <= (self.max_length or 0)

@@ -16,11 +16,11 @@ import numpy as np
 class ResumablePlant(Protocol):
     """A plant that can save and restore its own state and take a fresh generator."""
 
-    def snapshot(self) -> dict:
+    def snapshot(self) -> dict[str, Any]:
         """Return the plant's state as JSON values."""
         ...
 
-    def restore(self, snap: dict) -> None:
+    def restore(self, snap: dict[str, Any]) -> None:
         """Return to a state from :meth:`snapshot`."""
         ...
 

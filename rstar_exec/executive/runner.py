@@ -32,6 +32,7 @@ from rstar_exec.executive.faults import (
     motion_bound,
 )
 from rstar_exec.executive.onboard import Onboard
+from rstar_exec.executive.state import CheckpointStatus
 from rstar_exec.executive.telemetry import TelemetryWriter
 
 
@@ -99,7 +100,7 @@ class Executive:
         sol: int = 0,
         attempt: int = 0,
         before_command: Callable[[int], None] | None = None,
-        after_command: Callable[[int, str], None] | None = None,
+        after_command: Callable[[int, CheckpointStatus], None] | None = None,
         progress: Callable[[str], None] | None = None,
     ) -> None:
         self.steps = tuple(steps)

@@ -245,7 +245,7 @@ def _run_in(  # noqa: PLR0913 - the session's locals, handed over once
     out = folder.path
     events: EventLog | None = None
 
-    def payload(next_index: int, status: str, reason: str = "") -> st.Payload:
+    def payload(next_index: int, status: st.CheckpointStatus, reason: str = "") -> st.Payload:
         checkpoint = st.Checkpoint(
             sequence_sha256=req.sequence_sha256,
             sequence_name=plan.sequence,
@@ -269,7 +269,7 @@ def _run_in(  # noqa: PLR0913 - the session's locals, handed over once
             attempt=attempt,
             run_id=folder.run_id,
             status=status,
-        )  # type: ignore[arg-type]
+        )
         done = sols_completed + (1 if status == "completed" else 0)
         return st.Payload(
             dictionary=st.DictionaryPin(
@@ -281,7 +281,7 @@ def _run_in(  # noqa: PLR0913 - the session's locals, handed over once
             checkpoint=checkpoint,
         )
 
-    def write_checkpoint(next_index: int, status: str, reason: str = "") -> None:
+    def write_checkpoint(next_index: int, status: st.CheckpointStatus, reason: str = "") -> None:
         # Any failure to persist is an OutputError: mid-sol the executive answers it
         # with an io-failure fault and a safe stop.
         if events is not None:
@@ -517,7 +517,7 @@ def _finish(
             PLOT_FILE,
             lambda: plot_energy(out / TELEMETRY_FILE, out / PLOT_FILE, nominal, title),
         )
-    status = "faulted" if result.status == "faulted" else "completed"
+    status: st.CheckpointStatus = "faulted" if result.status == "faulted" else "completed"
     reason = "" if result.fault is None else result.fault.message
     attempt("state", lambda: write_checkpoint(result.next_index, status, reason))
     # The robot moved: an output lost at the end is a failure too (exit 3), never exit 1.

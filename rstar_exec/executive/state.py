@@ -23,7 +23,7 @@ import os
 import stat
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Annotated, Literal
+from typing import Annotated, Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
@@ -113,6 +113,9 @@ class PlantPose(_Strict):
     time_s: Finite = 0.0
 
 
+CheckpointStatus = Literal["running", "completed", "faulted"]
+
+
 class Checkpoint(_Strict):
     """Progress of the sol in flight, written after every completed command."""
 
@@ -133,12 +136,12 @@ class Checkpoint(_Strict):
         Annotated[str, Field(max_length=64)],
         bool | Annotated[float, Field(allow_inf_nan=False)] | str,
     ] = Field(default_factory=dict, max_length=256)
-    plant_snapshot: dict | None = None
+    plant_snapshot: dict[str, Any] | None = None
     stop_reason: str = Field(default="", max_length=2000)
     event_seq: Count
     attempt: Annotated[int, Field(ge=0, le=MAX_ATTEMPTS)] = 0
     run_id: str = Field(default="", max_length=32, pattern=r"^[0-9a-f]*$")
-    status: Literal["running", "completed", "faulted"] = "running"
+    status: CheckpointStatus = "running"
 
 
 class Payload(_Strict):

@@ -69,7 +69,8 @@ def replay_settings(commands: Any, upto: int) -> dict[str, Any]:
     for cmd in commands[:upto]:
         if cmd.name in SETTING_COMMANDS:
             table[cmd.name](shim, cmd)  # the real handler, on a scratch memory
-    return shim.onboard.settings
+    settings: dict[str, Any] = shim.onboard.settings
+    return settings
 
 
 def check_payload(payload: st.Payload, dictionary: Any, graph: Any) -> str | None:

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
-from rstar_exec.diagnostics import Diagnostic
+from rstar_exec.diagnostics import Diagnostic, Severity
 from rstar_exec.feasibility_graph.graph import FeasibilityGraph
 
 if TYPE_CHECKING:
@@ -38,7 +38,7 @@ def check_against_dictionary(graph: FeasibilityGraph, dictionary: Dictionary) ->
     """Return every disagreement between ``graph`` and ``dictionary`` (empty if none)."""
     out: list[Diagnostic] = []
 
-    def report(key: tuple[str, ...], rule: str, message: str, severity: str = "error") -> None:
+    def report(key: tuple[str, ...], rule: str, message: str, severity: Severity = "error") -> None:
         line, col = graph.locate(*key)
         out.append(
             Diagnostic(
@@ -49,7 +49,7 @@ def check_against_dictionary(graph: FeasibilityGraph, dictionary: Dictionary) ->
                 f"{message} (dictionary {dictionary.name} v{dictionary.version})",
                 severity,
             )
-        )  # type: ignore[arg-type]
+        )
 
     mobility_modes = {p.mode for p in graph.primitives.values() if p.kind == "mobility"}
     modes = _named(dictionary, "mode")

@@ -20,7 +20,7 @@ others; then the structural rules of :mod:`validation` run on the valid ones.
 from __future__ import annotations
 
 import json
-from collections.abc import Iterable, Sequence
+from collections.abc import Hashable, Iterable, Sequence
 from importlib import resources
 from pathlib import Path as FilePath
 from typing import Any
@@ -32,7 +32,7 @@ from rstar_exec.errors import InputError
 from rstar_exec.feasibility_graph.graph import FeasibilityGraph
 from rstar_exec.feasibility_graph.model import GraphHeader, Posture, Primitive
 from rstar_exec.feasibility_graph.validation import check_parts
-from rstar_exec.schema_errors import located
+from rstar_exec.schema_errors import ErrorDict, located
 from rstar_exec.yamlio import Document, load_file
 
 SHIPPED = "robosimian"
@@ -44,7 +44,7 @@ def shipped_path(name: str = SHIPPED) -> FilePath:
     return FilePath(str(resources.files("rstar_exec.feasibility_graph") / "data" / f"{name}.yaml"))
 
 
-def _rule(err: dict[str, Any]) -> str:
+def _rule(err: ErrorDict) -> str:
     if err["type"] == "extra_forbidden":
         return "graph-unknown-field"
     fields = {seg for seg in err["loc"] if isinstance(seg, str)}
@@ -60,7 +60,7 @@ def _rule(err: dict[str, Any]) -> str:
 
 
 def _schema_diagnostics(
-    doc: Document, prefix: tuple, exc: ValidationError, model: type[BaseModel]
+    doc: Document, prefix: tuple[Hashable, ...], exc: ValidationError, model: type[BaseModel]
 ) -> list[Diagnostic]:
     return located(doc, exc, _rule, model=model, prefix=prefix)
 
@@ -105,7 +105,7 @@ def parse_document(doc: Document) -> tuple[FeasibilityGraph | None, list[Diagnos
         problems.extend(check_parts(doc, modes, postures, primitives, complete=complete))
     if any(d.severity == "error" for d in problems) or header is None:
         return None, problems
-    locations = {("modes",): doc.locate_key(("modes",))}
+    locations: dict[tuple[str, ...], tuple[int, int]] = {("modes",): doc.locate_key(("modes",))}
     for section, items in (("postures", postures), ("primitives", primitives)):
         for i, item in items:
             locations[(section, item.name)] = doc.locate((section, i, "name"))

@@ -7,7 +7,7 @@ transition needed to switch modes. Every figure is ground-verified and nominal.
 
 from __future__ import annotations
 
-from typing import Annotated, Literal
+from typing import Annotated, Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field
 
@@ -56,5 +56,5 @@ class GraphHeader(_Strict):
     version: Annotated[int, Field(ge=1, le=1_000_000)]
     description: str = Field(default="", max_length=2000)
     modes: tuple[Name, ...] = Field(min_length=1, max_length=1024)
-    postures: Annotated[list, Field(min_length=1, max_length=100_000)]
-    primitives: Annotated[list, Field(min_length=1, max_length=1_000_000)]
+    postures: Annotated[list[Any], Field(min_length=1, max_length=100_000)]
+    primitives: Annotated[list[Any], Field(min_length=1, max_length=1_000_000)]

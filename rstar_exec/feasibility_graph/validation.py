@@ -41,6 +41,7 @@ SEARCH_BUDGET = 200_000  # postures settled, over all zero-cost-cycle searches
 
 Indexed = Sequence[tuple[int, Posture]]
 IndexedPrim = Sequence[tuple[int, Primitive]]
+ByName = dict[str, tuple[int, Posture]]  # posture name -> (index, first posture of that name)
 
 
 def _duplicates(
@@ -95,7 +96,7 @@ def check_parts(
     _duplicates(doc, "postures", [(i, p.name) for i, p in postures], out)
     _duplicates(doc, "primitives", [(i, p.name) for i, p in primitives], out)
     known_modes = set(mode_list)
-    by_name = {}
+    by_name: ByName = {}
     for i, p in postures:
         by_name.setdefault(p.name, (i, p))
 
@@ -183,7 +184,7 @@ def _check_primitive(
     doc: Document,
     i: int,
     prim: Primitive,
-    by_name: dict[str, tuple[int, Posture]],
+    by_name: ByName,
     known_modes: set[str] | None,
     mode_posture: dict[str, str],
     mobility: dict[str, str],
@@ -279,7 +280,7 @@ def _check_primitive(
         )
 
 
-def _out_edges(primitives: IndexedPrim, by_name: dict) -> dict[str, list[Primitive]]:
+def _out_edges(primitives: IndexedPrim, by_name: ByName) -> dict[str, list[Primitive]]:
     out: dict[str, list[Primitive]] = {}
     for _, prim in sorted(primitives, key=lambda ip: ip[1].name):
         if (
@@ -293,7 +294,7 @@ def _out_edges(primitives: IndexedPrim, by_name: dict) -> dict[str, list[Primiti
 
 
 def _check_reachability(
-    doc: Document, postures: Indexed, primitives: IndexedPrim, by_name: dict, safe: list
+    doc: Document, postures: Indexed, primitives: IndexedPrim, by_name: ByName, safe: Indexed
 ) -> list[Diagnostic]:
     if len(safe) != 1:
         return []  # reported above; reachability from "the" safe posture is undefined
@@ -343,7 +344,7 @@ def _closure(adjacent: dict[str, set[str]], start: str) -> set[str]:
 
 
 def _check_zero_cost_cycles(
-    doc: Document, primitives: IndexedPrim, by_name: dict
+    doc: Document, primitives: IndexedPrim, by_name: ByName
 ) -> list[Diagnostic]:
     # Per near-free edge u -> v, a search v -> u over near-free edges only, cut at the
     # remaining budget ZERO_COST - w: cheap on real graphs. A hostile file full of

@@ -129,6 +129,7 @@ def _check_frame(path: str, data: bytes, max_records: int) -> int:
                 f"{CRC_SIZE}-byte CRC",
             )
         )
+    count: int  # struct returns Any; HEADER_FORMAT's second field is a U32
     size, count, _base, _context = struct.unpack_from(HEADER_FORMAT, data, 0)
     present = len(data) - HEADER_SIZE
     if size != present:

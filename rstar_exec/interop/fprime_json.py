@@ -41,8 +41,9 @@ def arg_annotation(wire: WireArg) -> str:
     arg: ArgDef = wire.arg
     parts = [arg.description.strip().rstrip(".")] if arg.description else []
     if arg.type in ("int", "float"):
+        assert arg.min is not None and arg.max is not None  # ArgDef requires both bounds
         units = f" {arg.units}" if arg.units else ""
-        parts.append(f"range [{_num(arg.min)}, {_num(arg.max)}]{units}")  # type: ignore[arg-type]
+        parts.append(f"range [{_num(arg.min)}, {_num(arg.max)}]{units}")
     if wire.unset_allowed:
         parts.append(f"optional: {UNSET_F64!r} leaves it unchanged")
     elif not arg.required:

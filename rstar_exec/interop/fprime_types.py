@@ -186,7 +186,8 @@ def wire_dictionary(dictionary: Dictionary, component: str = "executive") -> Wir
             if arg.type == "float":
                 wires.append(WireArg(arg.name, "F64", arg, unset_allowed=unset))
             elif arg.type == "int":
-                wires.append(WireArg(arg.name, int_type(arg.min, arg.max), arg))  # type: ignore[arg-type]
+                assert arg.min is not None and arg.max is not None  # ArgDef requires both
+                wires.append(WireArg(arg.name, int_type(arg.min, arg.max), arg))
             elif arg.type == "bool":
                 wires.append(WireArg(arg.name, "bool", arg))
             elif arg.type == "string":

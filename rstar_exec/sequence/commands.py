@@ -25,11 +25,12 @@ def _field_type(arg: ArgDef) -> Any:
     if arg.type == "float":
         return Annotated[float, Field(ge=arg.min, le=arg.max, allow_inf_nan=False)]
     if arg.type == "int":
-        return Annotated[int, Field(ge=int(arg.min), le=int(arg.max))]  # type: ignore[arg-type]
+        assert arg.min is not None and arg.max is not None  # ArgDef requires both bounds
+        return Annotated[int, Field(ge=int(arg.min), le=int(arg.max))]
     if arg.type == "bool":
         return bool
     if arg.type == "enum":
-        return Literal[arg.values]  # type: ignore[valid-type]
+        return Literal[arg.values]
     return Annotated[str, Field(max_length=arg.max_length)]
 
 
@@ -70,7 +71,7 @@ def build_models(dictionary: Dictionary) -> CommandModels:
         args_by_name[name] = args_model
         required = any(a.required for a in cmd.args.values())
         fields: dict[str, Any] = {
-            "cmd": (Literal[name], ...),  # type: ignore[valid-type]
+            "cmd": (Literal[name], ...),
             "args": (args_model, ... if required else Field(default_factory=args_model)),
         }
         if cmd.hazardous:
@@ -82,9 +83,10 @@ def build_models(dictionary: Dictionary) -> CommandModels:
             name, __config__=_CONFIG, __doc__=cmd.description or None, **fields
         )
     models = tuple(by_name.values())
-    union = Union[models] if len(models) > 1 else models[0]  # noqa: UP007 - built at run time
-    item = Annotated[union, Field(discriminator="cmd")]
-    return CommandModels(by_name, args_by_name, TypeAdapter(item), TypeAdapter(list[item]))  # type: ignore[valid-type]
+    # Types built at run time: values to pydantic, not annotations mypy could check.
+    union: Any = Union[models] if len(models) > 1 else models[0]  # noqa: UP007
+    item: Any = Annotated[union, Field(discriminator="cmd")]
+    return CommandModels(by_name, args_by_name, TypeAdapter(item), TypeAdapter(list[item]))
 
 
 _CACHE: dict[str, CommandModels] = {}
@@ -104,4 +106,6 @@ def models_for(dictionary: Dictionary) -> CommandModels:
 
 def args_of(instance: BaseModel) -> dict[str, Any]:
     """Return a validated command's arguments by their dictionary names, defaults filled."""
-    return instance.args.model_dump(by_alias=True)  # type: ignore[attr-defined]
+    # Every generated command model has an ``args`` field; BaseModel itself does not.
+    args: BaseModel = instance.args  # type: ignore[attr-defined]
+    return args.model_dump(by_alias=True)

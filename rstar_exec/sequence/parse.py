@@ -14,7 +14,7 @@ from pydantic import ValidationError
 
 from rstar_exec.diagnostics import Diagnostic
 from rstar_exec.dictionary.model import Dictionary
-from rstar_exec.schema_errors import Hints, did_you_mean, plain_message
+from rstar_exec.schema_errors import ErrorDict, Hints, did_you_mean, plain_message
 from rstar_exec.sequence.commands import ACK_FIELD, ACK_MIN_CHARS, models_for
 from rstar_exec.sequence.model import Sequence, SequenceCommand, SequenceHeader
 from rstar_exec.yamlio import Document
@@ -57,7 +57,7 @@ def _command_diagnostic(
     dictionary: Dictionary,
     index: int,
     entry: Any,
-    err: dict[str, Any],
+    err: ErrorDict,
     hints: Hints,
 ) -> Diagnostic:
     base = ("commands", index)
@@ -75,6 +75,8 @@ def _command_diagnostic(
         return doc.diagnostic(
             base, "command-shape", "a command entry must be a mapping with 'cmd' and 'args'"
         )
+    # The tag is a known command name here: a missing or unknown one returned above.
+    assert isinstance(name, str)
     command = dictionary.commands[name]
     rest = loc[1:]  # drop the union tag
     if not rest:  # pragma: no cover - pydantic always names a field below the tag
