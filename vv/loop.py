@@ -93,11 +93,7 @@ class BatchResult:
 
 def initial_lower_bounds(campaign: Campaign, graph: FeasibilityGraph) -> dict[str, float]:
     """Return the C-bar the policies start from: the campaign's, else the graph's."""
-    # Keyed by ModeName literals (the campaign's) or by plain str (the graph's); MODES is
-    # typed tuple[str, ...], so the key type is left open here.
-    lb: Mapping[Any, float] = (
-        campaign.lower_bounds if campaign.lower_bounds is not None else graph.lower_bounds()
-    )
+    lb = campaign.lower_bounds if campaign.lower_bounds is not None else graph.lower_bounds()
     return {m: float(lb[m]) for m in MODES}
 
 
@@ -334,7 +330,7 @@ def _scalar_run(
     steps = switches = 0
     alive, stalled, fault = True, False, 0
     leave = back = math.nan
-    mode_dist = dict.fromkeys(MODES, 0.0)
+    mode_dist: dict[str, float] = dict.fromkeys(MODES, 0.0)  # keyed by `cur`, a str
     seen_sum, seen = 0.0, 0
     trace = [(0.0, 0.0, 0.0)]
 

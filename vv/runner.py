@@ -185,8 +185,7 @@ def _run_dask(
             "pip install 'rstar-exec[dask]'"
         ) from exc
 
-    # distributed ships type information but leaves Client.__init__ unannotated.
-    with Client(address, set_as_default=False, timeout="10s") as client:  # type: ignore[no-untyped-call]
+    with Client(address, set_as_default=False, timeout="10s") as client:
         _check_cluster(client, address, wait_workers_s)
         futures = client.map(run_task, list(tasks), pure=False)
         out = []
