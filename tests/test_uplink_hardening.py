@@ -154,7 +154,9 @@ def test_out_disk_full_mid_sol_is_a_fault_and_a_safe_stop(tmp_path: Path, tiny_f
     _, err = proc.communicate(timeout=60)
     err = "".join(seen) + err
     assert proc.returncode == 3, err
-    records = stderr_records(err)
+    # Records go to the log while they still fit (a full tmpfs still takes an append that
+    # fits in the file's last page), then to stderr: the two together hold every one.
+    records = read_events(out / "events.jsonl") + stderr_records(err)
     fault = next(r for r in records if r["event"] == "FAULT")
     assert fault["args"]["kind"] == "io-failure" and "No space left" in fault["args"]["detail"]
     safe = next(r for r in records if r["event"] == "SAFE_STOP")

@@ -14,9 +14,9 @@ from pathlib import Path
 from typing import Any
 
 from rstar_exec.executive.energyplot import Segment, last_attempt_rows, segments
+from rstar_exec.executive.outfolder import REPORT_FILE
 from rstar_exec.htmlpage import esc, figure, page, png_img, table
 
-REPORT_FILE = "report.html"
 MAX_EVENT_ROWS = 5000
 """More events than this are summarised (the page stays small; events.jsonl has them all)."""
 
