@@ -99,7 +99,7 @@ def test_every_quoted_repository_path_exists(page: Path) -> None:
 
 def test_the_checks_can_fail() -> None:
     # The same rules on text with one of each mistake.
-    briefing = "../" + "shared/reference/x.md"  # split so that no grep finds a real pointer
+    briefing = "../" + "shared" + "/reference/x.md"  # split: no grep finds a real pointer
     bad = f"see `rstar_exec/no_such.py`, [x](nowhere.md) and {briefing}"
     assert _quoted_paths(bad) == ["rstar_exec/no_such.py"]
     assert not (ROOT / "rstar_exec/no_such.py").exists()
