@@ -9,14 +9,7 @@ import click
 
 from rstar_exec.atomicfile import write_atomic
 from rstar_exec.cli_fprime import dictionary_export_command
-
-_DICT_OPTION = click.option(
-    "--dictionary",
-    "dictionary_path",
-    type=click.Path(),
-    default=None,
-    help="Dictionary YAML (default: the shipped robosimian one).",
-)
+from rstar_exec.cli_options import DICTIONARY_OPTION
 
 
 @click.group("dictionary")
@@ -25,7 +18,7 @@ def dictionary_group() -> None:
 
 
 @dictionary_group.command("show")
-@_DICT_OPTION
+@DICTIONARY_OPTION
 @click.option(
     "--format",
     "fmt",
@@ -49,7 +42,7 @@ def show_command(dictionary_path: str | None, fmt: str) -> int:
 
 
 @dictionary_group.command("schema")
-@_DICT_OPTION
+@DICTIONARY_OPTION
 @click.option(
     "--out",
     "out_dir",

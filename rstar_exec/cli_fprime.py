@@ -12,6 +12,7 @@ from pathlib import Path
 import click
 
 from rstar_exec.atomicfile import write_atomic
+from rstar_exec.cli_options import DICTIONARY_OPTION
 
 
 def _write(out: str | None, text: str) -> None:
@@ -30,13 +31,7 @@ def _write(out: str | None, text: str) -> None:
 
 
 @click.command("export")
-@click.option(
-    "--dictionary",
-    "dictionary_path",
-    type=click.Path(),
-    default=None,
-    help="Dictionary YAML (default: the shipped robosimian one).",
-)
+@DICTIONARY_OPTION
 @click.option(
     "--format",
     "fmt",

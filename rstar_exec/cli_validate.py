@@ -6,6 +6,8 @@ from typing import TYPE_CHECKING
 
 import click
 
+from rstar_exec.cli_options import DICTIONARY_OPTION, GRAPH_OPTION
+
 if TYPE_CHECKING:
     from rstar_exec.diagnostics import Diagnostic
     from rstar_exec.sequence import CheckResult
@@ -15,20 +17,8 @@ if TYPE_CHECKING:
 @click.argument(
     "sequences", nargs=-1, required=True, type=click.Path(dir_okay=True, allow_dash=False)
 )
-@click.option(
-    "--dictionary",
-    "dictionary_path",
-    type=click.Path(),
-    default=None,
-    help="Dictionary YAML (default: the shipped robosimian one).",
-)
-@click.option(
-    "--graph",
-    "graph_path",
-    type=click.Path(),
-    default=None,
-    help="Feasibility graph YAML (default: the shipped robosimian one).",
-)
+@DICTIONARY_OPTION
+@GRAPH_OPTION
 @click.option(
     "--format",
     "fmt",
