@@ -35,7 +35,10 @@ def main() -> None:
     t_one = time.perf_counter() - t0
     peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
     print(f"GP RQ-ARD hyperparameter fit, N = {n:,}, D = {d}, one L-BFGS-B start")
-    print(f"  fit (optimise + factorise): {t_fit:6.1f} s")
+    print(
+        f"  fit (optimise + factorise): {t_fit:6.1f} s, "
+        f"{gp.optimisation_['evaluations']} evaluations"
+    )
     print(f"  one likelihood + gradient : {t_one:6.2f} s  (fit = {t_fit / t_one:.0f} evaluations)")
     print(f"  peak resident memory      : {peak:6.0f} MiB")
     print(

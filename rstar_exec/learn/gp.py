@@ -58,7 +58,8 @@ def _cholesky(K: np.ndarray) -> tuple[np.ndarray, float]:
     scale = float(np.mean(np.diag(K))) or 1.0
     for jitter in _JITTERS:
         try:
-            return cholesky(K + jitter * scale * np.eye(K.shape[0]), lower=True), jitter * scale
+            Kj = K if not jitter else K + jitter * scale * np.eye(K.shape[0])
+            return cholesky(Kj, lower=True, check_finite=False), jitter * scale
         except np.linalg.LinAlgError:
             continue
     raise np.linalg.LinAlgError("covariance not positive definite even with jitter 1e-4")
@@ -74,21 +75,21 @@ def log_marginal_likelihood(
     Z = X / ell
     r2 = _sqdist(Z, Z)
     u = 1.0 + r2 / (2.0 * al)
-    Kf = sf**2 * u ** (-al)
-    K = Kf + sn**2 * np.eye(n)
+    log_u = np.log(u)  # once: both K_f and its α-derivative need it
+    Kf = sf**2 * np.exp(-al * log_u)
+    K = Kf.copy()
+    K[np.diag_indices(n)] += sn**2
     L, _ = _cholesky(K)
-    a = cho_solve((L, True), y)
+    a = cho_solve((L, True), y, check_finite=False)
     lml = -0.5 * y @ a - np.log(np.diag(L)).sum() - 0.5 * n * math.log(2 * math.pi)
-    W = np.outer(a, a) - cho_solve((L, True), np.eye(n))
+    W = np.outer(a, a)
+    W -= cho_solve((L, True), np.eye(n), check_finite=False)
     grad = np.empty(theta.size)
-    grad[0] = 0.5 * np.sum(W * (2.0 * Kf))  # ∂K/∂log σ_f = 2 K_f
-    dk_dlogal = Kf * (-al * np.log(u) + r2 / (2.0 * u))
-    grad[1] = 0.5 * np.sum(W * dk_dlogal)
+    grad[0] = float(np.vdot(W, Kf))  # ½ tr(W ∂K/∂log σ_f), ∂K/∂log σ_f = 2 K_f
+    grad[1] = 0.5 * float(np.vdot(W, Kf * (r2 / (2.0 * u) - al * log_u)))
     Bm = W * Kf / u
-    grad[2 : 2 + d] = 0.5 * (
-        2.0 * (Z * Z * Bm.sum(1)[:, None]).sum(0) - 2.0 * (Z * (Bm @ Z)).sum(0)
-    )
-    grad[-1] = 0.5 * np.trace(W) * 2.0 * sn**2  # ∂K/∂log σ_n = 2 σ_n² I
+    grad[2 : 2 + d] = (Z * Z * Bm.sum(1)[:, None]).sum(0) - (Z * (Bm @ Z)).sum(0)
+    grad[-1] = np.trace(W) * sn**2  # ½ tr(W ∂K/∂log σ_n), ∂K/∂log σ_n = 2 σ_n² I
     return float(lml), grad
 
 
@@ -201,26 +202,13 @@ class GaussianProcessQ:
         return self
 
     def _optimise(self, theta0: np.ndarray, X: np.ndarray, y: np.ndarray) -> np.ndarray:
-        def nll(th: np.ndarray) -> tuple[float, np.ndarray]:
-            try:
-                v, g = log_marginal_likelihood(th, X, y)
-            except np.linalg.LinAlgError:
-                return 1e25, np.zeros_like(th)
-            return -v, -g
-
         rng = np.random.default_rng(self.seed)
         starts = [theta0] + [
             theta0 + rng.normal(0.0, 1.0, theta0.size) for _ in range(self.restarts)
         ]
-        bounds = [_LOG_BOUNDS] * theta0.size
-        best, best_val = theta0, math.inf
-        for start in starts:
-            res = minimize(
-                nll, np.clip(start, *_LOG_BOUNDS), jac=True, method="L-BFGS-B", bounds=bounds
-            )
-            if np.isfinite(res.fun) and res.fun < best_val:
-                best, best_val = res.x, float(res.fun)
-        return np.asarray(best)
+        best = _search(starts, X, y)
+        self.optimisation_ = best[1]  # evaluations, converged (benchmarks read it)
+        return best[0]
 
     def predict(self, X: Any, return_var: bool = False) -> Any:
         """Return the latent mean, or ``(mean, var)`` with ``return_var`` (σ_n² not added)."""
@@ -236,3 +224,33 @@ class GaussianProcessQ:
         V = solve_triangular(self.L_, Ks.T, lower=True)
         var = np.maximum(self.sigma_f_**2 - (V * V).sum(0), 0.0)
         return mean, var
+
+
+def _search(
+    starts: list[np.ndarray], X: np.ndarray, y: np.ndarray
+) -> tuple[np.ndarray, dict[str, Any]]:
+    """Return the best L-BFGS-B optimum of the log likelihood over ``starts`` and a record."""
+
+    def nll(th: np.ndarray) -> tuple[float, np.ndarray]:
+        try:
+            v, g = log_marginal_likelihood(th, X, y)
+        except np.linalg.LinAlgError:
+            return 1e25, np.zeros_like(th)
+        if not (math.isfinite(v) and np.isfinite(g).all()):
+            return 1e25, np.zeros_like(th)
+        return -v, -g
+
+    bounds = [_LOG_BOUNDS] * starts[0].size
+    best, best_val, evaluations, converged = starts[0], math.inf, 0, False
+    for start in starts:
+        res = minimize(
+            nll,
+            np.clip(start, *_LOG_BOUNDS),
+            jac=True,
+            method="L-BFGS-B",
+            bounds=bounds,
+        )
+        evaluations += int(res.nfev)
+        if np.isfinite(res.fun) and res.fun < best_val:
+            best, best_val, converged = res.x, float(res.fun), bool(res.success)
+    return np.asarray(best), {"evaluations": evaluations, "converged": converged}
