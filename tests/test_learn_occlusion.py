@@ -157,3 +157,40 @@ def test_packed_descent_equals_the_general_descent_on_known_rows():
     general = model.probabilities(Q)
     for row, expected in zip(Q, general, strict=True):
         np.testing.assert_allclose(model.probability_known(row), expected, atol=1e-12)
+    np.testing.assert_allclose(model.probability_known_rows(Q), general, atol=1e-12)
+    Q[rng.random(Q.shape) < 0.4] = np.nan  # and with missing values: both ways, level-wise
+    for row, expected in zip(Q, model.probabilities(Q), strict=True):
+        np.testing.assert_allclose(model.probability_missing(row), expected, atol=1e-12)
+
+
+def test_one_tree_draws_follow_the_forest_mean_including_empty_leaves():
+    # two stumps on column 1; tree B's right leaf is empty (no training sample reached it)
+    edges = np.array([0.0, 1.0, 2.0, 3.0])
+    tree_a = _stump(1, 0.0, [1.0, 0.0, 0.0], [0.0, 0.0, 1.0])
+    tree_b = _stump(1, 0.0, [0.0, 1.0, 0.0], [0.0, 0.0, 0.0])
+    model = FeatureConditional(0, edges, (tree_a, tree_b))
+    rng = np.random.default_rng(3)
+    left = np.array([model.packed.draw_bin([0.0, -1.0], *rng.random(2)) for _ in range(20000)])
+    right = np.array([model.packed.draw_bin([0.0, 1.0], *rng.random(2)) for _ in range(2000)])
+    # left: the mean of A's and B's left leaves, (0.5, 0.5, 0); right: B's leaf is empty,
+    # so the normalised mean is A's right leaf alone
+    assert np.bincount(left, minlength=3) / 20000 == pytest.approx([0.5, 0.5, 0.0], abs=0.015)
+    assert (right == 2).all()
+    np.testing.assert_allclose(model.probability_known(np.array([0.0, 1.0])), [0.0, 0.0, 1.0])
+    draw = model.sampler()
+    values = np.array([draw([0.0, -1.0], u) for u in rng.random((5000, 3)).tolist()])
+    assert ((values >= 0.0) & (values < 2.0)).all()  # uniform inside the drawn bins
+    assert values.min() < 0.05 and values.max() > 1.95
+
+
+def test_one_tree_draws_match_a_grown_forest():
+    rng = np.random.default_rng(8)
+    X = rng.normal(size=(3000, 3))
+    X[:, 0] = X[:, 1] + 0.3 * rng.normal(size=3000)
+    model = fit_conditional(X, 0, n_trees=8, bins=10, max_depth=4, min_samples_leaf=20, seed=2)
+    row = np.array([0.0, 0.7, -0.2])
+    expected = model.probability_known(row)
+    x, rng = row.tolist(), np.random.default_rng(9)
+    bins = np.array([model.packed.draw_bin(x, *u) for u in rng.random((40000, 2)).tolist()])
+    observed = np.bincount(bins, minlength=10) / 40000
+    np.testing.assert_allclose(observed, expected, atol=0.01)

@@ -19,8 +19,11 @@ averaged over the trees.
 
 from __future__ import annotations
 
+import array
+import bisect
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 
@@ -81,12 +84,16 @@ def _flatten(sk_tree: Any, columns: np.ndarray, bins: int) -> FlatTree:
 
 @dataclass(frozen=True)
 class PackedForest:
-    """All trees of a forest in padded ``(T, max_nodes)`` arrays, for a vectorised descent."""
+    """All trees of a forest in padded ``(T, max_nodes)`` arrays, for a vectorised descent.
 
-    feature: np.ndarray
-    threshold: np.ndarray
-    left: np.ndarray
-    right: np.ndarray
+    A leaf (and a padding node) is its own child on both sides, splitting column 0 at
+    +inf: every descent then takes ``depth`` identical steps with no leaf test, four
+    array operations a level, for one row or many at once (the Gibbs chains).
+    """
+
+    feature: np.ndarray  # (T, nodes) split column, 0 at a leaf
+    threshold: np.ndarray  # (T, nodes), +inf at a leaf
+    children: np.ndarray  # (T, nodes, 2): left, right; a leaf's both itself
     hist: np.ndarray  # (T, max_nodes, bins)
     depth: int
 
@@ -95,34 +102,115 @@ class PackedForest:
         """Stack the trees; padding nodes are leaves with an empty histogram."""
         n = max(t.feature.size for t in trees)
         bins = trees[0].hist.shape[1]
-
-        def pad(a: np.ndarray, fill: float) -> np.ndarray:
-            return np.concatenate([a, np.full(n - a.size, fill, dtype=a.dtype)])
-
-        feature = np.stack([pad(t.feature, -1) for t in trees])
+        feature = np.zeros((len(trees), n), dtype=np.intp)
+        threshold = np.full((len(trees), n), np.inf)
+        children = np.empty((len(trees), n, 2), dtype=np.intp)
+        children[:] = np.arange(n)[None, :, None]
         hist = np.zeros((len(trees), n, bins))
         for k, t in enumerate(trees):
+            inner = np.flatnonzero(t.feature >= 0)
+            feature[k, inner] = t.feature[inner]
+            threshold[k, inner] = t.threshold[inner]
+            children[k, inner, 0] = t.left[inner]
+            children[k, inner, 1] = t.right[inner]
             hist[k, : t.hist.shape[0]] = t.hist
         depth = max(_depth(t) for t in trees)
-        return cls(
-            feature,
-            np.stack([pad(t.threshold, 0.0) for t in trees]),
-            np.stack([pad(t.left, 0) for t in trees]),
-            np.stack([pad(t.right, 0) for t in trees]),
-            hist,
-            depth,
-        )
+        return cls(feature, threshold, children, hist, depth)
+
+    def draw_bin(self, x: Sequence[float], u_tree: float, u_bin: float) -> int:
+        """Draw one histogram bin of the conditional given the fully known row ``x``.
+
+        The conditional is the mean of the trees' leaf histograms, a uniform mixture over
+        the trees: a draw is exact by picking one tree (``u_tree``), descending only it,
+        and drawing a bin from its leaf's CDF (``u_bin``), one descent instead of ``T``.
+        A leaf no training sample reached is drawn from the normalised mean of all trees
+        instead, as :meth:`conditional_rows` gives it (uniform if every leaf is empty).
+
+        Args:
+            x: the row (a list is fastest), no value missing.
+            u_tree: a uniform in [0, 1) that picks the tree.
+            u_bin: a uniform in [0, 1) that picks the bin.
+        """
+        return self.bin_sampler()(x, u_tree, u_bin)
+
+    def bin_sampler(self) -> Callable[[Sequence[float], float, float], int]:
+        """Return :meth:`draw_bin` as a closure over flat arrays (built once, then kept).
+
+        Scalar Python on ``array.array``: a Gibbs sweep draws one value at a time, and for
+        one row a numpy call costs more than the whole descent (docs/learning.md).
+        """
+        cached = self.__dict__.get("_sampler")
+        if cached is not None:
+            return cast(Callable[[Sequence[float], float, float], int], cached)
+        n_trees, nodes = self.feature.shape
+        hist = self.hist.reshape(-1, self.hist.shape[2])
+        feature = array.array("q", self.feature.ravel().tolist())
+        threshold = array.array("d", self.threshold.ravel().tolist())
+        children = array.array("q", self.children.reshape(-1).tolist())
+        mass = array.array("d", hist.sum(axis=1).tolist())
+        cdf = np.cumsum(hist, axis=1)
+        depth, last, right = range(self.depth), n_trees - 1, bisect.bisect_right
+        top = cdf.shape[1] - 1
+
+        def draw(x: Sequence[float], u_tree: float, u_bin: float) -> int:
+            base = min(int(u_tree * n_trees), last) * nodes
+            node = 0
+            for _ in depth:
+                at = base + node
+                node = children[2 * at + (x[feature[at]] > threshold[at])]
+            leaf = base + node
+            if mass[leaf] > 0.0:
+                return int(min(right(cdf[leaf], u_bin), top))
+            p = self.conditional_rows(np.asarray(x, dtype=float)[None, :])[0]
+            total = float(p.sum())
+            c = np.cumsum(p / total) if total > 0 else np.arange(1, top + 2) / (top + 1)
+            return int(min(right(c, u_bin), top))
+
+        object.__setattr__(self, "_sampler", draw)
+        return draw
+
+    def conditional_missing(self, x: np.ndarray) -> np.ndarray:
+        """Mean leaf histogram for one row with missing (NaN) values: both ways at those.
+
+        The same as :meth:`FlatTree.conditional` averaged over the trees, computed level
+        by level over every node of every tree at once: each node's routing is fixed by
+        the row, so the set of reached nodes grows by two array scatters a level (the
+        Gibbs start, where most of the row may be missing).
+        """
+        n_trees, n = self.feature.shape
+        xv = x[self.feature]
+        unknown = np.isnan(xv)
+        inner = self.children[:, :, 0] != np.arange(n)[None, :]
+        go_left = inner & (unknown | (xv <= self.threshold))
+        go_right = inner & (unknown | (xv > self.threshold))
+        frontier = np.zeros((n_trees, n), dtype=bool)
+        frontier[:, 0] = True
+        leaves = np.zeros_like(frontier)
+        for _ in range(self.depth + 1):
+            leaves |= frontier & ~inner
+            nxt = np.zeros_like(frontier)
+            for side, go in ((0, go_left), (1, go_right)):
+                t, k = np.nonzero(frontier & go)
+                nxt[t, self.children[t, k, side]] = True
+            frontier = nxt
+            if not frontier.any():
+                break
+        per_tree = np.einsum("tn,tnb->tb", leaves.astype(float), self.hist)
+        return np.asarray((per_tree / leaves.sum(axis=1)[:, None]).mean(axis=0))
 
     def conditional(self, x: np.ndarray) -> np.ndarray:
         """Mean leaf histogram over the trees for one fully known row ``x`` (no NaN)."""
-        t = np.arange(self.feature.shape[0])
-        node = np.zeros(t.size, dtype=np.intp)
+        return np.asarray(self.conditional_rows(x[None, :])[0])
+
+    def conditional_rows(self, X: np.ndarray) -> np.ndarray:
+        """Mean leaf histogram over the trees for each fully known row of ``X`` (R, bins)."""
+        t = np.arange(self.feature.shape[0])[None, :]
+        r = np.arange(X.shape[0])[:, None]
+        node = np.zeros((X.shape[0], t.size), dtype=np.intp)
         for _ in range(self.depth):
-            f = self.feature[t, node]
-            inner = f >= 0
-            go_left = x[np.where(inner, f, 0)] <= self.threshold[t, node]
-            node = np.where(inner, np.where(go_left, self.left[t, node], self.right[t, node]), node)
-        return np.asarray(self.hist[t, node].mean(axis=0))
+            right = X[r, self.feature[t, node]] > self.threshold[t, node]
+            node = self.children[t, node, right.view(np.int8)]
+        return np.asarray(self.hist[t, node].mean(axis=1))
 
 
 def _depth(tree: FlatTree) -> int:
@@ -154,9 +242,35 @@ class FeatureConditional:
 
     def probability_known(self, x: np.ndarray) -> np.ndarray:
         """The conditional histogram for one row with no missing value (the Gibbs sweep)."""
-        p = self.packed.conditional(x)
+        return np.asarray(self.probability_known_rows(x[None, :])[0])
+
+    def probability_missing(self, x: np.ndarray) -> np.ndarray:
+        """The conditional histogram (sums 1) for one row with NaN where values are missing."""
+        p = self.packed.conditional_missing(np.asarray(x, dtype=float))
         total = p.sum()
-        return p / total if total > 0 else np.full(self.bins, 1.0 / self.bins)
+        return np.asarray(p / total) if total > 0 else np.full(self.bins, 1.0 / self.bins)
+
+    def probability_known_rows(self, X: np.ndarray) -> np.ndarray:
+        """The conditional histograms, rows sum 1, for rows with no missing value (R, bins)."""
+        p = self.packed.conditional_rows(X)
+        total = p.sum(axis=1, keepdims=True)
+        return np.asarray(np.where(total > 0, p / np.where(total > 0, total, 1), 1.0 / self.bins))
+
+    def sampler(self) -> Callable[[Sequence[float], Sequence[float]], float]:
+        """Return a draw of ``x_i`` given a fully known row: a bin, then uniform inside it.
+
+        The closure takes the row (no value missing; a list is fastest) and three
+        uniforms in [0, 1): the tree, the bin, the place inside the bin.
+        """
+        draw_bin = self.packed.bin_sampler()
+        edges = [float(e) for e in self.edges]
+
+        def draw(x: Sequence[float], u: Sequence[float]) -> float:
+            b = draw_bin(x, u[0], u[1])
+            lo = edges[b]
+            return lo + (edges[b + 1] - lo) * u[2]
+
+        return draw
 
     @property
     def bins(self) -> int:

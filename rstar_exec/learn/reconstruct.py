@@ -32,13 +32,6 @@ class GibbsResult:
     missing: tuple[int, ...]
 
 
-def _draw(p: np.ndarray, model: FeatureConditional, rng: np.random.Generator) -> float:
-    b = int(np.searchsorted(np.cumsum(p), rng.random() * p.sum(), side="right"))
-    b = min(b, model.bins - 1)
-    lo, hi = model.edges[b], model.edges[b + 1]
-    return float(lo + (hi - lo) * rng.random())
-
-
 def gibbs_reconstruct(
     x: Any,
     models: Mapping[int, FeatureConditional],
@@ -54,7 +47,8 @@ def gibbs_reconstruct(
         models: the conditional of every feature that may be missing.
         burn_in: sweeps discarded first (default 20).
         samples: sweeps kept after burn-in (default 50).
-        rng: the random generator (handed in: the core owns no random state).
+        rng: the random generator (handed in: the core owns no random state); every
+            uniform the sweeps use is drawn from it up front, three per draw.
 
     Raises:
         ValueError: a missing entry without a conditional model, or bad counts.
@@ -68,18 +62,21 @@ def gibbs_reconstruct(
         raise ValueError(f"no conditional model for missing feature(s) {absent[:10]}")
     if not missing:
         return GibbsResult(state[None, :].copy(), state.copy(), ())
-    start = state[None, :].copy()  # every missing one NaN: both-ways in the trees
+    start = state.copy()  # every missing one NaN: both-ways in the trees
     for i in missing:
         m = models[i]
-        state[i] = m.centres[int(np.argmax(m.probabilities(start)[0]))]
-    kept = np.empty((samples, state.size))
-    for sweep in range(burn_in + samples):
-        for i in missing:
-            m = models[i]
-            state[i] = _draw(m.probability_known(state), m, rng)
+        state[i] = m.centres[int(np.argmax(m.probability_missing(start)))]
+    row = state.tolist()  # scalar Python from here: one draw at a time (forest.py)
+    uniforms = rng.random((burn_in + samples, len(missing), 3)).tolist()
+    order = [(i, models[i].sampler()) for i in missing]
+    kept = []
+    for sweep, us in enumerate(uniforms):
+        for (i, draw), u in zip(order, us, strict=True):
+            row[i] = draw(row, u)
         if sweep >= burn_in:
-            kept[sweep - burn_in] = state
-    return GibbsResult(kept, kept.mean(axis=0), missing)
+            kept.append(list(row))
+    out = np.array(kept)
+    return GibbsResult(out, out.mean(axis=0), missing)
 
 
 def lsq_plane_fill(dem: Any, xs: Any, ys: Any) -> np.ndarray:
