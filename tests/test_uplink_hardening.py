@@ -393,3 +393,28 @@ def test_second_process_on_the_same_out_is_refused(tmp_path: Path) -> None:
         first.communicate(timeout=60)
     seqs = [e["seq"] for e in read_events(out / "events.jsonl")]
     assert seqs == list(range(len(seqs)))  # one log, no interleaving
+
+
+@pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGINT])
+def test_termination_mid_sol_is_a_safe_stop_not_a_crash(
+    tmp_path: Path, sig: signal.Signals
+) -> None:
+    seq, state, out = long_sequence(tmp_path), tmp_path / "state.json", tmp_path / "run"
+    proc = start(seq, "--scenario", SCEN, "--seed", "7", "--state", state, "--out", out)
+    wait_for(proc, out / "events.jsonl", 10, lambda: os.kill(proc.pid, sig))
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 3, err
+    events = read_events(out / "events.jsonl")
+    names = [e["event"] for e in events]
+    fault = next(e for e in events if e["event"] == "FAULT")
+    assert fault["args"]["kind"] == "terminated" and fault["args"]["details"]["signal"] == sig.name
+    stop = next(e for e in events if e["event"] == "SAFE_STOP")
+    assert stop["args"]["reached_safe_posture"] and stop["args"]["posture"] == "STOWED"
+    assert names.index("FAULT") < names.index("SAFE_STOP")
+    completed = names.count("CMD_COMPLETED")
+    assert 10 <= completed < 121  # stopped mid-sequence, after the request
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["status"] == "faulted"
+    checkpoint = json.loads(state.read_text())["payload"]["checkpoint"]
+    assert checkpoint["status"] != "running"  # ended, not crashed: nothing to resume blind
+    assert "Traceback" not in err

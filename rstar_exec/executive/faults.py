@@ -21,6 +21,7 @@ FaultKind = Literal[
     "no-path",
     "internal-error",
     "io-failure",
+    "terminated",
     "implausible-motion",
     "tip-over",
     "stuck",

@@ -122,6 +122,10 @@ class Executive:
         self.cmd_name = ""
         self.step_no = 0
         self.stop_requested = False
+        # set by a SIGTERM/SIGINT (executive/signals.py): the primitive under way ends,
+        # no further one starts, and the sol ends in a safe stop
+        self.termination: str | None = None
+        self._stopping = False
         self._bounds: dict[str, MotionBound] = {}
 
     def motion_bound(self, primitive: Any) -> MotionBound:
@@ -209,6 +213,12 @@ class Executive:
             by the measurement or budget rules, if any. Measured figures are added to
             the totals only when they are usable.
         """
+        if self.termination is not None and not self._stopping:
+            return None, Fault(
+                "terminated",
+                f"{self.termination} received: no further primitive, the sol ends in a safe stop",
+                {"signal": self.termination, "primitive": primitive.name},
+            )
         if self.plant.posture != primitive.from_posture:
             # An invariant: an edge only runs from its own start posture.
             return None, Fault(
@@ -299,10 +309,13 @@ class Executive:
         commanded, and the SAFE_STOP event says so (``brakes_on``).
         """
         target = self.graph.safe_posture
+        self._stopping = True  # a termination request stops commands, not the safe stop
         try:
             reached, problem = self._to_safe_posture(target, fault)
         except Exception as exc:  # noqa: BLE001 - a safe stop must never raise
             reached, problem = False, f"brakes-on stop in place: {type(exc).__name__}: {exc}"
+        finally:
+            self._stopping = False
         try:
             self.onboard.mode = self.graph.posture(self.plant.posture).mode
         except Exception:  # noqa: BLE001 - an unknown posture has no mode

@@ -42,6 +42,7 @@ from rstar_exec.executive.faults import fault_from_exception
 from rstar_exec.executive.onboard import Onboard
 from rstar_exec.executive.outfolder import EVENTS_FILE, PLOT_FILE, SUMMARY_FILE, TELEMETRY_FILE
 from rstar_exec.executive.runner import Budgets, Executive, SolResult
+from rstar_exec.executive.signals import termination_requests
 from rstar_exec.executive.summary import build_summary
 from rstar_exec.executive.telemetry import TelemetryWriter, columns
 from rstar_exec.filedoor import read_regular
@@ -328,7 +329,8 @@ def _run_in(  # noqa: PLR0913 - the session's locals, handed over once
     )
     ex.out_dir = out
     try:
-        result = ex.run(start)
+        with termination_requests(ex):
+            result = ex.run(start)
     except Exception as exc:  # noqa: BLE001 - run() answers its own failures; a bug still stops
         index = ex.cmd_index if ex.cmd_index is not None else start
         result = ex.respond(index, ex.cmd_name or "(none)", fault_from_exception(exc, "(run)"))
