@@ -1,0 +1,240 @@
+"""`rstar learn ...`: learned, terrain-aware mode selection (seed 000), the data side.
+
+- ``rstar learn manual-sequence SCENARIO --out FILE``: the expert's plan over a scenario
+  as an uplinkable manual sequence. Exit 0 written; 1 the scenario or the expert's rules
+  are refused (located), or FILE exists without ``--force``; 2 a usage error.
+- ``rstar learn collect --out DIR``: episodes on PyBullet over the training scenarios
+  (expert, perturbed expert, autonomous with ``--model``), one file per episode; a rerun
+  with the same settings continues. Exit 0 done; 1 refused (located: another collection
+  in DIR, a corrupt episode file, an unreachable or empty Dask cluster); 2 usage.
+"""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+import click
+
+from rstar_exec.cli_options import GRAPH_OPTION
+
+
+@click.group(name="learn")
+def learn() -> None:
+    """Terrain-aware mode selection learned from episodes (seed 000)."""
+
+
+@learn.command(name="manual-sequence")
+@click.argument("scenario")
+@click.option("--out", "out_path", type=click.Path(), required=True, help="Sequence YAML to write.")
+@click.option("--sol", type=click.IntRange(0, 1_000_000), default=100, show_default=True)
+@click.option("--force", is_flag=True, help="Replace FILE if it exists.")
+@GRAPH_OPTION
+def manual_sequence(
+    scenario: str, out_path: str, sol: int, force: bool, graph_path: str | None
+) -> None:
+    """Write the expert's manual control of SCENARIO (a shipped name or a path) to --out."""
+    from rstar_exec.atomicfile import write_atomic
+    from rstar_exec.dictionary import load_dictionary
+    from rstar_exec.feasibility_graph import load_graph
+    from rstar_exec.learn.expert import plan_course
+    from rstar_exec.learn.manual_sequence import manual_sequence_text
+    from rstar_exec.sim.scenario import load_scenario
+
+    out = Path(out_path)
+    if (out.exists() or out.is_symlink()) and not force:
+        raise click.ClickException(f"{out} exists (give --force to replace it)")
+    if not out.parent.is_dir() and str(out.parent):
+        raise click.ClickException(f"{out.parent} is not a directory")
+    graph, dictionary = load_graph(graph_path), load_dictionary()
+    sc = load_scenario(scenario)
+    plan = plan_course(sc, graph)
+    text = manual_sequence_text(
+        plan, graph, sol=sol, dictionary=(dictionary.name, dictionary.version)
+    )
+    write_atomic(out, text)
+    stop = plan.impassable_from()
+    runs: list[list] = []
+    for p in plan.pieces:
+        if stop is not None and p.start_m >= stop - 1e-9:
+            break
+        if runs and runs[-1][0] == p.mode:
+            runs[-1][2] = p.end_m
+        else:
+            runs.append([p.mode, p.start_m, p.end_m])
+    plan_line = ", ".join(f"{m} {a:.1f}-{b:.1f} m" for m, a, b in runs)
+    click.echo(f"{sc.scenario}: {plan_line or 'nothing'}")
+    if stop is not None:
+        click.echo(
+            f"{sc.scenario}: impassable from {stop:.2f} m for every mode; the sequence stops there"
+        )
+    click.echo(f"wrote {out}")
+
+
+def _scheduler(ctx: click.Context, param: click.Parameter, value: str | None) -> str | None:
+    if value is None:
+        return None
+    from vv.runner import check_scheduler_address
+
+    try:
+        return check_scheduler_address(value)
+    except ValueError as exc:
+        raise click.BadParameter(str(exc), ctx=ctx, param=param) from None
+
+
+def _names(ctx: click.Context, param: click.Parameter, value: str | None) -> tuple[str, ...] | None:
+    if value is None:
+        return None
+    names = tuple(v.strip() for v in value.split(",") if v.strip())
+    if not names:
+        raise click.BadParameter("give at least one scenario name", ctx=ctx, param=param)
+    return names
+
+
+@learn.command(name="collect")
+@click.option("--out", "out_dir", type=click.Path(), required=True, help="Dataset directory.")
+@click.option(
+    "--scenarios",
+    callback=_names,
+    default=None,
+    help="Comma-separated scenarios (default: train-pallet,train-pallet-stairs,train-shoal).",
+)
+@click.option("--seeds", type=click.IntRange(1, 1000), default=2, show_default=True)
+@click.option(
+    "--perturbed",
+    type=click.IntRange(0, 100),
+    default=1,
+    show_default=True,
+    help="Perturbed-expert episodes per scenario and seed.",
+)
+@click.option(
+    "--p",
+    "p",
+    type=click.FloatRange(0.0, 1.0),
+    default=0.2,
+    show_default=True,
+    help="Probability that a perturbed expert takes another permitted mode.",
+)
+@click.option(
+    "--model", type=click.Path(), default=None, help="Model JSON for autonomous episodes."
+)
+@click.option(
+    "--autonomous",
+    type=click.IntRange(0, 100),
+    default=1,
+    show_default=True,
+    help="With --model: autonomous episodes per scenario and seed.",
+)
+@click.option("--max-decisions", type=click.IntRange(1, 10_000), default=60, show_default=True)
+@click.option(
+    "--length",
+    "length_m",
+    type=click.FloatRange(0.05, 100.0),
+    default=None,
+    help="Goal distance in metres (default: each scenario's length).",
+)
+@click.option("--workers", type=click.IntRange(1, 256), default=None, help="Local processes.")
+@click.option(
+    "--scheduler",
+    metavar="ADDRESS",
+    default=None,
+    callback=_scheduler,
+    help="Run on the Dask cluster whose scheduler is at ADDRESS (tcp://host:port).",
+)
+@click.option(
+    "--wait-workers",
+    "wait_workers",
+    type=click.FloatRange(0.1, 3600.0),
+    default=30.0,
+    show_default=True,
+    metavar="SECONDS",
+    help="With --scheduler: how long to wait for a first worker.",
+)
+@click.option("--quiet", is_flag=True, help="No progress bar.")
+def collect(
+    out_dir: str,
+    scenarios: tuple[str, ...] | None,
+    seeds: int,
+    perturbed: int,
+    p: float,
+    model: str | None,
+    autonomous: int,
+    max_decisions: int,
+    length_m: float | None,
+    workers: int | None,
+    scheduler: str | None,
+    wait_workers: float,
+    quiet: bool,
+) -> None:
+    """Collect episodes on PyBullet into --out (one .npz per episode; reruns continue)."""
+    from rstar_exec.learn.collect import (
+        TRAINING,
+        CollectSettings,
+        pending,
+        plan_collection,
+        prepare,
+        run_collection,
+    )
+    from rstar_exec.progress import LineProgress
+    from rstar_exec.sim.scenario import load_scenario
+
+    if scheduler is not None and workers is not None:
+        raise click.UsageError("--workers applies to local processes; not with --scheduler")
+    given = click.get_current_context().get_parameter_source("wait_workers")
+    if scheduler is None and given == click.core.ParameterSource.COMMANDLINE:
+        raise click.UsageError("--wait-workers applies to --scheduler only")
+    names = scenarios or TRAINING
+    for name in names:
+        load_scenario(name, plant="pybullet")  # refused here, located, before anything runs
+    if model is not None:
+        from rstar_exec.learn.product import load_model  # type: ignore[import-untyped]
+
+        load_model(Path(model))  # a tampered or foreign model is refused before any run
+    settings = CollectSettings(
+        scenarios=tuple(names),
+        seeds=seeds,
+        perturbed=perturbed,
+        p=p,
+        autonomous=autonomous if model is not None else 0,
+        model=str(Path(model).resolve()) if model is not None else None,
+        max_decisions=max_decisions,
+        length_m=length_m,
+    )
+    out = Path(out_dir)
+    prepare(out, settings)
+    tasks = plan_collection(settings)
+    todo = pending(out, tasks)
+    click.echo(
+        f"collect: {len(tasks)} episodes planned, {len(tasks) - len(todo)} already in {out}, "
+        f"{len(todo)} to run",
+        err=True,
+    )
+    started = time.perf_counter()
+    shown = LineProgress()
+
+    def step(done: int, total: int, name: str) -> None:
+        if not quiet:
+            shown(
+                f"collect: {done}/{total} episodes, {time.perf_counter() - started:,.0f} s, {name}"
+            )
+
+    try:
+        with shown:
+            run_collection(
+                out,
+                todo,
+                workers=workers or 1,
+                scheduler=scheduler,
+                wait_workers_s=wait_workers,
+                progress=step,
+            )
+    except OSError as exc:
+        if scheduler is not None:
+            raise click.ClickException(
+                f"cannot reach the Dask scheduler {scheduler}: {exc}"
+            ) from exc
+        raise
+    click.echo(f"dataset: {out} ({len(tasks)} episodes)")
+
+
+COMMANDS: list[click.Command] = [learn]
