@@ -22,15 +22,25 @@ GSHA = "g" * 64
 
 def reward(t: float, c: int) -> float:
     """The step's reward for terrain ``t`` in mode ``c`` (see the module docstring)."""
+    if c >= 2:  # the extra modes of a wider mode set are always poor
+        return -0.5
     if t > 0:
         return 1.0 if c == 1 else -1.0
     return 1.0 if c == 0 else 0.0
 
 
 def chain_set(
-    episodes: int = 10, steps: int = 30, seed: int = 1, *, modes: tuple[str, ...] = MODES
+    episodes: int = 10,
+    steps: int = 30,
+    seed: int = 1,
+    *,
+    modes: tuple[str, ...] = MODES,
+    pins: tuple[str, str] = (DSHA, GSHA),
 ) -> TransitionSet:
-    """Return ``episodes`` expert/perturbed episodes of ``steps`` rows each."""
+    """Return ``episodes`` expert/perturbed episodes of ``steps`` rows each.
+
+    With more than two ``modes`` the others are tried now and then and always earn −0.5.
+    """
     rng = np.random.default_rng(seed)
     S, S2, C, R, done, ep, kind = [], [], [], [], [], [], []
     for e in range(episodes):
@@ -40,6 +50,8 @@ def chain_set(
         for i in range(steps):
             best = int(t[i] > 0)
             c = 1 - best if rng.random() < slip else best
+            if len(modes) > 2 and rng.random() < 0.2:
+                c = int(rng.integers(2, len(modes)))
             S.append([noise[i], t[i], 2.0])
             S2.append([noise[i + 1], t[i + 1], 2.0])
             C.append(c)
@@ -61,6 +73,6 @@ def chain_set(
         episode=ep,
         scenario=["chain"] * n,
         kind=kind,
-        dictionary_sha256=DSHA,
-        graph_sha256=GSHA,
+        dictionary_sha256=pins[0],
+        graph_sha256=pins[1],
     )

@@ -127,6 +127,25 @@ class PiecewiseConstantQ:
     def __init__(self, bins: int = 10) -> None:
         self.bins = bins
 
+    @classmethod
+    def from_parts(
+        cls, binning: Binning, table: np.ndarray, intercept: float, n_features_in: int
+    ) -> PiecewiseConstantQ:
+        """Rebuild a fitted regressor from its stored parts, for prediction only (no refit).
+
+        Args:
+            binning: the fitted standardisation and bins.
+            table: ``(binning.n_features, U)`` bin constants Λ.
+            intercept: added to every prediction (the mean when every feature was constant).
+            n_features_in: the width of the rows it predicts on.
+        """
+        out = cls(bins=binning.bins)
+        out.binning_ = binning
+        out.table_ = np.asarray(table, dtype=float).reshape(binning.n_features, binning.bins)
+        out.intercept_ = float(intercept)
+        out.n_features_in_ = int(n_features_in)
+        return out
+
     def get_params(self, deep: bool = True) -> dict[str, Any]:
         """Return the constructor parameters (scikit-learn convention)."""
         return {"bins": self.bins}
