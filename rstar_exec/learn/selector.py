@@ -1,0 +1,97 @@
+"""The learned mode selector (seed 000 eq. 2 with its damping): features in, a mode out.
+
+Seed 000 §IV-A averages the Q-values over a 1 s window of samples before the argmax, to
+keep the robot from oscillating between modes. Here a decision is made once per unit
+primitive, so the window is the samples of the last primitive (its 10 Hz trace):
+``Q̄(c) = mean_t Q(c, s_t)``, then ``c* = argmax_c Q̄(c)`` (ties: the lowest mode index),
+and a switch away from the current mode needs ``Q̄(c*) − Q̄(c_now) > switch_margin`` (a
+mode change walks the graph's transition path and costs energy; the margin is the
+hysteresis that keeps a near-tie from flipping every step).
+
+Pure and fast: one decision is a few small array operations (benchmarks/
+bench_learn_decision.py measures it against a unit step's physics time).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+
+from rstar_exec.learn.model import LearnedQ
+from rstar_exec.learn.product import ModelProduct
+
+
+class LearnedSelector:
+    """Chooses the mode from the samples of the last primitive (module docstring).
+
+    Args:
+        q: the learned Q of the raw feature vector.
+        modes: the mode names, in the order ``q`` indexes them.
+        switch_margin: how much better (in Q units) a mode must be to leave the current one.
+
+    Raises:
+        ValueError: a negative or non-finite margin, a mode count that disagrees with ``q``.
+    """
+
+    def __init__(self, q: LearnedQ, modes: Sequence[str], switch_margin: float = 0.0) -> None:
+        if not (np.isfinite(switch_margin) and switch_margin >= 0.0):
+            raise ValueError(f"switch_margin must be finite and >= 0, got {switch_margin!r}")
+        if len(modes) != q.n_modes:
+            raise ValueError(f"{len(modes)} mode names for a Q of {q.n_modes} modes")
+        self.q = q
+        self.modes = tuple(modes)
+        self.switch_margin = float(switch_margin)
+
+    @classmethod
+    def from_product(cls, product: ModelProduct, switch_margin: float = 0.0) -> LearnedSelector:
+        """Return the selector of a loaded model file."""
+        return cls(product.q, product.modes, switch_margin)
+
+    @property
+    def feature_names(self) -> tuple[str, ...]:
+        """The feature vector the selector expects, in order."""
+        return self.q.feature_names
+
+    def q_values(self, features: np.ndarray) -> np.ndarray:
+        """Return ``Q̄``: the Q of every mode averaged over the samples, ``(n_modes,)``.
+
+        Args:
+            features: one sample ``(F,)`` or the samples of the last primitive ``(T, F)``.
+
+        Raises:
+            ValueError: no sample, the wrong width, a non-finite feature.
+        """
+        X = np.asarray(features, dtype=float)
+        X = X.reshape(1, -1) if X.ndim == 1 else X
+        if X.ndim != 2 or X.shape[0] == 0:
+            raise ValueError("features must be one sample (F,) or samples (T, F), T >= 1")
+        return np.asarray(self.q.q(X).mean(axis=0), dtype=float)
+
+    def choose(
+        self,
+        features: np.ndarray,
+        mode_now: int | None,
+        allowed: Sequence[bool] | None = None,
+    ) -> int:
+        """Return the index of the mode for the next primitive.
+
+        Args:
+            features: the samples of the last primitive, ``(T, F)``, or one sample ``(F,)``.
+            mode_now: the current mode's index, or None (no mode yet: no hysteresis).
+            allowed: per mode, whether it may be chosen now (default: all). The current
+                mode stays only while it is allowed.
+
+        Raises:
+            ValueError: bad features, ``mode_now`` out of range, no mode allowed.
+        """
+        q = self.q_values(features)
+        ok = np.ones(q.size, bool) if allowed is None else np.asarray(allowed, bool)
+        if ok.shape != q.shape or not ok.any():
+            raise ValueError(f"allowed must mark at least one of {q.size} modes")
+        if mode_now is not None and not 0 <= mode_now < q.size:
+            raise ValueError(f"mode_now {mode_now} is not a mode index (0..{q.size - 1})")
+        best = int(np.argmax(np.where(ok, q, -np.inf)))
+        if mode_now is None or best == mode_now or not ok[mode_now]:
+            return best
+        return best if q[best] - q[mode_now] > self.switch_margin else int(mode_now)
