@@ -45,9 +45,18 @@ def cli() -> None:
 
 def _register() -> None:
     # Closed list of verbs; each module defines exactly one click command or group.
-    from rstar_exec import cli_dictionary, cli_fprime, cli_graph, cli_uplink, cli_validate, cli_vv
+    from rstar_exec import (
+        cli_dictionary,
+        cli_fprime,
+        cli_graph,
+        cli_learn,
+        cli_uplink,
+        cli_validate,
+        cli_vv,
+    )
 
-    for module in (cli_validate, cli_dictionary, cli_graph, cli_uplink, cli_vv, cli_fprime):
+    modules = (cli_validate, cli_dictionary, cli_graph, cli_uplink, cli_vv, cli_fprime, cli_learn)
+    for module in modules:
         for command in module.COMMANDS:
             cli.add_command(command)
 

@@ -31,8 +31,9 @@ from typing import Any
 import numpy as np
 from pydantic import ValidationError
 
+from rstar_exec.atomicfile import write_atomic
 from rstar_exec.diagnostics import Diagnostic
-from rstar_exec.errors import InputError
+from rstar_exec.errors import InputError, OutputError, RunRefused
 from rstar_exec.executive.state import canonical_json
 from rstar_exec.filedoor import FileDoorError, read_regular
 from rstar_exec.learn.model import FittedModel, LearnedQ
@@ -162,17 +163,39 @@ def payload_sha256(payload: Any) -> str:
     return hashlib.sha256(canonical_json(payload)).hexdigest()
 
 
-def encode_model(fitted: FittedModel, reward: RewardConfig) -> bytes:
-    """Return the bytes of the model file of ``fitted`` (envelope, checksum, payload)."""
+def _encode(fitted: FittedModel, reward: RewardConfig) -> tuple[bytes, str]:
     payload = model_payload(fitted, reward)
     ModelPayload.model_validate(payload)  # what we write, we could read back
-    envelope = {
-        "format": FORMAT,
-        "version": VERSION,
-        "sha256": payload_sha256(payload),
-        "payload": payload,
-    }
-    return (_dump(envelope) + "\n").encode("utf-8")
+    digest = payload_sha256(payload)
+    envelope = {"format": FORMAT, "version": VERSION, "sha256": digest, "payload": payload}
+    return (_dump(envelope) + "\n").encode("utf-8"), digest
+
+
+def encode_model(fitted: FittedModel, reward: RewardConfig) -> bytes:
+    """Return the bytes of the model file of ``fitted`` (envelope, checksum, payload)."""
+    return _encode(fitted, reward)[0]
+
+
+def save_model(
+    path: str | Path, fitted: FittedModel, reward: RewardConfig, *, force: bool = False
+) -> str:
+    """Write the model file atomically (whole or not at all); return its sha256.
+
+    Raises:
+        RunRefused: ``path`` exists and ``force`` is False, or it is not a regular file.
+        OutputError: the file could not be written (its directory is missing, say).
+    """
+    target = Path(path)
+    if target.is_symlink() or (target.exists() and not target.is_file()):
+        raise RunRefused(f"{target} is not a regular file; give a file path")
+    if target.exists() and not force:
+        raise RunRefused(f"{target} already exists; give a new path, or force to replace it")
+    data, digest = _encode(fitted, reward)
+    try:
+        write_atomic(target, data)
+    except OSError as exc:
+        raise OutputError(f"cannot write {target}: {exc.strerror or exc}") from None
+    return digest
 
 
 def _refuse(doc: Document, loc: tuple[Any, ...], rule: str, message: str) -> InputError:

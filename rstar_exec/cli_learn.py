@@ -1,0 +1,172 @@
+"""`rstar learn ...`: learned, terrain-aware mode selection (seed 000).
+
+``rstar learn fit DATASET --out model.json`` fits seed 000's model on a collected dataset
+and writes the model product. Exit 0 written; 1 the dataset is refused (located
+diagnostics: unreadable, collected against another dictionary, graph or mode set, or
+unusable for fitting), or ``--out`` exists and ``--force`` was not given; 2 a usage
+error. Nothing is written unless the fit succeeded, and then atomically.
+"""
+
+from __future__ import annotations
+
+import importlib
+import warnings
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import click
+
+from rstar_exec.cli_options import DICTIONARY_OPTION, GRAPH_OPTION
+
+if TYPE_CHECKING:  # numpy and the learners stay out of `rstar --help`
+    from rstar_exec.learn.model import FittedModel
+    from rstar_exec.learn.transitions import TransitionSet
+
+DATASET_LOADER = "rstar_exec.learn.dataset"
+"""The module whose ``load_dataset(dir) -> TransitionSet`` reads a collected dataset."""
+
+
+def load_transitions(dataset: Path) -> TransitionSet:
+    """Read a dataset through the collection's loader.
+
+    Raises:
+        InputError: the loader's located diagnostics, or one saying the path is missing.
+        RstarError: the loader is not installed.
+    """
+    from rstar_exec.diagnostics import Diagnostic
+    from rstar_exec.errors import InputError, RstarError
+
+    if not dataset.exists():
+        raise InputError([Diagnostic(str(dataset), 0, 0, "dataset", "no such dataset")])
+    try:
+        module: Any = importlib.import_module(DATASET_LOADER)
+    except ImportError:
+        raise RstarError(f"no dataset loader ({DATASET_LOADER}) in this build") from None
+    ts: TransitionSet = module.load_dataset(dataset)
+    return ts
+
+
+def check_pins(ts: TransitionSet, dictionary: Any, graph: Any, where: str) -> None:
+    """Refuse a dataset collected against another dictionary, graph or mode set.
+
+    Raises:
+        InputError: one located diagnostic per mismatch.
+    """
+    from rstar_exec.diagnostics import Diagnostic
+    from rstar_exec.errors import InputError
+
+    problems = []
+    for what, got, want in (
+        ("dictionary", ts.dictionary_sha256, dictionary.sha256),
+        ("graph", ts.graph_sha256, graph.sha256),
+    ):
+        if got != want:
+            problems.append(
+                f"collected against {what} sha256 {got[:12]}…, not the one in use ({want[:12]}…)"
+            )
+    if tuple(ts.modes) != tuple(dictionary.modes):
+        problems.append(f"modes {list(ts.modes)}, the dictionary's are {list(dictionary.modes)}")
+    if problems:
+        raise InputError([Diagnostic(where, 0, 0, "dataset-pin", m) for m in problems])
+
+
+def fit_dataset(ts: TransitionSet, where: str, config: Any = None) -> FittedModel:
+    """Fit the model; a dataset the pipeline cannot use becomes a located error.
+
+    Raises:
+        InputError: the pipeline's refusal, located at the dataset.
+    """
+    from rstar_exec.diagnostics import Diagnostic
+    from rstar_exec.errors import InputError
+    from rstar_exec.learn.model import fit_model
+
+    try:
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always", UserWarning)
+            fitted = fit_model(ts, config)
+    except ValueError as exc:
+        raise InputError([Diagnostic(where, 0, 0, "dataset-fit", str(exc))]) from None
+    for w in caught:
+        click.echo(f"{where}: warning[dataset-fit]: {w.message}", err=True)
+    return fitted
+
+
+@click.group(name="learn")
+def learn() -> None:
+    """Learned, terrain-aware mode selection (seed 000's fitted Q-iteration)."""
+
+
+@learn.command(name="fit")
+@click.argument("dataset", type=click.Path())
+@click.option("--out", "out", type=click.Path(), required=True, help="The model file to write.")
+@click.option("--force", is_flag=True, help="Replace an existing --out file.")
+@click.option(
+    "--reward",
+    "reward_path",
+    type=click.Path(),
+    default=None,
+    help="Reward weights the dataset was collected with (default: the shipped reward.yaml).",
+)
+@click.option("--bins", type=click.IntRange(1, 100), default=10, show_default=True)
+@click.option("--max-features", type=click.IntRange(1, 1000), default=10, show_default=True)
+@click.option("--iterations", type=click.IntRange(1, 10_000), default=30, show_default=True)
+@click.option("--seed", type=click.IntRange(0, 2**32 - 1), default=0, show_default=True)
+@DICTIONARY_OPTION
+@GRAPH_OPTION
+def fit(
+    dataset: str,
+    out: str,
+    force: bool,
+    reward_path: str | None,
+    bins: int,
+    max_features: int,
+    iterations: int,
+    seed: int,
+    dictionary_path: str | None,
+    graph_path: str | None,
+) -> int:
+    """Fit seed 000's model on DATASET and write it to --out (one checksummed JSON file)."""
+    from rstar_exec.dictionary import load_dictionary
+    from rstar_exec.feasibility_graph import load_graph
+    from rstar_exec.learn.model import FitConfig
+    from rstar_exec.learn.product import save_model
+    from rstar_exec.learn.reward import load_reward_config
+
+    target = Path(out)
+    refuse_output(target, force)
+    dictionary, graph = load_dictionary(dictionary_path), load_graph(graph_path)
+    reward = load_reward_config(reward_path)
+    ts = load_transitions(Path(dataset))
+    check_pins(ts, dictionary, graph, dataset)
+    cfg = FitConfig(bins=bins, max_features=max_features, iterations=iterations, seed=seed)
+    fitted = fit_dataset(ts, dataset, cfg)
+    digest = save_model(target, fitted, reward, force=force)
+    s = fitted.summary
+    stop = "converged" if s.converged else "stopped at the iteration count"
+    click.echo(
+        f"fitted on {s.rows:,} rows ({s.rows_trained:,} with perturbed copies), "
+        f"{sum(s.episodes_by_kind.values())} episodes; FQI {s.iterations_run} iterations, {stop}"
+    )
+    names = [fitted.q.feature_names[k] for k in fitted.q.selected]
+    click.echo(f"selected features: {', '.join(names)}")
+    click.echo(f"wrote {target} (sha256 {digest[:16]}…)")
+    return 0
+
+
+def refuse_output(target: Path, force: bool) -> None:
+    """Refuse an existing --out unless ``force``; never a directory or a symlink.
+
+    Raises:
+        RunRefused: the path is taken (the message says what to do).
+    """
+    from rstar_exec.errors import RunRefused
+
+    if target.is_symlink() or (target.exists() and not target.is_file()):
+        raise RunRefused(f"--out {target} is not a regular file; give a file path")
+    if target.exists() and not force:
+        raise RunRefused(
+            f"--out {target} already exists; give a new --out, or --force to replace it"
+        )
+
+
+COMMANDS: list[click.Command] = [learn]
