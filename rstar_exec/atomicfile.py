@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import os
 import tempfile
+from collections.abc import Iterable
 from pathlib import Path
 
 
@@ -59,3 +60,27 @@ def write_atomic(
         raise
     if sync_dir:
         fsync_dir(directory)
+
+
+def write_fresh_folder(
+    directory: str | Path, files: Iterable[tuple[str, bytes]], *, mode: int = 0o644
+) -> list[Path]:
+    """Create ``directory`` (exclusively; parents as needed) and write each file atomically.
+
+    Args:
+        directory: the folder to create; it must not exist.
+        files: (name, bytes) pairs, written in order; the folder is fsynced once at the end.
+        mode: permission bits of every file.
+
+    Raises:
+        FileExistsError: something (a symlink included) is already at ``directory``.
+    """
+    out = Path(directory)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.mkdir(mode=0o755)  # exclusive: fails if anything appeared at that name
+    written = []
+    for name, data in files:
+        write_atomic(out / name, data, mode=mode, sync_dir=False)
+        written.append(out / name)
+    fsync_dir(out)
+    return written

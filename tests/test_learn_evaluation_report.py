@@ -103,3 +103,16 @@ def test_a_run_that_never_crosses_shows_as_undefined_not_as_zero() -> None:
     run = r["runs"][-1]
     assert run["crossed"] is False and run["values"]["traversal_s"] is None
     assert r["cells"][0]["metrics"]["traversal_s"]["n"] == 2 and r["cells"][0]["runs"] == 3
+
+
+def test_write_fresh_folder_never_writes_into_an_existing_path(tmp_path: Path) -> None:
+    from rstar_exec.atomicfile import write_fresh_folder
+
+    target = tmp_path / "a" / "b"
+    assert write_fresh_folder(target, [("x.txt", b"1")]) == [target / "x.txt"]
+    with pytest.raises(FileExistsError):
+        write_fresh_folder(target, [("y.txt", b"2")])
+    (tmp_path / "link").symlink_to(tmp_path / "nowhere")
+    with pytest.raises(FileExistsError):
+        write_fresh_folder(tmp_path / "link", [("y.txt", b"2")])
+    assert sorted(p.name for p in target.iterdir()) == ["x.txt"]

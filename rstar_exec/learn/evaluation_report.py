@@ -16,13 +16,14 @@ import json
 import math
 import os
 from collections.abc import Sequence
+from dataclasses import asdict
 from pathlib import Path
 from typing import Any
 
-from rstar_exec.atomicfile import fsync_dir, write_atomic
+from rstar_exec.atomicfile import write_fresh_folder
 from rstar_exec.errors import RunRefused
 from rstar_exec.htmlpage import esc, figure, page, png_img, table
-from rstar_exec.learn.evaluation import METRICS, SELECTORS, Evaluation, Spread
+from rstar_exec.learn.evaluation import METRICS, SELECTORS, Evaluation
 from rstar_exec.learn.transitions import EpisodeSteps
 
 FORMAT = "rstar-exec-learn-evaluation"
@@ -50,8 +51,13 @@ def _num(x: float) -> float | None:
     return x if math.isfinite(x) else None
 
 
-def _spread(s: Spread) -> dict[str, Any]:
-    return {"mean": _num(s.mean), "std": _num(s.std), "n": s.n}
+def _clean(obj: Any) -> Any:
+    """Return ``obj`` with every non-finite float as None (JSON has no NaN)."""
+    if isinstance(obj, dict):
+        return {k: _clean(v) for k, v in obj.items()}
+    if isinstance(obj, float):
+        return _num(obj)
+    return obj
 
 
 def _trace(ep: EpisodeSteps) -> dict[str, Any]:
@@ -90,31 +96,8 @@ def build_report(
         "windows": {
             k: {"x_start_m": w.x_start, "x_end_m": w.x_end} for k, w in evaluation.windows.items()
         },
-        "cells": [
-            {
-                "scenario": c.scenario,
-                "selector": c.selector,
-                "runs": c.runs,
-                "completed": c.completed,
-                "faulted_runs": c.faulted_runs,
-                "faults": c.faults,
-                "metrics": {k: _spread(s) for k, s in c.metrics.items()},
-            }
-            for c in evaluation.cells
-        ],
-        "runs": [
-            {
-                "scenario": r.scenario,
-                "selector": r.selector,
-                "seed": r.seed,
-                "entered": r.entered,
-                "crossed": r.crossed,
-                "completed": r.completed,
-                "faults": r.faults,
-                "values": {k: _num(v) for k, v in r.values.items()},
-            }
-            for r in evaluation.runs
-        ],
+        "cells": [_clean(asdict(c)) for c in evaluation.cells],
+        "runs": [_clean(asdict(r)) for r in evaluation.runs],
         "fig5": {s: _fig5_traces(episodes, s) for s in evaluation.windows},
     }
 
@@ -260,18 +243,8 @@ def write_report(
     text = json.dumps(report, indent=1, allow_nan=False) + "\n"
     pngs = {fig5_name(s): draw_fig5(report, s) for s in report["windows"]}
     html_text = render_html(report, pngs)
-    out.parent.mkdir(parents=True, exist_ok=True)
+    files = [("report.json", text.encode()), *pngs.items(), ("report.html", html_text.encode())]
     try:
-        out.mkdir(mode=0o755)
+        return write_fresh_folder(out, files)
     except FileExistsError:
         raise RunRefused(f"--out {out} appeared while the report was drawn") from None
-    written = []
-    for name, data in [
-        ("report.json", text.encode()),
-        *pngs.items(),
-        ("report.html", html_text.encode()),
-    ]:
-        write_atomic(out / name, data, mode=0o644, sync_dir=False)
-        written.append(out / name)
-    fsync_dir(out)
-    return written
