@@ -1,5 +1,6 @@
 """`rstar learn ...`: learned, terrain-aware mode selection (seed 000).
 
+``rstar learn schema`` prints the model file's JSON Schema.
 ``rstar learn fit DATASET --out model.json`` fits seed 000's model on a collected dataset
 and writes the model product. Exit 0 written; 1 the dataset is refused (located
 diagnostics: unreadable, collected against another dictionary, graph or mode set, or
@@ -150,6 +151,17 @@ def fit(
     names = [fitted.q.feature_names[k] for k in fitted.q.selected]
     click.echo(f"selected features: {', '.join(names)}")
     click.echo(f"wrote {target} (sha256 {digest[:16]}…)")
+    return 0
+
+
+@learn.command(name="schema")
+def schema() -> int:
+    """Print the JSON Schema (draft 2020-12) of a model file."""
+    import json
+
+    from rstar_exec.learn.product_schema import model_schema
+
+    click.echo(json.dumps(model_schema(), indent=2))
     return 0
 
 

@@ -90,3 +90,12 @@ def test_fit_warns_located_and_save_writes_atomically_or_refuses(tmp_path: Path,
     with pytest.raises(OutputError, match="cannot write"):
         save_model(tmp_path / "no" / "m.json", fitted, reward)
     assert sorted(p.name for p in tmp_path.iterdir()) == ["m.json"]  # no temporary left
+
+
+def test_schema_prints_the_model_files_json_schema(capsys) -> None:
+    from jsonschema import Draft202012Validator
+
+    code, out, _ = run(["learn", "schema"], capsys)
+    schema = json.loads(out)
+    Draft202012Validator.check_schema(schema)
+    assert code == 0 and schema["$id"] == "urn:rstar-exec:schema:model"
