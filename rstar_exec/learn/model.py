@@ -166,8 +166,14 @@ def _episodes_by_kind(ts: TransitionSet) -> dict[str, int]:
     return dict(sorted(Counter(kind for _, kind in pairs).items()))
 
 
+def _with_copies(Z: np.ndarray, cfg: FitConfig, rng: np.random.Generator) -> np.ndarray:
+    """Return ``Z`` followed by its perturbed copies (standardised units: σ is the share)."""
+    copies = [Z + rng.normal(0.0, cfg.perturb_sigma, Z.shape) for _ in range(cfg.perturb_copies)]
+    return np.concatenate([Z, *copies])
+
+
 def _select(
-    ts: TransitionSet, Z: np.ndarray, noise: np.ndarray, keep: np.ndarray, cfg: FitConfig
+    ts: TransitionSet, Z: np.ndarray, keep: np.ndarray, cfg: FitConfig, rng: np.random.Generator
 ) -> tuple[FeatureSelection, int]:
     rows = np.flatnonzero(np.isin(ts.kind, EXPERT_KINDS))
     if np.unique(ts.episode[rows]).size < 2:
@@ -179,7 +185,7 @@ def _select(
     rows = rows[np.argsort(ts.episode[rows], kind="stable")]
     y = discounted_returns(ts.R[rows], ts.episode[rows], cfg.gamma, ts.done[rows])
     reps = cfg.perturb_copies + 1
-    S = np.concatenate([Z[rows]] + [Z[rows] + noise[c][rows] for c in range(cfg.perturb_copies)])
+    S = _with_copies(Z[rows], cfg, rng)
     sel = select_features(
         S,
         np.tile(ts.C[rows], reps),
@@ -227,14 +233,12 @@ def fit_model(ts: TransitionSet, config: FitConfig | None = None) -> FittedModel
     Z = (ts.S[:, keep] - mean) / std
     Zn = (ts.S_next[:, keep] - mean) / std
     rng = np.random.default_rng(cfg.seed)
-    # In standardised units each feature's std is 1, so σ is perturb_sigma itself.
-    noise = rng.normal(0.0, cfg.perturb_sigma, (cfg.perturb_copies, *Z.shape))
-    noise_next = rng.normal(0.0, cfg.perturb_sigma, (cfg.perturb_copies, *Z.shape))
-    sel, selection_rows = _select(ts, Z, noise, keep, cfg)
+    sel, selection_rows = _select(ts, Z, keep, cfg, rng)
     chosen = list(sel.selected) or [sel.stages[0].feature]  # at least one (module docstring)
     reps = cfg.perturb_copies + 1
-    S = np.concatenate([Z] + [Z + noise[c] for c in range(cfg.perturb_copies)])[:, chosen]
-    S2 = np.concatenate([Zn] + [Zn + noise_next[c] for c in range(cfg.perturb_copies)])[:, chosen]
+    # Copies of the chosen columns only: the noise of the others would never be read.
+    S = _with_copies(Z[:, chosen], cfg, rng)
+    S2 = _with_copies(Zn[:, chosen], cfg, rng)
     with warnings.catch_warnings():
         # A selected feature can be constant within one mode's rows; that mode's regressor
         # then ignores it, which is right, and the dataset-level drop was already reported.
