@@ -185,3 +185,12 @@ def test_numbers_are_written_in_a_spelling_that_reads_back_exactly(x: float) -> 
 
     assert load_text(f'{{"x": {_number(x)}}}'.encode()).data["x"] == x
     assert float(_number(x)) == x
+
+
+def test_the_selector_of_a_loaded_model_chooses_as_the_fitted_q(model_file: Path, fitted):
+    from rstar_exec.learn.selector import LearnedSelector
+
+    sel = LearnedSelector.from_product(load_model(model_file, D, G), switch_margin=0.0)
+    X = chain_set(seed=6, modes=tuple(D.modes)).S
+    for i in range(0, 60, 6):
+        assert sel.choose(X[i : i + 6], None) == int(np.argmax(fitted.q.q(X[i : i + 6]).mean(0)))
