@@ -1,240 +1,189 @@
-"""`rstar learn ...`: learned, terrain-aware mode selection (seed 000), the data side.
+"""`rstar learn ...`: learned, terrain-aware mode selection (seed 000).
 
-- ``rstar learn manual-sequence SCENARIO --out FILE``: the expert's plan over a scenario
-  as an uplinkable manual sequence. Exit 0 written; 1 the scenario or the expert's rules
-  are refused (located), or FILE exists without ``--force``; 2 a usage error.
-- ``rstar learn collect --out DIR``: episodes on PyBullet over the training scenarios
-  (expert, perturbed expert, autonomous with ``--model``), one file per episode; a rerun
-  with the same settings continues. Exit 0 done; 1 refused (located: another collection
-  in DIR, a corrupt episode file, an unreachable or empty Dask cluster); 2 usage.
+``rstar learn schema`` prints the model file's JSON Schema.
+``rstar learn fit DATASET --out model.json`` fits seed 000's model on a collected dataset
+and writes the model product. Exit 0 written; 1 the dataset is refused (located
+diagnostics: unreadable, collected against another dictionary, graph or mode set, or
+unusable for fitting), or ``--out`` exists and ``--force`` was not given; 2 a usage
+error. Nothing is written unless the fit succeeded, and then atomically.
 """
 
 from __future__ import annotations
 
-import time
+import importlib
+import warnings
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 import click
 
-from rstar_exec.cli_options import GRAPH_OPTION
+from rstar_exec import cli_learn_data
+from rstar_exec.cli_options import DICTIONARY_OPTION, GRAPH_OPTION
+
+if TYPE_CHECKING:  # numpy and the learners stay out of `rstar --help`
+    from rstar_exec.learn.model import FittedModel
+    from rstar_exec.learn.transitions import TransitionSet
+
+DATASET_LOADER = "rstar_exec.learn.dataset"
+"""The module whose ``load_dataset(dir) -> TransitionSet`` reads a collected dataset."""
+
+
+def load_transitions(dataset: Path) -> TransitionSet:
+    """Read a dataset through the collection's loader.
+
+    Raises:
+        InputError: the loader's located diagnostics, or one saying the path is missing.
+        RstarError: the loader is not installed.
+    """
+    from rstar_exec.diagnostics import Diagnostic
+    from rstar_exec.errors import InputError, RstarError
+
+    if not dataset.exists():
+        raise InputError([Diagnostic(str(dataset), 0, 0, "dataset", "no such dataset")])
+    try:
+        module: Any = importlib.import_module(DATASET_LOADER)
+    except ImportError:
+        raise RstarError(f"no dataset loader ({DATASET_LOADER}) in this build") from None
+    ts: TransitionSet = module.load_dataset(dataset)
+    return ts
+
+
+def check_pins(ts: TransitionSet, dictionary: Any, graph: Any, where: str) -> None:
+    """Refuse a dataset collected against another dictionary, graph or mode set.
+
+    Raises:
+        InputError: one located diagnostic per mismatch.
+    """
+    from rstar_exec.diagnostics import Diagnostic
+    from rstar_exec.errors import InputError
+
+    problems = []
+    for what, got, want in (
+        ("dictionary", ts.dictionary_sha256, dictionary.sha256),
+        ("graph", ts.graph_sha256, graph.sha256),
+    ):
+        if got != want:
+            problems.append(
+                f"collected against {what} sha256 {got[:12]}…, not the one in use ({want[:12]}…)"
+            )
+    if tuple(ts.modes) != tuple(dictionary.modes):
+        problems.append(f"modes {list(ts.modes)}, the dictionary's are {list(dictionary.modes)}")
+    if problems:
+        raise InputError([Diagnostic(where, 0, 0, "dataset-pin", m) for m in problems])
+
+
+def fit_dataset(ts: TransitionSet, where: str, config: Any = None) -> FittedModel:
+    """Fit the model; a dataset the pipeline cannot use becomes a located error.
+
+    Raises:
+        InputError: the pipeline's refusal, located at the dataset.
+    """
+    from rstar_exec.diagnostics import Diagnostic
+    from rstar_exec.errors import InputError
+    from rstar_exec.learn.model import fit_model
+
+    try:
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always", UserWarning)
+            fitted = fit_model(ts, config)
+    except ValueError as exc:
+        raise InputError([Diagnostic(where, 0, 0, "dataset-fit", str(exc))]) from None
+    for w in caught:
+        click.echo(f"{where}: warning[dataset-fit]: {w.message}", err=True)
+    return fitted
 
 
 @click.group(name="learn")
 def learn() -> None:
-    """Terrain-aware mode selection learned from episodes (seed 000)."""
+    """Learned, terrain-aware mode selection (seed 000's fitted Q-iteration)."""
 
 
-@learn.command(name="manual-sequence")
-@click.argument("scenario")
-@click.option("--out", "out_path", type=click.Path(), required=True, help="Sequence YAML to write.")
-@click.option("--sol", type=click.IntRange(0, 1_000_000), default=100, show_default=True)
-@click.option("--force", is_flag=True, help="Replace FILE if it exists.")
+@learn.command(name="fit")
+@click.argument("dataset", type=click.Path())
+@click.option("--out", "out", type=click.Path(), required=True, help="The model file to write.")
+@click.option("--force", is_flag=True, help="Replace an existing --out file.")
+@click.option(
+    "--reward",
+    "reward_path",
+    type=click.Path(),
+    default=None,
+    help="Reward weights the dataset was collected with (default: the shipped reward.yaml).",
+)
+@click.option("--bins", type=click.IntRange(1, 100), default=10, show_default=True)
+@click.option("--max-features", type=click.IntRange(1, 1000), default=10, show_default=True)
+@click.option("--iterations", type=click.IntRange(1, 10_000), default=30, show_default=True)
+@click.option("--seed", type=click.IntRange(0, 2**32 - 1), default=0, show_default=True)
+@DICTIONARY_OPTION
 @GRAPH_OPTION
-def manual_sequence(
-    scenario: str, out_path: str, sol: int, force: bool, graph_path: str | None
-) -> None:
-    """Write the expert's manual control of SCENARIO (a shipped name or a path) to --out."""
-    from rstar_exec.atomicfile import write_atomic
+def fit(
+    dataset: str,
+    out: str,
+    force: bool,
+    reward_path: str | None,
+    bins: int,
+    max_features: int,
+    iterations: int,
+    seed: int,
+    dictionary_path: str | None,
+    graph_path: str | None,
+) -> int:
+    """Fit seed 000's model on DATASET and write it to --out (one checksummed JSON file)."""
     from rstar_exec.dictionary import load_dictionary
     from rstar_exec.feasibility_graph import load_graph
-    from rstar_exec.learn.expert import plan_course
-    from rstar_exec.learn.manual_sequence import manual_sequence_text
-    from rstar_exec.sim.scenario import load_scenario
+    from rstar_exec.learn.model import FitConfig
+    from rstar_exec.learn.product import save_model
+    from rstar_exec.learn.reward import load_reward_config
 
-    out = Path(out_path)
-    if (out.exists() or out.is_symlink()) and not force:
-        raise click.ClickException(f"{out} exists (give --force to replace it)")
-    if not out.parent.is_dir() and str(out.parent):
-        raise click.ClickException(f"{out.parent} is not a directory")
-    graph, dictionary = load_graph(graph_path), load_dictionary()
-    sc = load_scenario(scenario)
-    plan = plan_course(sc, graph)
-    text = manual_sequence_text(
-        plan, graph, sol=sol, dictionary=(dictionary.name, dictionary.version)
-    )
-    write_atomic(out, text)
-    stop = plan.impassable_from()
-    runs: list[list] = []
-    for p in plan.pieces:
-        if stop is not None and p.start_m >= stop - 1e-9:
-            break
-        if runs and runs[-1][0] == p.mode:
-            runs[-1][2] = p.end_m
-        else:
-            runs.append([p.mode, p.start_m, p.end_m])
-    plan_line = ", ".join(f"{m} {a:.1f}-{b:.1f} m" for m, a, b in runs)
-    click.echo(f"{sc.scenario}: {plan_line or 'nothing'}")
-    if stop is not None:
-        click.echo(
-            f"{sc.scenario}: impassable from {stop:.2f} m for every mode; the sequence stops there"
-        )
-    click.echo(f"wrote {out}")
-
-
-def _scheduler(ctx: click.Context, param: click.Parameter, value: str | None) -> str | None:
-    if value is None:
-        return None
-    from vv.runner import check_scheduler_address
-
-    try:
-        return check_scheduler_address(value)
-    except ValueError as exc:
-        raise click.BadParameter(str(exc), ctx=ctx, param=param) from None
-
-
-def _names(ctx: click.Context, param: click.Parameter, value: str | None) -> tuple[str, ...] | None:
-    if value is None:
-        return None
-    names = tuple(v.strip() for v in value.split(",") if v.strip())
-    if not names:
-        raise click.BadParameter("give at least one scenario name", ctx=ctx, param=param)
-    return names
-
-
-@learn.command(name="collect")
-@click.option("--out", "out_dir", type=click.Path(), required=True, help="Dataset directory.")
-@click.option(
-    "--scenarios",
-    callback=_names,
-    default=None,
-    help="Comma-separated scenarios (default: train-pallet,train-pallet-stairs,train-shoal).",
-)
-@click.option("--seeds", type=click.IntRange(1, 1000), default=2, show_default=True)
-@click.option(
-    "--perturbed",
-    type=click.IntRange(0, 100),
-    default=1,
-    show_default=True,
-    help="Perturbed-expert episodes per scenario and seed.",
-)
-@click.option(
-    "--p",
-    "p",
-    type=click.FloatRange(0.0, 1.0),
-    default=0.2,
-    show_default=True,
-    help="Probability that a perturbed expert takes another permitted mode.",
-)
-@click.option(
-    "--model", type=click.Path(), default=None, help="Model JSON for autonomous episodes."
-)
-@click.option(
-    "--autonomous",
-    type=click.IntRange(0, 100),
-    default=1,
-    show_default=True,
-    help="With --model: autonomous episodes per scenario and seed.",
-)
-@click.option("--max-decisions", type=click.IntRange(1, 10_000), default=60, show_default=True)
-@click.option(
-    "--length",
-    "length_m",
-    type=click.FloatRange(0.05, 100.0),
-    default=None,
-    help="Goal distance in metres (default: each scenario's length).",
-)
-@click.option("--workers", type=click.IntRange(1, 256), default=None, help="Local processes.")
-@click.option(
-    "--scheduler",
-    metavar="ADDRESS",
-    default=None,
-    callback=_scheduler,
-    help="Run on the Dask cluster whose scheduler is at ADDRESS (tcp://host:port).",
-)
-@click.option(
-    "--wait-workers",
-    "wait_workers",
-    type=click.FloatRange(0.1, 3600.0),
-    default=30.0,
-    show_default=True,
-    metavar="SECONDS",
-    help="With --scheduler: how long to wait for a first worker.",
-)
-@click.option("--quiet", is_flag=True, help="No progress bar.")
-def collect(
-    out_dir: str,
-    scenarios: tuple[str, ...] | None,
-    seeds: int,
-    perturbed: int,
-    p: float,
-    model: str | None,
-    autonomous: int,
-    max_decisions: int,
-    length_m: float | None,
-    workers: int | None,
-    scheduler: str | None,
-    wait_workers: float,
-    quiet: bool,
-) -> None:
-    """Collect episodes on PyBullet into --out (one .npz per episode; reruns continue)."""
-    from rstar_exec.learn.collect import (
-        TRAINING,
-        CollectSettings,
-        pending,
-        plan_collection,
-        prepare,
-        run_collection,
-    )
-    from rstar_exec.progress import LineProgress
-    from rstar_exec.sim.scenario import load_scenario
-
-    if scheduler is not None and workers is not None:
-        raise click.UsageError("--workers applies to local processes; not with --scheduler")
-    given = click.get_current_context().get_parameter_source("wait_workers")
-    if scheduler is None and given == click.core.ParameterSource.COMMANDLINE:
-        raise click.UsageError("--wait-workers applies to --scheduler only")
-    names = scenarios or TRAINING
-    for name in names:
-        load_scenario(name, plant="pybullet")  # refused here, located, before anything runs
-    if model is not None:
-        from rstar_exec.learn.product import load_model  # type: ignore[import-untyped]
-
-        load_model(Path(model))  # a tampered or foreign model is refused before any run
-    settings = CollectSettings(
-        scenarios=tuple(names),
-        seeds=seeds,
-        perturbed=perturbed,
-        p=p,
-        autonomous=autonomous if model is not None else 0,
-        model=str(Path(model).resolve()) if model is not None else None,
-        max_decisions=max_decisions,
-        length_m=length_m,
-    )
-    out = Path(out_dir)
-    prepare(out, settings)
-    tasks = plan_collection(settings)
-    todo = pending(out, tasks)
+    target = Path(out)
+    refuse_output(target, force)
+    dictionary, graph = load_dictionary(dictionary_path), load_graph(graph_path)
+    reward = load_reward_config(reward_path)
+    ts = load_transitions(Path(dataset))
+    check_pins(ts, dictionary, graph, dataset)
+    cfg = FitConfig(bins=bins, max_features=max_features, iterations=iterations, seed=seed)
+    fitted = fit_dataset(ts, dataset, cfg)
+    digest = save_model(target, fitted, reward, force=force)
+    s = fitted.summary
+    stop = "converged" if s.converged else "stopped at the iteration count"
     click.echo(
-        f"collect: {len(tasks)} episodes planned, {len(tasks) - len(todo)} already in {out}, "
-        f"{len(todo)} to run",
-        err=True,
+        f"fitted on {s.rows:,} rows ({s.rows_trained:,} with perturbed copies), "
+        f"{sum(s.episodes_by_kind.values())} episodes; FQI {s.iterations_run} iterations, {stop}"
     )
-    started = time.perf_counter()
-    shown = LineProgress()
+    names = [fitted.q.feature_names[k] for k in fitted.q.selected]
+    click.echo(f"selected features: {', '.join(names)}")
+    click.echo(f"wrote {target} (sha256 {digest[:16]}…)")
+    return 0
 
-    def step(done: int, total: int, name: str) -> None:
-        if not quiet:
-            shown(
-                f"collect: {done}/{total} episodes, {time.perf_counter() - started:,.0f} s, {name}"
-            )
 
-    try:
-        with shown:
-            run_collection(
-                out,
-                todo,
-                workers=workers or 1,
-                scheduler=scheduler,
-                wait_workers_s=wait_workers,
-                progress=step,
-            )
-    except OSError as exc:
-        if scheduler is not None:
-            raise click.ClickException(
-                f"cannot reach the Dask scheduler {scheduler}: {exc}"
-            ) from exc
-        raise
-    click.echo(f"dataset: {out} ({len(tasks)} episodes)")
+@learn.command(name="schema")
+def schema() -> int:
+    """Print the JSON Schema (draft 2020-12) of a model file."""
+    import json
 
+    from rstar_exec.learn.product_schema import model_schema
+
+    click.echo(json.dumps(model_schema(), indent=2))
+    return 0
+
+
+def refuse_output(target: Path, force: bool) -> None:
+    """Refuse an existing --out unless ``force``; never a directory or a symlink.
+
+    Raises:
+        RunRefused: the path is taken (the message says what to do).
+    """
+    from rstar_exec.errors import RunRefused
+
+    if target.is_symlink() or (target.exists() and not target.is_file()):
+        raise RunRefused(f"--out {target} is not a regular file; give a file path")
+    if target.exists() and not force:
+        raise RunRefused(
+            f"--out {target} already exists; give a new --out, or --force to replace it"
+        )
+
+
+# the data side (the expert's manual sequence, collection) is defined beside this module
+learn.add_command(cli_learn_data.manual_sequence)
+learn.add_command(cli_learn_data.collect)
 
 COMMANDS: list[click.Command] = [learn]

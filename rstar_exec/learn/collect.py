@@ -96,12 +96,16 @@ def _selector(task: EpisodeTask, plan: Any) -> Any:
         rng = np.random.default_rng([0x5E1, task.episode, task.seed])
         return PerturbedExpert(plan, task.p, rng)
     if task.kind == "autonomous":
-        q = task.q
-        if q is None:
-            from rstar_exec.learn.product import load_model  # type: ignore[import-untyped]
+        if task.q is not None:
+            return GreedyQ(task.q)
+        from rstar_exec.dictionary import load_dictionary
+        from rstar_exec.feasibility_graph import load_graph
+        from rstar_exec.learn.product import load_model
+        from rstar_exec.learn.selector import LearnedSelector
+        from rstar_exec.learn.selectors import LearnedAdapter
 
-            q = load_model(Path(str(task.model))).q
-        return GreedyQ(q)
+        product = load_model(Path(str(task.model)), load_dictionary(), load_graph())
+        return LearnedAdapter(LearnedSelector.from_product(product))
     raise ValueError(f"no selector for kind {task.kind!r}")
 
 

@@ -106,3 +106,16 @@ class RStarSelector:
         if decision.last_cost_j_per_m is None:
             return self.modes.index(self.policy.action)
         return self.modes.index(self.policy.update(decision.last_cost_j_per_m))
+
+
+class LearnedAdapter:
+    """A model product's ``LearnedSelector`` (eq. 2 with its hysteresis) as ``AC``."""
+
+    name = "AC"
+
+    def __init__(self, learned: Any) -> None:
+        self.learned = learned
+
+    def choose(self, decision: Decision) -> int:
+        """Return the learned selector's mode for the decision's state."""
+        return int(self.learned.choose(decision.features, decision.mode))
