@@ -185,5 +185,6 @@ def refuse_output(target: Path, force: bool) -> None:
 # the data side (the expert's manual sequence, collection) is defined beside this module
 learn.add_command(cli_learn_data.manual_sequence)
 learn.add_command(cli_learn_data.collect)
+learn.add_command(cli_learn_data.evaluate)
 
 COMMANDS: list[click.Command] = [learn]

@@ -235,3 +235,83 @@ def collect(
             ) from exc
         raise
     click.echo(f"dataset: {out} ({len(tasks)} episodes)")
+
+
+@click.command(name="evaluate")
+@click.argument("model", type=click.Path())
+@click.option("--out", "out_dir", type=click.Path(), required=True, help="Report directory (new).")
+@click.option(
+    "--scenarios",
+    callback=_names,
+    default=None,
+    help="Comma-separated test obstacles (default: the five test-* scenarios).",
+)
+@click.option("--seeds", type=click.IntRange(1, 1000), default=3, show_default=True)
+@click.option("--max-decisions", type=click.IntRange(1, 10_000), default=60, show_default=True)
+@click.option(
+    "--length",
+    "length_m",
+    type=click.FloatRange(0.05, 100.0),
+    default=None,
+    help="Goal distance in metres (default: each scenario's length).",
+)
+@click.option("--workers", type=click.IntRange(1, 256), default=None, help="Local processes.")
+@click.option("--quiet", is_flag=True, help="No progress bar.")
+def evaluate(
+    model: str,
+    out_dir: str,
+    scenarios: tuple[str, ...] | None,
+    seeds: int,
+    max_decisions: int,
+    length_m: float | None,
+    workers: int | None,
+    quiet: bool,
+) -> None:
+    """Run AC (MODEL), MC (the expert) and R* on PyBullet and write seed 000's tables."""
+    from rstar_exec.dictionary import load_dictionary
+    from rstar_exec.errors import RunRefused
+    from rstar_exec.feasibility_graph import load_graph
+    from rstar_exec.learn.collect import map_tasks
+    from rstar_exec.learn.evaluation import Window
+    from rstar_exec.learn.evaluation import evaluate as measure
+    from rstar_exec.learn.evaluation_report import write_report
+    from rstar_exec.learn.evaluation_runs import obstacle_window, plan_evaluation, run_eval_task
+    from rstar_exec.learn.expert import plan_course
+    from rstar_exec.learn.product import load_model
+    from rstar_exec.progress import LineProgress
+    from rstar_exec.sim.scenario import load_scenario
+
+    out = Path(out_dir)
+    if out.exists() or out.is_symlink():
+        raise RunRefused(f"--out {out} already exists; give a new --out (never overwritten)")
+    graph = load_graph()
+    product = load_model(model, load_dictionary(), graph)  # refused, located, before any run
+    names = scenarios or TEST_SCENARIOS
+    windows = {}
+    for name in names:
+        sc = load_scenario(name, plant="pybullet")
+        goal = sc.length_m if length_m is None else length_m
+        windows[name] = Window(*obstacle_window(plan_course(sc, graph), goal))
+    tasks = plan_evaluation(tuple(names), seeds, str(Path(model)), max_decisions, length_m)
+    started = time.perf_counter()
+    shown = LineProgress()
+    episodes = []
+    with shown:
+        for k, (t, steps) in enumerate(map_tasks(run_eval_task, tasks, workers=workers or 1), 1):
+            episodes.append(steps)
+            if not quiet:
+                took = time.perf_counter() - started
+                shown(f"evaluate: {k}/{len(tasks)} runs, {took:,.0f} s, {t.scenario} {t.selector}")
+    order = {(t.scenario, t.selector, t.seed): i for i, t in enumerate(tasks)}
+    episodes.sort(key=lambda e: order[(e.scenario, e.selector, e.seed)])
+    written = write_report(measure(episodes, windows), episodes, out, model_sha256=product.sha256)
+    click.echo(f"report: {written[-1]}")
+
+
+TEST_SCENARIOS = (
+    "test-logs",
+    "test-rock-field",
+    "test-mound-side-slope",
+    "test-ditch",
+    "test-parallel-logs",
+)

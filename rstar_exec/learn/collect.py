@@ -14,7 +14,7 @@ file atomically, so workers need no shared disk.
 from __future__ import annotations
 
 import json
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
@@ -210,6 +210,50 @@ def pending(out: Path, tasks: Sequence[EpisodeTask]) -> list[EpisodeTask]:
     return todo
 
 
+def map_tasks(
+    fn: Callable[[Any], Any],
+    tasks: Sequence[Any],
+    *,
+    workers: int = 1,
+    scheduler: str | None = None,
+    wait_workers_s: float = 30.0,
+) -> Iterator[tuple[Any, Any]]:
+    """Yield ``(task, fn(task))`` as each finishes: here, in ``workers`` processes, or on Dask.
+
+    Dask runs check the cluster as ``rstar vv run`` does (a worker within
+    ``wait_workers_s``, the same package versions as this client).
+    """
+    if scheduler is not None:
+        from vv.runner import _check_cluster  # the campaign's worker and version checks
+
+        try:  # the [dask] extra, as for `rstar vv run --scheduler`
+            from distributed import Client
+        except ImportError as exc:
+            from rstar_exec.errors import ConfigError
+
+            raise ConfigError(
+                "--scheduler needs Dask's distributed package, which is not installed: "
+                "pip install 'rstar-exec[dask]'"
+            ) from exc
+
+        with Client(scheduler, set_as_default=False, timeout="10s") as client:  # type: ignore[no-untyped-call]
+            _check_cluster(client, scheduler, wait_workers_s)
+            futures = client.map(fn, list(tasks), pure=False)
+            for t, fut in zip(tasks, futures, strict=True):
+                yield t, fut.result()
+        return
+    if workers <= 1:
+        for t in tasks:
+            yield t, fn(t)
+        return
+    from concurrent.futures import ProcessPoolExecutor, as_completed
+
+    with ProcessPoolExecutor(max_workers=workers) as pool:
+        futs = {pool.submit(fn, t): t for t in tasks}
+        for fut in as_completed(futs):
+            yield futs[fut], fut.result()
+
+
 Progress = Callable[[int, int, str], None]
 
 
@@ -226,39 +270,11 @@ def run_collection(
     from rstar_exec.learn.dataset import write_episode
 
     shown = progress or (lambda done, total, name: None)
-    total = len(tasks)
-
-    def store(t: EpisodeTask, data: bytes, done: int) -> None:
+    done = 0
+    for t, data in map_tasks(
+        run_task, tasks, workers=workers, scheduler=scheduler, wait_workers_s=wait_workers_s
+    ):
         write_episode(out, t.file_name, data)
-        shown(done, total, t.file_name)
-
-    if scheduler is not None:
-        from vv.runner import _check_cluster  # the campaign's worker and version checks
-
-        try:  # the [dask] extra, as for `rstar vv run --scheduler`
-            from distributed import Client
-        except ImportError as exc:
-            from rstar_exec.errors import ConfigError
-
-            raise ConfigError(
-                "--scheduler needs Dask's distributed package, which is not installed: "
-                "pip install 'rstar-exec[dask]'"
-            ) from exc
-
-        with Client(scheduler, set_as_default=False, timeout="10s") as client:  # type: ignore[no-untyped-call]
-            _check_cluster(client, scheduler, wait_workers_s)
-            futures = client.map(run_task, list(tasks), pure=False)
-            for done, (t, fut) in enumerate(zip(tasks, futures, strict=True), 1):
-                store(t, fut.result(), done)
-        return total
-    if workers <= 1:
-        for done, t in enumerate(tasks, 1):
-            store(t, run_task(t), done)
-        return total
-    from concurrent.futures import ProcessPoolExecutor, as_completed
-
-    with ProcessPoolExecutor(max_workers=workers) as pool:
-        futs = {pool.submit(run_task, t): t for t in tasks}
-        for done, fut in enumerate(as_completed(futs), 1):
-            store(futs[fut], fut.result(), done)
-    return total
+        done += 1
+        shown(done, len(tasks), t.file_name)
+    return done
