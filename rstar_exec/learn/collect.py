@@ -94,7 +94,7 @@ def _selector(task: EpisodeTask, plan: Any) -> Any:
         return ExpertSelector(plan)
     if task.kind == "perturbed":
         rng = np.random.default_rng([0x5E1, task.episode, task.seed])
-        return PerturbedExpert(plan, task.p, rng)
+        return PerturbedExpert(plan, task.p, rng, offset=task.episode)
     if task.kind == "autonomous":
         if task.q is not None:
             return GreedyQ(task.q)

@@ -43,16 +43,21 @@ class PerturbedExpert:
     """The expert, perturbed toward permitted-but-worse modes with probability ``p``.
 
     The perturbation holds for ``hold`` decisions once drawn, so that the worse mode is
-    flown long enough to show its cost (one step in a mode is mostly transition).
+    flown long enough to show its cost (one step in a mode is mostly transition). Which
+    other mode: the seed does not say; here they take turns (the ``k``-th perturbation
+    takes ``others[(offset + k) % len(others)]``), so a few episodes with different
+    ``offset`` cover every permitted mode; when is random (probability ``p``).
     """
 
     name = "MC-perturbed"
 
-    def __init__(self, plan: ExpertPlan, p: float, rng: np.random.Generator, hold: int = 3) -> None:
+    def __init__(
+        self, plan: ExpertPlan, p: float, rng: np.random.Generator, hold: int = 3, offset: int = 0
+    ) -> None:
         if not 0.0 <= p <= 1.0:
             raise ValueError(f"p must be in [0, 1], got {p!r}")
         self.plan, self.p, self.rng, self.hold = plan, float(p), rng, int(hold)
-        self._left, self._mode = 0, ""
+        self._left, self._mode, self._turn = 0, "", int(offset)
 
     def choose(self, decision: Decision) -> int:
         """Return the expert's mode, or with probability ``p`` a permitted other one."""
@@ -64,7 +69,8 @@ class PerturbedExpert:
         elif self.rng.random() < self.p:
             others = [m for m in piece.permitted if m != piece.mode]
             if others:
-                mode = others[int(self.rng.integers(len(others)))]
+                mode = others[self._turn % len(others)]
+                self._turn += 1
                 self._mode, self._left = mode, self.hold - 1
         return self.plan.modes.index(mode)
 
