@@ -7,7 +7,7 @@
 set -u
 OUT=${1:-rstar_exec/learn/data/dataset-small}
 while :; do
-  timeout 280 flock /tmp/rstar-cpu.lock rstar learn collect --out "$OUT" \
+  flock /tmp/rstar-cpu.lock timeout 280 rstar learn collect --out "$OUT" \
     --scenarios train-pallet,train-pallet-stairs,train-shoal \
     --seeds 1 --perturbed 2 --p 0.3 --max-decisions 16 --quiet
   rc=$?
