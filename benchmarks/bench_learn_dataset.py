@@ -1,4 +1,4 @@
-"""Size and load time of a collected learning dataset (docs/learning.md, "Episodes and the dataset").
+"""Size and load time of a collected learning dataset (docs/learning.md, the dataset).
 
     python benchmarks/bench_learn_dataset.py [DATASET]   (default: the shipped small one)
 
