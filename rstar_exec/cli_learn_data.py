@@ -18,7 +18,12 @@ from pathlib import Path
 
 import click
 
-from rstar_exec.cli_options import GRAPH_OPTION
+from rstar_exec.cli_options import (
+    GRAPH_OPTION,
+    SCHEDULER_OPTION,
+    WAIT_WORKERS_OPTION,
+    check_cluster_options,
+)
 
 
 @click.command(name="manual-sequence")
@@ -68,17 +73,6 @@ def manual_sequence(
     click.echo(f"wrote {out}")
 
 
-def _scheduler(ctx: click.Context, param: click.Parameter, value: str | None) -> str | None:
-    if value is None:
-        return None
-    from vv.runner import check_scheduler_address
-
-    try:
-        return check_scheduler_address(value)
-    except ValueError as exc:
-        raise click.BadParameter(str(exc), ctx=ctx, param=param) from None
-
-
 def _names(ctx: click.Context, param: click.Parameter, value: str | None) -> tuple[str, ...] | None:
     if value is None:
         return None
@@ -86,6 +80,22 @@ def _names(ctx: click.Context, param: click.Parameter, value: str | None) -> tup
     if not names:
         raise click.BadParameter("give at least one scenario name", ctx=ctx, param=param)
     return names
+
+
+MAX_DECISIONS_OPTION = click.option(
+    "--max-decisions", type=click.IntRange(1, 10_000), default=60, show_default=True
+)
+LENGTH_OPTION = click.option(
+    "--length",
+    "length_m",
+    type=click.FloatRange(0.05, 100.0),
+    default=None,
+    help="Goal distance in metres (default: each scenario's length).",
+)
+WORKERS_OPTION = click.option(
+    "--workers", type=click.IntRange(1, 256), default=None, help="Local processes."
+)
+QUIET_OPTION = click.option("--quiet", is_flag=True, help="No progress bar.")
 
 
 @click.command(name="collect")
@@ -122,32 +132,12 @@ def _names(ctx: click.Context, param: click.Parameter, value: str | None) -> tup
     show_default=True,
     help="With --model: autonomous episodes per scenario and seed.",
 )
-@click.option("--max-decisions", type=click.IntRange(1, 10_000), default=60, show_default=True)
-@click.option(
-    "--length",
-    "length_m",
-    type=click.FloatRange(0.05, 100.0),
-    default=None,
-    help="Goal distance in metres (default: each scenario's length).",
-)
-@click.option("--workers", type=click.IntRange(1, 256), default=None, help="Local processes.")
-@click.option(
-    "--scheduler",
-    metavar="ADDRESS",
-    default=None,
-    callback=_scheduler,
-    help="Run on the Dask cluster whose scheduler is at ADDRESS (tcp://host:port).",
-)
-@click.option(
-    "--wait-workers",
-    "wait_workers",
-    type=click.FloatRange(0.1, 3600.0),
-    default=30.0,
-    show_default=True,
-    metavar="SECONDS",
-    help="With --scheduler: how long to wait for a first worker.",
-)
-@click.option("--quiet", is_flag=True, help="No progress bar.")
+@MAX_DECISIONS_OPTION
+@LENGTH_OPTION
+@WORKERS_OPTION
+@SCHEDULER_OPTION
+@WAIT_WORKERS_OPTION
+@QUIET_OPTION
 def collect(
     out_dir: str,
     scenarios: tuple[str, ...] | None,
@@ -175,11 +165,7 @@ def collect(
     from rstar_exec.progress import LineProgress
     from rstar_exec.sim.scenario import load_scenario
 
-    if scheduler is not None and workers is not None:
-        raise click.UsageError("--workers applies to local processes; not with --scheduler")
-    given = click.get_current_context().get_parameter_source("wait_workers")
-    if scheduler is None and given == click.core.ParameterSource.COMMANDLINE:
-        raise click.UsageError("--wait-workers applies to --scheduler only")
+    check_cluster_options(scheduler, workers)
     names = scenarios or TRAINING
     for name in names:
         load_scenario(name, plant="pybullet")  # refused here, located, before anything runs
@@ -247,16 +233,10 @@ def collect(
     help="Comma-separated test obstacles (default: the five test-* scenarios).",
 )
 @click.option("--seeds", type=click.IntRange(1, 1000), default=3, show_default=True)
-@click.option("--max-decisions", type=click.IntRange(1, 10_000), default=60, show_default=True)
-@click.option(
-    "--length",
-    "length_m",
-    type=click.FloatRange(0.05, 100.0),
-    default=None,
-    help="Goal distance in metres (default: each scenario's length).",
-)
-@click.option("--workers", type=click.IntRange(1, 256), default=None, help="Local processes.")
-@click.option("--quiet", is_flag=True, help="No progress bar.")
+@MAX_DECISIONS_OPTION
+@LENGTH_OPTION
+@WORKERS_OPTION
+@QUIET_OPTION
 def evaluate(
     model: str,
     out_dir: str,

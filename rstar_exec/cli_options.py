@@ -19,3 +19,42 @@ GRAPH_OPTION = click.option(
     default=None,
     help="Feasibility graph YAML (default: the shipped robosimian one).",
 )
+
+
+def _scheduler_address(ctx: click.Context, param: click.Parameter, value: str | None) -> str | None:
+    if value is None:
+        return None
+    from vv.runner import check_scheduler_address  # numpy-free, but keep --help light
+
+    try:
+        return check_scheduler_address(value)
+    except ValueError as exc:
+        raise click.BadParameter(str(exc), ctx=ctx, param=param) from None
+
+
+SCHEDULER_OPTION = click.option(
+    "--scheduler",
+    metavar="ADDRESS",
+    default=None,
+    callback=_scheduler_address,
+    help="Run on the Dask cluster whose scheduler is at ADDRESS (tcp://host:port).",
+)
+
+WAIT_WORKERS_OPTION = click.option(
+    "--wait-workers",
+    "wait_workers",
+    type=click.FloatRange(0.1, 3600.0),
+    default=30.0,
+    show_default=True,
+    metavar="SECONDS",
+    help="With --scheduler: how long to wait for a first worker before giving up.",
+)
+
+
+def check_cluster_options(scheduler: str | None, workers: int | None) -> None:
+    """Refuse ``--workers`` with ``--scheduler`` and ``--wait-workers`` without it (usage)."""
+    if scheduler is not None and workers is not None:
+        raise click.UsageError("--workers applies to local processes; not with --scheduler")
+    given = click.get_current_context().get_parameter_source("wait_workers")
+    if scheduler is None and given == click.core.ParameterSource.COMMANDLINE:
+        raise click.UsageError("--wait-workers applies to --scheduler only")

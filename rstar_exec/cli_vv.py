@@ -16,20 +16,11 @@ from typing import TYPE_CHECKING
 
 import click
 
+from rstar_exec.cli_options import SCHEDULER_OPTION, WAIT_WORKERS_OPTION, check_cluster_options
+
 if TYPE_CHECKING:  # vv imports numpy: keep `rstar --help` fast
     from vv.bounds import BoundResult
     from vv.campaign import LoadedCampaign
-
-
-def _scheduler_address(ctx: click.Context, param: click.Parameter, value: str | None) -> str | None:
-    if value is None:
-        return None
-    from vv.runner import check_scheduler_address
-
-    try:
-        return check_scheduler_address(value)
-    except ValueError as exc:
-        raise click.BadParameter(str(exc), ctx=ctx, param=param) from None
 
 
 def _default_out(name: str) -> Path:
@@ -84,22 +75,8 @@ def vv() -> None:
     default=None,
     help="Local worker processes (default: the CPU count; 1 runs in-process).",
 )
-@click.option(
-    "--scheduler",
-    metavar="ADDRESS",
-    default=None,
-    callback=_scheduler_address,
-    help="Run on the Dask cluster whose scheduler is at ADDRESS (tcp://host:port).",
-)
-@click.option(
-    "--wait-workers",
-    "wait_workers",
-    type=click.FloatRange(0.1, 3600.0),
-    default=30.0,
-    show_default=True,
-    metavar="SECONDS",
-    help="With --scheduler: how long to wait for a first worker before giving up.",
-)
+@SCHEDULER_OPTION
+@WAIT_WORKERS_OPTION
 @click.option(
     "--plant",
     type=click.Choice(["surrogate", "pybullet"]),
@@ -147,11 +124,7 @@ def run(
     cells = len(loaded.campaign.policies) * len(loaded.campaign.noise_levels)
     if runs is not None and runs * cells > MAX_TRAVERSES:
         raise click.UsageError(f"--runs {runs} x {cells} cells exceeds {MAX_TRAVERSES:,} traverses")
-    if scheduler is not None and workers is not None:
-        raise click.UsageError("--workers applies to local processes; not with --scheduler")
-    given = click.get_current_context().get_parameter_source("wait_workers")
-    if scheduler is None and given == click.core.ParameterSource.COMMANDLINE:
-        raise click.UsageError("--wait-workers applies to --scheduler only")
+    check_cluster_options(scheduler, workers)
     out = refuse_existing(out_dir) if out_dir else _default_out(loaded.campaign.campaign)
     _check_work(loaded, runs, plant, allow_large)
     started = time.perf_counter()

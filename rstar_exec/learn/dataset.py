@@ -45,15 +45,11 @@ MAX_FILE_BYTES = 64 * 1024 * 1024
 MAX_FILES = 100_000
 NAME_RE = re.compile(r"^ep-(\d{5,9})-[a-z0-9-]+-[a-z]+-s\d+\.npz$")
 
-_STEP_FLOATS = (
-    "x_m",
-    "time_s",
-    "duration_s",
-    "energy_j",
-    "abs_pitch_deg",
-    "abs_roll_deg",
-    "abs_torque_nm",
-)
+_STEP_FLOATS = tuple(
+    k
+    for k in EpisodeSteps.__dataclass_fields__
+    if k not in ("scenario", "seed", "kind", "selector", "completed", "mode", "fault")
+)  # the per-primitive float arrays, in the record's order
 _ROW_ARRAYS = (
     "S",
     "S_next",
