@@ -23,6 +23,7 @@ from rstar_exec.cli_options import (
     SCHEDULER_OPTION,
     WAIT_WORKERS_OPTION,
     check_cluster_options,
+    scheduler_errors,
 )
 
 
@@ -204,7 +205,7 @@ def collect(
                 f"collect: {done}/{total} episodes, {time.perf_counter() - started:,.0f} s, {name}"
             )
 
-    try:
+    with scheduler_errors(scheduler):
         with shown:
             run_collection(
                 out,
@@ -214,12 +215,6 @@ def collect(
                 wait_workers_s=wait_workers,
                 progress=step,
             )
-    except OSError as exc:
-        if scheduler is not None:
-            raise click.ClickException(
-                f"cannot reach the Dask scheduler {scheduler}: {exc}"
-            ) from exc
-        raise
     click.echo(f"dataset: {out} ({len(tasks)} episodes)")
 
 

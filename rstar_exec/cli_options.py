@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+from collections.abc import Iterator
+from contextlib import contextmanager
+
 import click
 
 DICTIONARY_OPTION = click.option(
@@ -58,3 +61,16 @@ def check_cluster_options(scheduler: str | None, workers: int | None) -> None:
     given = click.get_current_context().get_parameter_source("wait_workers")
     if scheduler is None and given == click.core.ParameterSource.COMMANDLINE:
         raise click.UsageError("--wait-workers applies to --scheduler only")
+
+
+@contextmanager
+def scheduler_errors(scheduler: str | None) -> Iterator[None]:
+    """Turn an unreachable Dask scheduler (an ``OSError`` with ``--scheduler``) into exit 1."""
+    try:
+        yield
+    except OSError as exc:
+        if scheduler is not None:
+            raise click.ClickException(
+                f"cannot reach the Dask scheduler {scheduler}: {exc}"
+            ) from exc
+        raise

@@ -16,7 +16,12 @@ from typing import TYPE_CHECKING
 
 import click
 
-from rstar_exec.cli_options import SCHEDULER_OPTION, WAIT_WORKERS_OPTION, check_cluster_options
+from rstar_exec.cli_options import (
+    SCHEDULER_OPTION,
+    WAIT_WORKERS_OPTION,
+    check_cluster_options,
+    scheduler_errors,
+)
 
 if TYPE_CHECKING:  # vv imports numpy: keep `rstar --help` fast
     from vv.bounds import BoundResult
@@ -134,7 +139,7 @@ def run(
         took = time.perf_counter() - started
         shown(f"vv: {done}/{total} chunks done, {took:,.0f} s")
 
-    try:
+    with scheduler_errors(scheduler):
         with shown:
             result = run_campaign(
                 loaded,
@@ -145,12 +150,6 @@ def run(
                 progress=None if quiet else chunk_done,
                 wait_workers_s=wait_workers,
             )
-    except OSError as exc:
-        if scheduler is not None:
-            raise click.ClickException(
-                f"cannot reach the Dask scheduler {scheduler}: {exc}"
-            ) from exc
-        raise
     elapsed = time.perf_counter() - started
     written = write_report(result, out)
     click.echo(
