@@ -10,7 +10,6 @@ error. Nothing is written unless the fit succeeded, and then atomically.
 
 from __future__ import annotations
 
-import importlib
 import warnings
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -24,28 +23,20 @@ if TYPE_CHECKING:  # numpy and the learners stay out of `rstar --help`
     from rstar_exec.learn.model import FittedModel
     from rstar_exec.learn.transitions import TransitionSet
 
-DATASET_LOADER = "rstar_exec.learn.dataset"
-"""The module whose ``load_dataset(dir) -> TransitionSet`` reads a collected dataset."""
-
 
 def load_transitions(dataset: Path) -> TransitionSet:
-    """Read a dataset through the collection's loader.
+    """Read a collected dataset (``rstar_exec.learn.dataset``).
 
     Raises:
         InputError: the loader's located diagnostics, or one saying the path is missing.
-        RstarError: the loader is not installed.
     """
     from rstar_exec.diagnostics import Diagnostic
-    from rstar_exec.errors import InputError, RstarError
+    from rstar_exec.errors import InputError
+    from rstar_exec.learn.dataset import load_dataset
 
     if not dataset.exists():
         raise InputError([Diagnostic(str(dataset), 0, 0, "dataset", "no such dataset")])
-    try:
-        module: Any = importlib.import_module(DATASET_LOADER)
-    except ImportError:
-        raise RstarError(f"no dataset loader ({DATASET_LOADER}) in this build") from None
-    ts: TransitionSet = module.load_dataset(dataset)
-    return ts
+    return load_dataset(dataset)
 
 
 def check_pins(ts: TransitionSet, dictionary: Any, graph: Any, where: str) -> None:

@@ -99,3 +99,33 @@ def test_schema_prints_the_model_files_json_schema(capsys) -> None:
     schema = json.loads(out)
     Draft202012Validator.check_schema(schema)
     assert code == 0 and schema["$id"] == "urn:rstar-exec:schema:model"
+
+
+def test_fit_end_to_end_from_a_dataset_directory(tmp_path: Path, capsys) -> None:
+    from test_learn_dataset import _bytes, _result
+
+    from rstar_exec.learn.dataset import episode_file_name, write_episode
+
+    data = tmp_path / "data"
+    data.mkdir()
+    for e in range(4):
+        kind = "expert" if e < 3 else "autonomous"
+        name = episode_file_name(e, "train-shoal", kind, 7)
+        raw = _bytes(_result(8), e, kind=kind, dictionary_sha256=D.sha256, graph_sha256=G.sha256)
+        write_episode(data, name, raw)
+    out = tmp_path / "model.json"
+    code, text, err = run(["learn", "fit", str(data), "--out", str(out)], capsys)
+    assert code == 0, err
+    assert "fitted on 32 rows (128 with perturbed copies), 4 episodes" in text
+    assert f"wrote {out}" in text and "zero-variance" in err  # some features are constant
+    model = load_model(out, D, G)
+    assert model.payload.training.episodes_by_kind == {"autonomous": 1, "expert": 3}
+    before = out.read_bytes()
+    code, _, err = run(["learn", "fit", str(data), "--out", str(out)], capsys)
+    assert code == 1 and "already exists" in err and out.read_bytes() == before
+    code, _, _ = run(
+        ["learn", "fit", str(data), "--out", str(out), "--force", "--seed", "3"], capsys
+    )
+    assert code == 0 and load_model(out, D, G).payload.fit.seed == 3
+    code, _, err = run(["learn", "fit", str(tmp_path), "--out", str(tmp_path / "m2.json")], capsys)
+    assert code == 1 and "error[dataset-empty]" in err and not (tmp_path / "m2.json").exists()
