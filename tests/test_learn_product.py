@@ -9,6 +9,8 @@ from typing import Any
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from jsonschema import Draft202012Validator
 from learn_chain import chain_set
 
@@ -19,6 +21,7 @@ from rstar_exec.learn.model import FitConfig, FittedModel, fit_model
 from rstar_exec.learn.product import _dump, _number, encode_model, load_model, payload_sha256
 from rstar_exec.learn.product_schema import model_schema
 from rstar_exec.learn.reward import load_reward_config
+from rstar_exec.yamlio import load_text
 
 D = load_dictionary()
 G = load_graph()
@@ -179,12 +182,17 @@ def test_a_missing_file_and_a_directory_are_refused(tmp_path: Path) -> None:
     assert "error[model-file]" in _refusal(tmp_path)
 
 
-@pytest.mark.parametrize("x", [1e-05, 1.5e20, -2.5e-300, 0.1, 123456.789, 1e16])
+@pytest.mark.parametrize("x", [1e-05, 1.5e20, -2.5e-300, 0.1, 123456.789, 1e16, 5e-324])
 def test_numbers_are_written_in_a_spelling_that_reads_back_exactly(x: float) -> None:
-    from rstar_exec.yamlio import load_text
-
     assert load_text(f'{{"x": {_number(x)}}}'.encode()).data["x"] == x
     assert float(_number(x)) == x
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.floats(allow_nan=False, allow_infinity=False))
+def test_every_finite_float_reads_back_bit_for_bit_through_both_doors(x: float) -> None:
+    text = f'{{"x": {_number(x)}}}'
+    assert load_text(text.encode()).data["x"] == x == json.loads(text)["x"]
 
 
 def test_the_selector_of_a_loaded_model_chooses_as_the_fitted_q(model_file: Path, fitted):
