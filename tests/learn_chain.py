@@ -36,10 +36,12 @@ def chain_set(
     *,
     modes: tuple[str, ...] = MODES,
     pins: tuple[str, str] = (DSHA, GSHA),
+    try_others: bool = True,
 ) -> TransitionSet:
     """Return ``episodes`` expert/perturbed episodes of ``steps`` rows each.
 
-    With more than two ``modes`` the others are tried now and then and always earn −0.5.
+    With more than two ``modes`` the others are tried now and then (unless not
+    ``try_others``: then no row takes them) and always earn −0.5.
     """
     rng = np.random.default_rng(seed)
     S, S2, C, R, done, ep, kind = [], [], [], [], [], [], []
@@ -50,7 +52,7 @@ def chain_set(
         for i in range(steps):
             best = int(t[i] > 0)
             c = 1 - best if rng.random() < slip else best
-            if len(modes) > 2 and rng.random() < 0.2:
+            if try_others and len(modes) > 2 and rng.random() < 0.2:
                 c = int(rng.integers(2, len(modes)))
             S.append([noise[i], t[i], 2.0])
             S2.append([noise[i + 1], t[i + 1], 2.0])

@@ -92,3 +92,20 @@ def test_the_input_width_is_checked() -> None:
     m = _fit()
     with pytest.raises(ValueError, match="rows of 3 features"):
         m.q.q(np.zeros((1, 2)))
+
+
+def test_a_mode_no_row_took_gets_no_q_and_is_never_chosen() -> None:
+    from rstar_exec.learn.selector import LearnedSelector
+
+    ts = chain_set(modes=("DRIVE", "WALK", "SCULL"), try_others=False)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", UserWarning)
+        m = fit_model(ts)
+    assert any("no rows in mode(s) SCULL" in str(w.message) for w in caught)
+    assert m.summary.unseen_modes == ("SCULL",) and m.q.regressors[2] is None
+    q = m.q.q(ts.S[:5])
+    assert np.isneginf(q[:, 2]).all() and np.isfinite(q[:, :2]).all()
+    sel = LearnedSelector(m.q, m.modes)
+    assert sel.choose(ts.S[:3], 2) in (0, 1)  # leaves it whatever the margin
+    with pytest.raises(ValueError, match="no allowed mode has a learned Q"):
+        sel.choose(ts.S[:3], None, allowed=[False, False, True])

@@ -202,3 +202,23 @@ def test_the_selector_of_a_loaded_model_chooses_as_the_fitted_q(model_file: Path
     X = chain_set(seed=6, modes=tuple(D.modes)).S
     for i in range(0, 60, 6):
         assert sel.choose(X[i : i + 6], None) == int(np.argmax(fitted.q.q(X[i : i + 6]).mean(0)))
+
+
+def test_a_model_with_an_unseen_mode_round_trips_and_marks_it(tmp_path: Path) -> None:
+    ts = chain_set(modes=tuple(D.modes), pins=(D.sha256, G.sha256), try_others=False)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", UserWarning)
+        fitted = fit_model(ts)
+    path = tmp_path / "m.json"
+    path.write_bytes(encode_model(fitted, load_reward_config()))
+    loaded = load_model(path, D, G)
+    np.testing.assert_array_equal(loaded.q.q(ts.S), fitted.q.q(ts.S))
+    p = loaded.payload
+    assert [t.fitted for t in p.tables] == [True, True, False, False]  # the chain's 0 and 1
+    assert p.training.unseen_modes == ["SCULL", "WALK"]
+
+    def give_a_table(doc: dict[str, Any]) -> None:
+        doc["payload"]["tables"][2]["intercept"] = 1.5
+
+    _rewrite(path, give_a_table)
+    assert "error[model-consistency]: mode SCULL is not fitted but has a table" in (_refusal(path))

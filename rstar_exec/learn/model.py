@@ -15,7 +15,9 @@
 4. **Fitted Q-iteration** (seed 000 Alg. 1) on all rows (every kind), the selected
    features only, one :class:`PiecewiseConstantQ` per mode, γ 0.8, at most 30 iterations
    or convergence (the largest change of a training prediction below ``tol`` of the target
-   range), and which of the two stopped it is reported.
+   range), and which of the two stopped it is reported. A mode no row took gets no Q
+   (−∞, never chosen; warned and listed in the summary): an expert who never needed
+   INCHWORM on the training ground gives no evidence about it either way.
 
 What comes out is a :class:`LearnedQ`: a function of the *raw* feature vector (the
 dataset's columns, in its order), and a :class:`TrainingSummary` of how it was made.
@@ -89,14 +91,15 @@ class LearnedQ:
         selected: the columns used, in the order feature selection chose them.
         mean, std: the training standardisation of the selected columns.
         regressors: one fitted :class:`PiecewiseConstantQ` per mode, on the standardised
-            selected columns, in mode order.
+            selected columns, in mode order; None for a mode the data never took (its Q
+            is −∞: it is never chosen).
     """
 
     feature_names: tuple[str, ...]
     selected: tuple[int, ...]
     mean: np.ndarray
     std: np.ndarray
-    regressors: tuple[PiecewiseConstantQ, ...]
+    regressors: tuple[PiecewiseConstantQ | None, ...]
 
     @property
     def n_modes(self) -> int:
@@ -115,7 +118,9 @@ class LearnedQ:
     def q(self, X: np.ndarray) -> np.ndarray:
         """Return ``Q(c, s)`` for every raw row and every mode, ``(N, n_modes)``."""
         Z = self.standardise(X)
-        return np.column_stack([r.predict(Z) for r in self.regressors])
+        return np.column_stack(
+            [np.full(Z.shape[0], -np.inf) if r is None else r.predict(Z) for r in self.regressors]
+        )
 
 
 @dataclass(frozen=True, slots=True)
@@ -126,6 +131,7 @@ class TrainingSummary:
         rows: dataset rows; rows_trained: with the perturbed copies.
         episodes_by_kind: number of episodes of each kind.
         dropped_features: names of the zero-variance features dropped.
+        unseen_modes: modes no row took: no Q is learned for them, they are never chosen.
         iterations_run, converged, max_change: the FQI run (``converged`` False: it stopped
             on the iteration count).
         selection_rows: rows (with copies) the selection used.
@@ -139,6 +145,7 @@ class TrainingSummary:
     rows_trained: int
     episodes_by_kind: dict[str, int]
     dropped_features: tuple[str, ...]
+    unseen_modes: tuple[str, ...]
     iterations_run: int
     converged: bool
     max_change: tuple[float, ...]
@@ -214,7 +221,7 @@ def fit_model(ts: TransitionSet, config: FitConfig | None = None) -> FittedModel
 
     Raises:
         ValueError: an empty dataset, no non-constant feature, fewer than 2 expert
-            episodes, a mode without samples, a config value out of its domain.
+            episodes, a config value out of its domain.
     """
     cfg = config or FitConfig()
     cfg.check()
@@ -239,17 +246,27 @@ def fit_model(ts: TransitionSet, config: FitConfig | None = None) -> FittedModel
     # Copies of the chosen columns only: the noise of the others would never be read.
     S = _with_copies(Z[:, chosen], cfg, rng)
     S2 = _with_copies(Zn[:, chosen], cfg, rng)
+    # FQI over the modes the data took (a mode never taken has no Q to put in the max).
+    seen = np.unique(ts.C)
+    unseen = tuple(m for i, m in enumerate(ts.modes) if i not in set(seen.tolist()))
+    if unseen:
+        warnings.warn(
+            f"no rows in mode(s) {', '.join(unseen)}: no Q is learned for them and the "
+            "selector never chooses them",
+            stacklevel=2,
+        )
+    compact = np.searchsorted(seen, ts.C)
     with warnings.catch_warnings():
         # A selected feature can be constant within one mode's rows; that mode's regressor
         # then ignores it, which is right, and the dataset-level drop was already reported.
         warnings.simplefilter("ignore", UserWarning)
         fq = fitted_q_iteration(
             S,
-            np.tile(ts.C, reps),
+            np.tile(compact, reps),
             np.tile(ts.R, reps),
             S2,
             np.tile(ts.done, reps),
-            len(ts.modes),
+            int(seen.size),
             regressor=lambda: PiecewiseConstantQ(bins=cfg.bins),
             gamma=cfg.gamma,
             iterations=cfg.iterations,
@@ -257,12 +274,16 @@ def fit_model(ts: TransitionSet, config: FitConfig | None = None) -> FittedModel
         )
     # Standardised column j of Z is input column keep[j]: map the selection back.
     selected = tuple(int(keep[j]) for j in chosen)
-    q = LearnedQ(ts.feature_names, selected, mean[chosen], std[chosen], fq.regressors)
+    regs: list[PiecewiseConstantQ | None] = [None] * len(ts.modes)
+    for j, c in enumerate(seen.tolist()):
+        regs[c] = fq.regressors[j]
+    q = LearnedQ(ts.feature_names, selected, mean[chosen], std[chosen], tuple(regs))
     summary = TrainingSummary(
         rows=len(ts),
         rows_trained=int(S.shape[0]),
         episodes_by_kind=_episodes_by_kind(ts),
         dropped_features=dropped,
+        unseen_modes=unseen,
         iterations_run=fq.iterations_run,
         converged=fq.converged,
         max_change=fq.max_change,

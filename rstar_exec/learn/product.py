@@ -74,6 +74,9 @@ def model_payload(fitted: FittedModel, reward: RewardConfig) -> dict[str, Any]:
     names = [q.feature_names[k] for k in q.selected]
     tables = []
     for mode, reg in zip(fitted.modes, q.regressors, strict=True):
+        if reg is None:
+            tables.append({"mode": mode, "fitted": False, "intercept": 0.0, "features": []})
+            continue
         b = reg.binning_
         feats = [
             {
@@ -86,7 +89,9 @@ def model_payload(fitted: FittedModel, reward: RewardConfig) -> dict[str, Any]:
             }
             for j, k in enumerate(b.keep)
         ]
-        tables.append({"mode": mode, "intercept": float(reg.intercept_), "features": feats})
+        tables.append(
+            {"mode": mode, "fitted": True, "intercept": float(reg.intercept_), "features": feats}
+        )
     return {
         "learner": LEARNER,
         "dictionary_sha256": fitted.dictionary_sha256,
@@ -104,6 +109,7 @@ def model_payload(fitted: FittedModel, reward: RewardConfig) -> dict[str, Any]:
             "rows_trained": s.rows_trained,
             "episodes_by_kind": dict(s.episodes_by_kind),
             "dropped_features": list(s.dropped_features),
+            "unseen_modes": list(s.unseen_modes),
             "iterations_run": s.iterations_run,
             "converged": s.converged,
             "max_change": [float(v) for v in s.max_change],
@@ -303,6 +309,8 @@ def _consistency(doc: Document, p: ModelPayload) -> list[Diagnostic]:
         bad(("tables",), "tables must hold one entry per mode, in the order of 'modes'")
     order = {v: i for i, v in enumerate(p.selected)}
     for i, t in enumerate(p.tables):
+        if not t.fitted and (t.features or t.intercept != 0.0):
+            bad(("tables", i, "fitted"), f"mode {t.mode} is not fitted but has a table")
         last = -1
         for j, f in enumerate(t.features):
             if f.feature not in order or order[f.feature] <= last:
@@ -355,8 +363,11 @@ def _pins(doc: Document, p: ModelPayload, dictionary: Any, graph: Any) -> list[D
 
 def _rebuild(p: ModelPayload) -> LearnedQ:
     index = {v: i for i, v in enumerate(p.selected)}
-    regs = []
+    regs: list[PiecewiseConstantQ | None] = []
     for t in p.tables:
+        if not t.fitted:
+            regs.append(None)
+            continue
         k = len(t.features)
         binning = Binning(
             keep=np.array([index[f.feature] for f in t.features], dtype=np.intp),

@@ -58,6 +58,7 @@ class ModeTables(_Strict):
     """Q of one mode: ``intercept + Σ_k constants_k[Ω(s_k)]``."""
 
     mode: ModeName = Field(description="The mode, in the dictionary's order.")
+    fitted: bool = Field(description="False: no row took this mode; its Q is -inf (never chosen).")
     intercept: Real = Field(description="Added to the sum (nonzero only without features).")
     features: list[FeatureTable] = Field(
         description="One function per selected feature varying in this mode's rows."
@@ -96,6 +97,7 @@ class TrainingRecord(_Strict):
     rows_trained: Count = Field(description="Rows with the perturbed copies.")
     episodes_by_kind: dict[str, Count]
     dropped_features: list[FeatureName] = Field(description="Zero-variance features dropped.")
+    unseen_modes: list[ModeName] = Field(description="Modes no row took (no Q learned).")
     iterations_run: Count
     converged: bool = Field(description="True: stopped on tol; False: on the iteration count.")
     max_change: list[Real] = Field(description="Per FQI iteration, the largest change.")

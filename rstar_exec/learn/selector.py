@@ -83,7 +83,8 @@ class LearnedSelector:
                 mode stays only while it is allowed.
 
         Raises:
-            ValueError: bad features, ``mode_now`` out of range, no mode allowed.
+            ValueError: bad features, ``mode_now`` out of range, no mode allowed, or only
+                modes without a learned Q allowed.
         """
         q = self.q_values(features)
         ok = np.ones(q.size, bool) if allowed is None else np.asarray(allowed, bool)
@@ -91,7 +92,10 @@ class LearnedSelector:
             raise ValueError(f"allowed must mark at least one of {q.size} modes")
         if mode_now is not None and not 0 <= mode_now < q.size:
             raise ValueError(f"mode_now {mode_now} is not a mode index (0..{q.size - 1})")
-        best = int(np.argmax(np.where(ok, q, -np.inf)))
+        masked = np.where(ok, q, -np.inf)
+        if not np.isfinite(masked).any():
+            raise ValueError("no allowed mode has a learned Q (the data never took them)")
+        best = int(np.argmax(masked))
         if mode_now is None or best == mode_now or not ok[mode_now]:
             return best
         return best if q[best] - q[mode_now] > self.switch_margin else int(mode_now)
