@@ -59,6 +59,7 @@ def test_report_json_holds_cells_runs_and_the_fig5_traces() -> None:
     assert len(r["runs"]) == 5 and r["windows"]["bump"] == {"x_start_m": 1.0, "x_end_m": 1.6}
     f5 = r["fig5"]["bump"]
     assert f5["seed"] == 0 and sorted(f5["selectors"]) == ["AC", "MC", "RSTAR"]
+    assert f5["selectors"]["MC"]["fault"] == [""] * 30  # drawn as crosses where set
     assert r["cells"][2]["metrics"]["traversal_s"]["std"] == 0.0  # one run
     json.dumps(r, allow_nan=False)  # no NaN anywhere
 

@@ -3,10 +3,11 @@
 :func:`build_report` turns an :class:`~rstar_exec.learn.evaluation.Evaluation` and its
 episodes into one JSON-ready dictionary: the window definition, every cell's figures
 (mean, spread, runs), every run's, and the traces of seed 000's Fig. 5 (per obstacle,
-the lowest seed that both AC and MC ran: per step |pitch|, |roll| and mode against
-distance). The PNGs and the page are drawn from that dictionary alone, so everything
-they show is in report.json. :func:`write_report` renders all of it in memory, then
-writes a fresh directory (an existing path is refused), each file atomically.
+the lowest seed that both AC and MC ran: per step |pitch|, |roll|, mode and fault
+against distance; a fault is drawn as a cross). The PNGs and the page are drawn from
+that dictionary alone, so everything they show is in report.json. :func:`write_report`
+renders all of it in memory, then writes a fresh directory (an existing path is
+refused), each file atomically.
 """
 
 from __future__ import annotations
@@ -67,6 +68,7 @@ def _trace(ep: EpisodeSteps) -> dict[str, Any]:
         "abs_pitch_deg": ep.abs_pitch_deg.tolist(),
         "abs_roll_deg": ep.abs_roll_deg.tolist(),
         "mode": ep.mode.tolist(),
+        "fault": ep.fault.tolist(),
     }
 
 
@@ -134,6 +136,16 @@ def draw_fig5(report: dict[str, Any], scenario: str) -> bytes:
                 colour, style = LINE[sel]
                 t = traces[sel]
                 ax.step(t["x_m"], t[key], where="pre", color=colour, ls=style, lw=1.5, label=sel)
+                bad = [i for i, f in enumerate(t["fault"]) if f]
+                ax.plot(
+                    [t["x_m"][i] for i in bad],
+                    [t[key][i] for i in bad],
+                    "x",
+                    color=colour,
+                    ms=9,
+                    mew=2,
+                    label=f"{sel} fault" if key == "abs_pitch_deg" and bad else None,
+                )
         ax.axvspan(w["x_start_m"], w["x_end_m"], color="0.92", zorder=0)
         ax.set_ylabel(label)
         ax.grid(alpha=0.3)
