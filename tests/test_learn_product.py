@@ -9,6 +9,8 @@ from typing import Any
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from jsonschema import Draft202012Validator
 from learn_chain import chain_set
 
@@ -19,6 +21,7 @@ from rstar_exec.learn.model import FitConfig, FittedModel, fit_model
 from rstar_exec.learn.product import _dump, _number, encode_model, load_model, payload_sha256
 from rstar_exec.learn.product_schema import model_schema
 from rstar_exec.learn.reward import load_reward_config
+from rstar_exec.yamlio import load_text
 
 D = load_dictionary()
 G = load_graph()
@@ -179,12 +182,17 @@ def test_a_missing_file_and_a_directory_are_refused(tmp_path: Path) -> None:
     assert "error[model-file]" in _refusal(tmp_path)
 
 
-@pytest.mark.parametrize("x", [1e-05, 1.5e20, -2.5e-300, 0.1, 123456.789, 1e16])
+@pytest.mark.parametrize("x", [1e-05, 1.5e20, -2.5e-300, 0.1, 123456.789, 1e16, 5e-324])
 def test_numbers_are_written_in_a_spelling_that_reads_back_exactly(x: float) -> None:
-    from rstar_exec.yamlio import load_text
-
     assert load_text(f'{{"x": {_number(x)}}}'.encode()).data["x"] == x
     assert float(_number(x)) == x
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.floats(allow_nan=False, allow_infinity=False))
+def test_every_finite_float_reads_back_bit_for_bit_through_both_doors(x: float) -> None:
+    text = f'{{"x": {_number(x)}}}'
+    assert load_text(text.encode()).data["x"] == x == json.loads(text)["x"]
 
 
 def test_the_selector_of_a_loaded_model_chooses_as_the_fitted_q(model_file: Path, fitted):
@@ -194,3 +202,23 @@ def test_the_selector_of_a_loaded_model_chooses_as_the_fitted_q(model_file: Path
     X = chain_set(seed=6, modes=tuple(D.modes)).S
     for i in range(0, 60, 6):
         assert sel.choose(X[i : i + 6], None) == int(np.argmax(fitted.q.q(X[i : i + 6]).mean(0)))
+
+
+def test_a_model_with_an_unseen_mode_round_trips_and_marks_it(tmp_path: Path) -> None:
+    ts = chain_set(modes=tuple(D.modes), pins=(D.sha256, G.sha256), try_others=False)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", UserWarning)
+        fitted = fit_model(ts)
+    path = tmp_path / "m.json"
+    path.write_bytes(encode_model(fitted, load_reward_config()))
+    loaded = load_model(path, D, G)
+    np.testing.assert_array_equal(loaded.q.q(ts.S), fitted.q.q(ts.S))
+    p = loaded.payload
+    assert [t.fitted for t in p.tables] == [True, True, False, False]  # the chain's 0 and 1
+    assert p.training.unseen_modes == ["SCULL", "WALK"]
+
+    def give_a_table(doc: dict[str, Any]) -> None:
+        doc["payload"]["tables"][2]["intercept"] = 1.5
+
+    _rewrite(path, give_a_table)
+    assert "error[model-consistency]: mode SCULL is not fitted but has a table" in (_refusal(path))
