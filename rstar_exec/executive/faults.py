@@ -54,6 +54,9 @@ def _number(x: object) -> float | None:
     return float(x) if _finite(x) else None  # type: ignore[arg-type]
 
 
+_PLANT_NAMED: tuple[FaultKind, ...] = ("tip-over", "stuck", "fall", "implausible-motion")
+
+
 def check_outcome(outcome: Any, primitive: str) -> Fault | None:
     """Check one plant outcome: a fault code, or a missing / non-finite / impossible value.
 
@@ -62,6 +65,15 @@ def check_outcome(outcome: Any, primitive: str) -> Fault | None:
         primitive: name of the primitive that produced it, for the record.
     """
     code = getattr(outcome, "fault", None)
+    if code in _PLANT_NAMED:
+        # a plant that judges terrain without an observation (the surrogate's capability
+        # table) names the physics fault itself: the same fault as PyBullet's senses give
+        kind: FaultKind = code
+        return Fault(
+            kind,
+            f"{primitive} reported '{code}' (the plant's capability table)",
+            {"code": str(code), "primitive": primitive},
+        )
     if code is not None:
         return Fault(
             "primitive-fault",

@@ -22,7 +22,8 @@ frozen :class:`Scenario`. Both the surrogate and the PyBullet plant read the sam
   (None: for the rest of the traverse), in the listed modes.
 - ``noise``: the plant's own measurement noise (odometry, power), seeded by the plant.
 - ``terrain``: optional shaped ground, scanner and IMU (:mod:`terrain_geometry`); the
-  surrogate ignores it.
+  surrogate judges its obstacles by the capability table and charges its climbs
+  (:mod:`rstar_exec.sim.capability`).
 """
 
 from __future__ import annotations

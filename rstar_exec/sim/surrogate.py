@@ -14,6 +14,13 @@ A mobility primitive of mode ``m`` at the robot's true position ``x`` (segment `
   multiplies by its ``progress(m)``; true distance ``d x progress``;
 - faults: the first listed fault reached, in this mode, with count left: ``locked-wheel``
   and ``joint-tracking`` make no progress; ``nan-odometry`` / ``nan-power`` report NaN;
+- shaped terrain (a ``terrain:`` section): each obstacle a mode fails on in the capability
+  table (:mod:`rstar_exec.sim.capability`) stops it where its front wheels meet the
+  obstacle (``stuck``: no progress once the gain falls below the stuck fraction of the
+  unit) or faults it there (``fall``, ``tip-over``, ...: the step's progress and that
+  fault), until the rear wheels are past; an obstacle it gets over is normal progress; the
+  rise of the mean ground height under the wheels over the step costs
+  ``weight x dz / climb_efficiency`` (descents nothing), the same rule as a segment's slope;
 - odometry: ``measured = true + sqrt((odometry_rel d)^2 + odometry_abs^2) z1``.
 
 A transition primitive takes its nominal energy and duration, moves nothing and changes
@@ -35,16 +42,24 @@ import numpy as np
 from rstar_exec.sim.draws import BlockDraws, Cursor, normal_pairs
 from rstar_exec.sim.plant import Outcome
 from rstar_exec.sim.scenario import MODES, Scenario
-from rstar_exec.sim.terrain import FAULT_CODES, TerrainTables, resolve
+from rstar_exec.sim.terrain import (
+    CAPABILITY_CODES,
+    FAULT_CODES,
+    STUCK_CODE,
+    TerrainTables,
+    resolve,
+)
 
 if TYPE_CHECKING:
     from rstar_exec.feasibility_graph import FeasibilityGraph
     from rstar_exec.feasibility_graph.model import Primitive
+    from rstar_exec.sim.capability import CapabilityTable
 
 _MODE_INDEX: dict[str, int] = {m: i for i, m in enumerate(MODES)}
 _NO_PROGRESS = (FAULT_CODES.index("locked-wheel"), FAULT_CODES.index("joint-tracking"))
 _NAN_ODOMETRY = FAULT_CODES.index("nan-odometry")
 _NAN_POWER = FAULT_CODES.index("nan-power")
+_REPORTED = (*_NO_PROGRESS, *CAPABILITY_CODES)  # codes an Outcome names as its fault
 
 
 class SurrogatePlant:
@@ -56,6 +71,7 @@ class SurrogatePlant:
         rng: the plant's own seeded generator (odometry and power noise).
         posture: the starting posture (None: the graph's safe posture).
         position_m: the starting true position along the heading.
+        capability: the capability table for terrain (None: the shipped one).
     """
 
     def __init__(
@@ -66,8 +82,9 @@ class SurrogatePlant:
         *,
         posture: str | None = None,
         position_m: float = 0.0,
+        capability: CapabilityTable | None = None,
     ) -> None:
-        tb = resolve(scenario, graph)
+        tb = resolve(scenario, graph, capability)
         self._tables = tb
         self._rng = rng
         self.posture: str = graph.safe_posture if posture is None else posture
@@ -99,6 +116,10 @@ class SurrogatePlant:
         )
         self._armed = [math.nan] * len(self._pulls)
         self._fault_left = [int(c) for c in tb.fault_count]
+        self._obstacles = list(
+            zip(tb.obs_contact.tolist(), tb.obs_pass.tolist(), tb.obs_code.tolist(), strict=True)
+        )
+        self._shaped = tb.climb_x.size > 0
 
     @property
     def tables(self) -> TerrainTables:
@@ -183,6 +204,10 @@ class SurrogatePlant:
                 break
         if code in _NO_PROGRESS:
             true = 0.0
+        if code == 0:
+            true, code = self._meet(x, true, j)
+        if self._shaped:
+            energy += climb_energy(tb, x, true)
         sigma = math.sqrt((tb.odometry_rel * d_nom) ** 2 + tb.odometry_abs_m**2)
         measured = true + sigma * z1
         self.position_m = x + true
@@ -195,8 +220,28 @@ class SurrogatePlant:
             reported_energy,
             dur,
             self._telemetry(true, progress),
-            fault=FAULT_CODES[code] if code in _NO_PROGRESS else None,
+            fault=FAULT_CODES[code] if code in _REPORTED else None,
         )
+
+    def _meet(self, x: float, true: float, j: int) -> tuple[float, int]:
+        """Apply the capability table to the first obstacle this step reaches that stops it.
+
+        Stuck: the body stops where its front wheels meet the obstacle, and a step that
+        gains less than the stuck fraction of its unit is the ``stuck`` fault with no
+        progress. Any other outcome (a fall, a tip-over): the step's progress and that fault.
+        """
+        tb = self._tables
+        for contact, passed, codes in self._obstacles:
+            c = codes[j]
+            if c == 0 or x >= passed[j] or x + true <= contact[j]:
+                continue
+            if c != STUCK_CODE:
+                return true, c
+            gain = max(contact[j] - x, 0.0)
+            if gain < tb.stuck_fraction * self._unit_d[j]:
+                return 0.0, c
+            return gain, 0
+        return true, 0
 
     def _telemetry(self, true: float, progress: float) -> dict[str, float]:
         return {
@@ -230,6 +275,7 @@ class BatchSurrogate:
         rngs: one seeded generator per replica, or a :class:`BlockDraws` of normal
             pairs (shared with other consumers of the same worlds).
         block: normals drawn per replica at a time (with generators).
+        capability: the capability table for terrain (None: the shipped one).
     """
 
     def __init__(
@@ -239,8 +285,9 @@ class BatchSurrogate:
         rngs: Sequence[np.random.Generator] | BlockDraws,
         *,
         block: int = 64,
+        capability: CapabilityTable | None = None,
     ) -> None:
-        self.tables = resolve(scenario, graph)
+        self.tables = resolve(scenario, graph, capability)
         source = rngs if isinstance(rngs, BlockDraws) else BlockDraws(rngs, 2, normal_pairs, block)
         self.n = source.n
         self._draws = Cursor(source)
@@ -293,6 +340,19 @@ class BatchSurrogate:
             self._fault_left[:, f] -= hit & (self._fault_left[:, f] > 0)
             undecided &= ~hit
         true = np.where(np.isin(code, _NO_PROGRESS), 0.0, true)
+        undecided = active & (code == 0)
+        for k in range(tb.obs_code.shape[0]):
+            c = tb.obs_code[k, mode]
+            contact = tb.obs_contact[k, mode]
+            meet = undecided & (c != 0) & (x < tb.obs_pass[k, mode]) & (x + true > contact)
+            stuck = meet & (c == STUCK_CODE)
+            gain = np.maximum(contact - x, 0.0)
+            low = stuck & (gain < tb.stuck_fraction * tb.unit_distance_m[mode])
+            true = np.where(stuck, np.where(low, 0.0, gain), true)
+            code = np.where(low | (meet & (c != STUCK_CODE)), c, code)
+            undecided &= ~meet
+        if tb.climb_x.size:
+            energy = energy + climb_energy(tb, x, true)
         sigma = np.sqrt((tb.odometry_rel * d_nom) ** 2 + tb.odometry_abs_m**2)
         measured = true + sigma * z[:, 1]
         measured = np.where(code == _NAN_ODOMETRY, np.nan, measured)
@@ -305,5 +365,15 @@ class BatchSurrogate:
             energy_j=np.where(active, energy_rep, zero),
             duration_s=np.where(active, dur, zero),
             true_distance_m=np.where(active, true, zero),
-            fault=np.where(active & np.isin(code, _NO_PROGRESS), code, 0),
+            fault=np.where(active & np.isin(code, _REPORTED), code, 0),
         )
+
+
+def climb_energy(tb: TerrainTables, x, true):  # noqa: ANN001, ANN201 - float or array
+    """Return the climb energy of a step from ``x`` over ``true``: W dz / efficiency.
+
+    ``dz`` is the rise of the body-height proxy (mean ground height under the wheels)
+    over the step; a descent costs nothing (no regeneration), as a segment's slope.
+    """
+    dz = np.interp(x + true, tb.climb_x, tb.climb_z) - np.interp(x, tb.climb_x, tb.climb_z)
+    return np.maximum(dz, 0.0) * tb.climb_j_per_m

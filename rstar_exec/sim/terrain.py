@@ -8,7 +8,7 @@ per step they only add, multiply, divide and take square roots).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -17,6 +17,7 @@ from rstar_exec.sim.scenario import MODES, PatchSlip, PullSlip, Scenario, nomina
 
 if TYPE_CHECKING:
     from rstar_exec.feasibility_graph import FeasibilityGraph
+    from rstar_exec.sim.capability import CapabilityTable
 
 FAULT_CODES: tuple[str | None, ...] = (
     None,
@@ -24,8 +25,19 @@ FAULT_CODES: tuple[str | None, ...] = (
     "nan-odometry",
     "nan-power",
     "joint-tracking",
+    "stuck",
+    "tip-over",
+    "fall",
+    "implausible-motion",
 )
-"""Integer fault codes of the vectorised plant: index -> the ``Outcome.fault`` string."""
+"""Integer fault codes of the vectorised plant: index -> the ``Outcome.fault`` string.
+
+The last four are the capability table's outcomes of meeting an obstacle a mode cannot
+get over (:mod:`rstar_exec.sim.capability`), named as the executive names the PyBullet
+plant's physics faults."""
+
+CAPABILITY_CODES: tuple[int, ...] = (5, 6, 7, 8)
+STUCK_CODE = 5
 
 _FAULT_INDEX = {name: i for i, name in enumerate(FAULT_CODES) if name is not None}
 
@@ -57,14 +69,70 @@ class TerrainTables:
     odometry_rel: float
     odometry_abs_m: float
     energy_rel: float
+    # shaped terrain (empty without a terrain section): K obstacles the table fails on
+    obs_contact: np.ndarray = field(default_factory=lambda: np.zeros((0, len(MODES))))  # (K, M)
+    obs_pass: np.ndarray = field(default_factory=lambda: np.zeros((0, len(MODES))))  # (K, M)
+    obs_code: np.ndarray = field(
+        default_factory=lambda: np.zeros((0, len(MODES)), dtype=np.int64)
+    )  # (K, M) index into FAULT_CODES; 0: over
+    climb_x: np.ndarray = field(default_factory=lambda: np.zeros(0))  # (N,) body x
+    climb_z: np.ndarray = field(default_factory=lambda: np.zeros(0))  # (N,) body height proxy
+    climb_j_per_m: float = 0.0  # J per metre of rise: weight / climb efficiency
+    stuck_fraction: float = 0.1
 
     def segment_index(self, x: float) -> int:
         """Return the segment under ``x`` (before 0: the first) — same rule as the scenario."""
         return max(int(np.searchsorted(self.seg_start, x, side="right")) - 1, 0)
 
 
-def resolve(scenario: Scenario, graph: FeasibilityGraph) -> TerrainTables:
-    """Resolve a scenario's multipliers against the graph's nominal figures."""
+def _shape_tables(
+    scenario: Scenario, graph: FeasibilityGraph, table: CapabilityTable | None
+) -> dict:
+    """Return the obstacle and climb tables of a scenario's terrain (none: no terrain).
+
+    Only the obstacles some mode fails on are kept (an over is normal progress). Contact:
+    the body position where the stance's front wheels meet the near edge; pass: where the
+    rear wheels left the far edge (:class:`~rstar_exec.sim.capability.TraverseRule`).
+    """
+    from rstar_exec.sim import capability as cap
+
+    if scenario.terrain is None:
+        return {}
+    table = cap.load_default() if table is None else table
+    feet = [cap.footprint(graph, m) for m in MODES]
+    obs = cap.obstacles(scenario.terrain, feet[0].track_half_m)
+    rows = []
+    for o in obs:
+        codes = [table.verdict(m, o.axis, o.size) for m in MODES]
+        if any(c is not None for c in codes):
+            rows.append(
+                (
+                    [o.near_m - f.front_m for f in feet],
+                    [cap.TRAVERSE_RULE.goal_m(o.far_m, f) for f in feet],
+                    [0 if c is None else _FAULT_INDEX[c] for c in codes],
+                )
+            )
+    k, m = len(rows), len(MODES)
+    xs, zs = cap.body_height_profile(scenario.terrain, feet[0])
+    return {
+        "obs_contact": np.array([r[0] for r in rows], dtype=float).reshape(k, m),
+        "obs_pass": np.array([r[1] for r in rows], dtype=float).reshape(k, m),
+        "obs_code": np.array([r[2] for r in rows], dtype=np.int64).reshape(k, m),
+        "climb_x": xs,
+        "climb_z": zs,
+        "climb_j_per_m": scenario.robot.weight_n / scenario.robot.climb_efficiency,
+        "stuck_fraction": cap.TRAVERSE_RULE.stuck_fraction,
+    }
+
+
+def resolve(
+    scenario: Scenario, graph: FeasibilityGraph, capability: CapabilityTable | None = None
+) -> TerrainTables:
+    """Resolve a scenario's multipliers against the graph's nominal figures.
+
+    With a terrain section, its obstacles are judged by the capability table (None: the
+    shipped one) and its height profile gives the climb energy.
+    """
     nominal = [nominal_lower_bound(graph, m) for m in MODES]
     prims = [graph.mobility_primitive(m) for m in MODES]
     cost = np.array(
@@ -114,4 +182,5 @@ def resolve(scenario: Scenario, graph: FeasibilityGraph) -> TerrainTables:
         odometry_rel=scenario.noise.odometry_rel,
         odometry_abs_m=scenario.noise.odometry_abs_m,
         energy_rel=scenario.noise.energy_rel,
+        **_shape_tables(scenario, graph, capability),
     )

@@ -2,7 +2,7 @@
 scenario: test-ditch
 description: >-
   test set: a ditch 0.4 m wide and 0.2 m deep across the path.
-  The surrogate ignores the shape (its figures are the firm ground's); what each mode can do here is measured on PyBullet.
+  The surrogate judges the shape by the capability table measured on PyBullet (docs/terrain.md, "What each mode can do").
 length_m: 4.5
 surfaces:
   firm:

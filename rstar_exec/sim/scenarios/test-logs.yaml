@@ -2,7 +2,7 @@
 scenario: test-logs
 description: >-
   test set: three logs of different diameters and lengths, staggered across the path (nothing like the training pallets).
-  The surrogate ignores the shape (its figures are the firm ground's); what each mode can do here is measured on PyBullet.
+  The surrogate judges the shape by the capability table measured on PyBullet (docs/terrain.md, "What each mode can do").
 length_m: 4.5
 surfaces:
   firm:

@@ -2,7 +2,7 @@
 scenario: test-mound-side-slope
 description: >-
   test set: a 12-degree cross slope over 2 m with a smooth 0.25 m mound on its high side.
-  The surrogate ignores the shape (its figures are the firm ground's); what each mode can do here is measured on PyBullet.
+  The surrogate judges the shape by the capability table measured on PyBullet (docs/terrain.md, "What each mode can do").
 length_m: 4.5
 surfaces:
   firm:

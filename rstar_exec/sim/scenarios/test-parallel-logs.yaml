@@ -2,7 +2,7 @@
 scenario: test-parallel-logs
 description: >-
   test set: two parallel 0.25 m logs one robot-length apart (wheelbase 0.926 m + a wheel diameter = 1.17 m), seed 000's untraversable obstacle 5.
-  The surrogate ignores the shape (its figures are the firm ground's); what each mode can do here is measured on PyBullet.
+  The surrogate judges the shape by the capability table measured on PyBullet (docs/terrain.md, "What each mode can do").
 length_m: 4.5
 surfaces:
   firm:

@@ -2,7 +2,7 @@
 scenario: test-rock-field
 description: >-
   test set: a seeded rock field, 6 rocks per square metre of 5-25 cm, over 3 m.
-  The surrogate ignores the shape (its figures are the firm ground's); what each mode can do here is measured on PyBullet.
+  The surrogate judges the shape by the capability table measured on PyBullet (docs/terrain.md, "What each mode can do").
 length_m: 4.5
 surfaces:
   firm:

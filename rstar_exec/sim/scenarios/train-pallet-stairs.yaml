@@ -2,7 +2,7 @@
 scenario: train-pallet-stairs
 description: >-
   training (seed 000 spirit): three layers of EUR pallets (0.144 m each) laid across the whole track, stepping up every 0.8 m to 0.432 m.
-  The surrogate ignores the shape (its figures are the firm ground's); what each mode can do here is measured on PyBullet.
+  The surrogate judges the shape by the capability table measured on PyBullet (docs/terrain.md, "What each mode can do").
 length_m: 4.5
 surfaces:
   firm:

@@ -2,7 +2,7 @@
 scenario: train-pallet
 description: >-
   training (seed 000 spirit): one EUR pallet (1.2 x 0.8 x 0.144 m) under the left wheel track, so the left wheels climb it and the body rolls.
-  The surrogate ignores the shape (its figures are the firm ground's); what each mode can do here is measured on PyBullet.
+  The surrogate judges the shape by the capability table measured on PyBullet (docs/terrain.md, "What each mode can do").
 length_m: 4.5
 surfaces:
   firm:

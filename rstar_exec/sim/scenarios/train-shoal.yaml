@@ -2,7 +2,7 @@
 scenario: train-shoal
 description: >-
   training (seed 000 spirit): a concrete shoal, a 0.10 m slab with 10-degree ramps up and down, across the whole width.
-  The surrogate ignores the shape (its figures are the firm ground's); what each mode can do here is measured on PyBullet.
+  The surrogate judges the shape by the capability table measured on PyBullet (docs/terrain.md, "What each mode can do").
 length_m: 4.5
 surfaces:
   firm:
