@@ -27,6 +27,7 @@ between its capability markers. Both need every cell measured.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import hashlib
 import json
 import sys
@@ -67,6 +68,7 @@ SIZES: dict[str, tuple[float, ...]] = {
     "rubble": (3.0, 6.0),
     "track-box": (0.144, 0.25),
 }
+UNIT_M = {"DRIVE": 0.1, "INCHWORM": 0.2, "SCULL": 0.2, "WALK": 0.1}  # checked in main
 FINGERPRINTED = (
     "rstar_exec/sim/pybullet",
     "rstar_exec/feasibility_graph/data/robosimian.yaml",
@@ -81,7 +83,10 @@ def fingerprint() -> str:
         for f in sorted(p.glob("*.py")) if p.is_dir() else [p]:
             h.update(f.read_bytes())
     # the rules the cells were judged by: the spatial rule and the executive's limits
-    h.update(repr((TRAVERSE_RULE, AT_M, PhysicsLimits(), MOTION_LIMITS)).encode())
+    # (not the step budget: it only cuts a deterministic run short, so a cell that did not
+    # run out of steps stands under any budget; one that did is rerun: _stands)
+    rule = dataclasses.replace(TRAVERSE_RULE, budget_factor=1.6)
+    h.update(repr((rule, AT_M, PhysicsLimits(), MOTION_LIMITS)).encode())
     return h.hexdigest()[:16]
 
 
@@ -178,7 +183,12 @@ def shipped_obstacle_scenarios() -> list[str]:
 def plan() -> list[tuple[str, str, float | str]]:
     """Return every cell (mode, axis or 'shipped', size or scenario), fastest modes first."""
     cells: list[tuple[str, str, float | str]] = []
-    sweep = {m: [(m, axis, s) for axis in AXES for s in SIZES[axis]] for m in MODES}
+    # smallest sizes of every axis first, so a sweep cut short still covers each axis
+    depth = max(len(v) for v in SIZES.values())
+    sweep = {
+        m: [(m, a, SIZES[a][i]) for i in range(depth) for a in AXES if i < len(SIZES[a])]
+        for m in MODES
+    }
     shipped = {m: [(m, "shipped", n) for n in shipped_obstacle_scenarios()] for m in MODES}
     # the slow limb modes' table cells before their long shipped traverses
     for part in (
@@ -202,7 +212,21 @@ def load_cache(fp: str) -> dict:
         return {}
     data = json.loads(CACHE.read_text(encoding="utf-8"))
     cells = data.get("cells", {})
-    return {k: v for k, v in cells.items() if v.get("fingerprint") == fp and _same_obstacle(k, v)}
+    return {
+        k: v
+        for k, v in cells.items()
+        if v.get("fingerprint") == fp and _same_obstacle(k, v) and _stands(k, v)
+    }
+
+
+def _stands(k: str, rec: dict) -> bool:
+    """Whether a cell holds under today's step budget (it did not run out of a smaller one)."""
+    factor = rec.get("budget_factor", 1.6)
+    if factor >= TRAVERSE_RULE.budget_factor or rec["code"] != "stuck":
+        return True
+    unit = UNIT_M[k.split("|")[0]]
+    old = dataclasses.replace(TRAVERSE_RULE, budget_factor=factor)
+    return rec["steps"] < old.budget(rec["goal_m"], unit)
 
 
 def _same_obstacle(k: str, rec: dict) -> bool:
@@ -233,6 +257,7 @@ def measure(graph, fp: str, max_seconds: float) -> bool:
             )
             rec = run_cell(graph, mode, path)
             rec["fingerprint"] = fp
+            rec["budget_factor"] = TRAVERSE_RULE.budget_factor
             rec["feature"] = None if axis == "shipped" else feature(axis, float(size))
             cache[k] = rec
             save_cache(cache)
@@ -402,6 +427,8 @@ def main(argv: list[str] | None = None) -> int:
     )
     args = ap.parse_args(argv)
     graph = load_graph()
+    if UNIT_M != {m: graph.mobility_primitive(m).distance_m for m in MODES}:
+        raise SystemExit("UNIT_M no longer the graph's unit distances: update it")
     fp = fingerprint()
     measure(graph, fp, args.max_seconds)
     cache = load_cache(fp)

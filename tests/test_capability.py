@@ -76,6 +76,7 @@ def test_verdict_golden_cases():
     assert fig.verdict(0.9) == "fall"  # beyond the range: the largest failure
     assert AxisFigure(cells=(Cell(size=0.1, outcome="over"),)).verdict(0.2) == "stuck"
     assert AxisFigure(cells=(Cell(size=0.1, outcome="tip-over"),)).verdict(0.01) == "tip-over"
+    assert AxisFigure(cells=()).verdict(5.0) is None  # not measured: no capability figure
 
 
 def test_the_spatial_rule():
@@ -83,7 +84,7 @@ def test_the_spatial_rule():
     assert foot.rear_m == pytest.approx(0.558, abs=1e-3)
     assert foot.front_m == pytest.approx(0.678, abs=1e-3)
     assert TRAVERSE_RULE.goal_m(2.0, foot) == pytest.approx(2.0 + 0.558 + 0.05, abs=1e-3)
-    assert TRAVERSE_RULE.budget(1.0, 0.1) == 16 + 3
+    assert TRAVERSE_RULE.budget(1.0, 0.1) == 30 + 3
     assert TRAVERSE_RULE.stalled([0.1, 0.01, 0.005, 0.01], 0.1)
     assert not TRAVERSE_RULE.stalled([0.01, 0.01], 0.1)  # window not full
     assert not TRAVERSE_RULE.stalled([0.01, 0.01, 0.02], 0.1)
@@ -123,7 +124,9 @@ def test_the_shipped_table_loads():
     table = load_capability()
     for m in MODES:
         for a in AXES:
-            assert table.figure(m, a).cells
+            cells = table.figure(m, a).cells
+            assert [c.size for c in cells] == sorted(c.size for c in cells)
+    assert table.figure("DRIVE", "step-up").cells  # the drive's row is measured
 
 
 @pytest.mark.parametrize(

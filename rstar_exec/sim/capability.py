@@ -84,7 +84,9 @@ class Cell(_Strict):
 class AxisFigure(_Strict):
     """What one mode did along one axis at each measured size (ascending sizes)."""
 
-    cells: tuple[Cell, ...] = Field(min_length=1, max_length=50, strict=False)
+    cells: tuple[Cell, ...] = Field(max_length=50, strict=False)
+    """Empty: not measured yet (a partial sweep); the surrogate then lets the mode over,
+    as it did before it read terrain, and the docs table says "(not run)"."""
 
     @property
     def max_over(self) -> float | None:
@@ -101,8 +103,11 @@ class AxisFigure(_Strict):
 
         Over up to :attr:`max_over`; above it, the outcome of the smallest failing cell at
         or above ``size`` (the next measured failure), else of the largest failing cell,
-        else (every size was over: beyond the measured range) ``stuck``.
+        else (every size was over: beyond the measured range) ``stuck``. Not measured
+        (no cells): over.
         """
+        if not self.cells:
+            return None
         top = self.max_over
         if top is not None and size <= top + 1e-9:
             return None
@@ -206,13 +211,14 @@ class TraverseRule:
         stuck_fraction: of the unit distance per step, averaged over the window (the
             physics ``stuck`` rule's fraction, applied to a window).
         budget_factor: the step budget is this times the nominal steps to the goal, plus
-            ``stuck_steps``.
+            ``stuck_steps`` (generous: a mode that keeps moving, however slowly, is not
+            stuck until it has spent three times its nominal time).
     """
 
     margin_m: float = 0.05
     stuck_steps: int = 3
     stuck_fraction: float = 0.1
-    budget_factor: float = 1.6
+    budget_factor: float = 3.0
 
     def goal_m(self, far_m: float, foot: Footprint) -> float:
         """Return the body position that counts as over an obstacle ending at ``far_m``."""
