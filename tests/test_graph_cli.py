@@ -34,7 +34,7 @@ def test_path_in_a_real_subprocess():
     lines = done.stdout.splitlines()
     assert lines[0] == "DRIVE_STANCE -> WALK_STANCE by energy: 2 primitives"
     assert "DRIVE_TO_HIGH" in lines[1] and "HIGH_TO_WALK" in lines[2]
-    assert lines[3].split() == ["total", "1479.000", "J", "11.000", "s"]
+    assert lines[3].split() == ["total", "2544.000", "J", "11.000", "s"]
     done = subprocess.run(
         [rstar, "graph", "path", "NOPE", "WALK_STANCE"],
         capture_output=True,
@@ -58,7 +58,7 @@ def test_path_json_and_duration(capsys):
         "DRIVE_TO_CROUCH",
         "STOW",
     ]
-    assert body["duration_s"] == 28.0 and body["energy_j"] == 3246.0 and body["by"] == "duration"
+    assert body["duration_s"] == 28.0 and body["energy_j"] == 3238.0 and body["by"] == "duration"
 
 
 def test_path_accepts_mode_names(capsys):

@@ -7,8 +7,10 @@ from rstar_exec.feasibility_graph import N_JOINTS, check_graph_file, load_graph,
 
 MODES = ("DRIVE", "INCHWORM", "SCULL", "WALK")
 # C-bar as measured on the PyBullet robot (benchmarks/calibrate_pybullet.py --write)
-NOMINAL = {"DRIVE": 29.6, "INCHWORM": 2640.0, "SCULL": 1150.0, "WALK": 9230.0}
-HOME = (0.262, 1.571, -0.524, -1.571, 1.571, -0.524, 1.571)
+NOMINAL = {"DRIVE": 30.8, "INCHWORM": 2640.0, "SCULL": 1150.0, "WALK": 9230.0}
+HOME = (0.262, 1.571, -0.524, -1.571, 1.571, -0.524, 1.571)  # RoboSimian's home table
+# the drive stance: our joint values that put the wheels on RoboSimian's home footprint
+DRIVE = (-0.261, 1.502, -0.783, -1.324, 1.422, -0.792, 1.327)
 INCHWORM = (0.195, 1.739, -0.924, -0.442, 0.912, -1.467, 2.858)
 # the recorded crouch with j7 (the wrist's steering roll) turned so the wheels point
 # straight ahead, as the scull rolls them (recorded j7: 1.884 front, 1.871 rear)
@@ -71,7 +73,7 @@ def test_joint_symmetry(graph, name):
 
 
 def test_reference_joint_values(graph):
-    assert limbs(graph.postures["DRIVE_STANCE"].joints)[0][:7] == HOME
+    assert limbs(graph.postures["DRIVE_STANCE"].joints)[0][:7] == DRIVE
     assert limbs(graph.postures["INCHWORM_STANCE"].joints)[0][:7] == INCHWORM
     fr, _, rl, _ = limbs(graph.postures["SCULL_STANCE"].joints)
     assert fr[:7] == SCULL_FRONT
@@ -108,16 +110,16 @@ def test_walk_only_through_high_stance(graph):
 
 
 def test_hand_computed_paths(graph):
-    # DRIVE_TO_HIGH (1170 J, 6 s) + HIGH_TO_WALK (309 J, 5 s)
+    # DRIVE_TO_HIGH (2260 J, 6 s) + HIGH_TO_WALK (284 J, 5 s)
     p = graph.shortest_path("DRIVE_STANCE", "WALK_STANCE")
     assert p.names == ("DRIVE_TO_HIGH", "HIGH_TO_WALK")
-    assert (p.energy_j, p.duration_s, p.distance_m) == (1479.0, 11.0, 0.0)
+    assert (p.energy_j, p.duration_s, p.distance_m) == (2544.0, 11.0, 0.0)
     assert p.postures == ("DRIVE_STANCE", "HIGH_STANCE", "WALK_STANCE")
-    # STOWED -> SCULL: via CROUCH directly (1260 + 463 J) beats via DRIVE (1260 + 1710 + 827)
+    # STOWED -> SCULL: via CROUCH directly (1240 + 434 J) beats via DRIVE (1240 + 694 + 434)
     assert graph.path_to_mode("STOWED", "SCULL").names == ("UNSTOW", "CROUCH_TO_SCULL")
-    # DRIVE -> STOWED: 828 + 1410 = 2238 J via CROUCH (via SCULL: 827 + 309 + 1410)
+    # DRIVE -> STOWED: 525 + 1380 = 1905 J via CROUCH (via SCULL: 434 + 300 + 1380)
     back = graph.shortest_path("DRIVE_STANCE", "STOWED")
-    assert back.names == ("DRIVE_TO_CROUCH", "STOW") and back.energy_j == 2238.0
+    assert back.names == ("DRIVE_TO_CROUCH", "STOW") and back.energy_j == 1905.0
     # by duration, SCULL -> DRIVE direct 3.9 s beats SCULL_TO_CROUCH + CROUCH_TO_DRIVE 8 s
     assert graph.shortest_path("SCULL_STANCE", "DRIVE_STANCE", "duration").names == (
         "SCULL_TO_DRIVE",

@@ -93,7 +93,7 @@ def test_summary_figures_are_rounded_and_counts_explained(tmp_path: Path) -> Non
     long = re.findall(r"-?\d+\.\d{4,}", text)
     assert not long, long[:5]
     s = json.loads(text)
-    assert s["distance_m"] == 3.0 and s["energy_j"] == 17305.3
+    assert s["distance_m"] == 3.0 and s["energy_j"] == 16746.4
     # Manual commands change mode 4 times (DRIVE, INCHWORM, SCULL, WALK, DRIVE); R* never.
     assert s["rstar_switches"] == 0 and s["commanded_mode_changes"] == 4
     assert set(s["counting"]) >= {"odometer_m", "rstar_switches", "commanded_mode_changes"}
@@ -155,7 +155,7 @@ def test_report_page_is_self_contained_and_readable(tmp_path: Path) -> None:
     assert page.count("src='data:image/png;base64,") == 1  # the plot, inline
     assert not re.search(r"(src|href)=['\"]?(https?:|//)", page)  # nothing fetched
     assert "<script" not in page and "<link" not in page
-    assert "17,305.3 J" in page  # thousands separators and units
+    assert "16,746.4 J" in page  # thousands separators and units
     assert "0: the sequence completed" in page
     for mode in ("DRIVE", "INCHWORM", "SCULL", "WALK", "posture transitions"):
         assert f"<td>{mode}</td>" in page

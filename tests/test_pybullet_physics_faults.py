@@ -77,7 +77,7 @@ def test_stuck_against_a_wall(tmp_path: Path) -> None:
             "{kind: box, at_m: 1.3, length_m: 1.0, width_m: 3.0, height_m: 0.3}",
         )
     )
-    pl = placed(sc, 0.65)  # front wheels a few cm from the wall
+    pl = placed(sc, 0.745)  # front wheels (0.463 m ahead of the body) a few cm from the wall
     out = pl.execute(DRIVE)
     out = pl.execute(DRIVE)
     fault = check_physics(out, DRIVE)

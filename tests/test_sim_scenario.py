@@ -41,7 +41,7 @@ def test_firm_ground_costs_equal_the_graph_lower_bounds() -> None:
         for j, mode in enumerate(MODES):
             assert tables.cost_j_per_m[seg, j] == GRAPH.lower_bounds()[mode]
             assert sc.mode_cost_j_per_m(GRAPH, mode, 0.0) == nominal_lower_bound(GRAPH, mode)
-    assert [GRAPH.lower_bounds()[m] for m in MODES] == [29.6, 2640.0, 1150.0, 9230.0]
+    assert [GRAPH.lower_bounds()[m] for m in MODES] == [30.8, 2640.0, 1150.0, 9230.0]
 
 
 def test_mixed_terrain_lookups_by_hand() -> None:
@@ -57,8 +57,8 @@ def test_mixed_terrain_lookups_by_hand() -> None:
         "firm",
     ]
     assert sc.surface_at(2.5).friction == 0.1
-    # regolith: driving 150 x 29.6 = 4440 J/m is dearer than inch-worming 1.2 x 2640 = 3168 J/m
-    assert sc.mode_cost_j_per_m(GRAPH, "DRIVE", 4.0) == pytest.approx(4440.0)
+    # regolith: driving 150 x 30.8 = 4620 J/m is dearer than inch-worming 1.2 x 2640 = 3168 J/m
+    assert sc.mode_cost_j_per_m(GRAPH, "DRIVE", 4.0) == pytest.approx(4620.0)
     assert sc.mode_cost_j_per_m(GRAPH, "INCHWORM", 4.0) == pytest.approx(3168.0)
     # 2 degree climb: 1215 N x sin(2 deg) / 0.5 = 84.8 J/m on top of every mode
     assert sc.climb_cost_j_per_m(2.0) == pytest.approx(84.80, abs=0.01)

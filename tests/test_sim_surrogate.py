@@ -32,9 +32,9 @@ def _plant(scenario=FLAT, mode: str = "DRIVE", seed: int = 0) -> SurrogatePlant:
 def test_drive_step_on_flat_is_the_graph_primitive() -> None:
     p = _plant()
     out = p.execute(GRAPH.mobility_primitive("DRIVE"))
-    assert (out.distance_m, out.duration_s, out.fault) == (0.1, 2.083, None)
-    assert out.energy_j == pytest.approx(2.96, rel=1e-15)  # 29.6 J/m x 0.1 m
-    assert p.position_m == 0.1 and p.time_s == 2.083 and p.posture == "DRIVE_STANCE"
+    assert (out.distance_m, out.duration_s, out.fault) == (0.1, 2.084, None)
+    assert out.energy_j == pytest.approx(3.08, rel=1e-15)  # 30.8 J/m x 0.1 m
+    assert p.position_m == 0.1 and p.time_s == 2.084 and p.posture == "DRIVE_STANCE"
     assert isinstance(p, Plant)
 
 
@@ -71,13 +71,13 @@ def test_a_pull_drags_driving_back_over_the_overlapping_time(tmp_path: Path) -> 
     drive = GRAPH.mobility_primitive("DRIVE")
     first = p.execute(drive)  # starts at x = 0 < 0.05: no pull yet
     assert first.distance_m == 0.1
-    second = p.execute(drive)  # armed at t = 2.083, lasts 3 s: whole step pulled
+    second = p.execute(drive)  # armed at t = 2.084, lasts 3 s: whole step pulled
     assert second.distance_m == pytest.approx(0.1 * -0.6)
-    third = p.execute(drive)  # [4.166, 6.249] overlaps the pull until 5.083
-    f = (5.083 - 4.166) / 2.083
+    third = p.execute(drive)  # [4.168, 6.252] overlaps the pull until 5.084
+    f = (5.084 - 4.168) / 2.084
     assert third.distance_m == pytest.approx(0.1 * (1 + f * (-0.6 - 1)))
     # no energy_factor stated: power stays nominal, the slip shows only in the distance
-    assert all(o.energy_j == pytest.approx(2.96) for o in (first, second, third))
+    assert all(o.energy_j == pytest.approx(3.08) for o in (first, second, third))
 
 
 def test_a_pull_with_an_energy_factor_raises_the_energy_over_the_overlapping_time(
@@ -96,13 +96,13 @@ def test_a_pull_with_an_energy_factor_raises_the_energy_over_the_overlapping_tim
     p = _plant(load_scenario(path))
     drive = GRAPH.mobility_primitive("DRIVE")
     first, second, third = (p.execute(drive) for _ in range(3))
-    assert first.energy_j == pytest.approx(2.96)  # not pulled yet
-    assert second.energy_j == pytest.approx(2.96 * 16.5)  # the whole step pulled
-    f = (5.083 - 4.166) / 2.083
-    assert third.energy_j == pytest.approx(2.96 * (1 + f * (16.5 - 1)))
+    assert first.energy_j == pytest.approx(3.08)  # not pulled yet
+    assert second.energy_j == pytest.approx(3.08 * 16.5)  # the whole step pulled
+    f = (5.084 - 4.168) / 2.084
+    assert third.energy_j == pytest.approx(3.08 * (1 + f * (16.5 - 1)))
     assert second.distance_m == pytest.approx(0.1 * -0.6)  # progress as without it
     # R* sees C = E / max(xi, xi_min): a pulled drive step at 16.5 x its energy, dragged back
-    assert second.energy_j / 0.005 == pytest.approx(9768.0)
+    assert second.energy_j / 0.005 == pytest.approx(10164.0)
 
 
 def test_inchworming_keeps_progressing_under_the_same_pull(tmp_path: Path) -> None:
@@ -123,7 +123,7 @@ def test_faults_from_the_scenario() -> None:
     locked = [i for i, o in enumerate(outs) if o.fault == "locked-wheel"]
     # ten 0.1 m steps sum to 0.9999999999999999 m in floats: the 12th step is the first at >= 1 m
     assert locked == [11]
-    assert outs[-1].distance_m == 0.0 and outs[-1].energy_j == pytest.approx(2.96)
+    assert outs[-1].distance_m == 0.0 and outs[-1].energy_j == pytest.approx(3.08)
     stuck_at = p.position_m
     assert p.execute(drive).fault == "locked-wheel" and p.position_m == stuck_at
 

@@ -225,8 +225,8 @@ def _budget_scenario(tmp: Path, cost: float, speed: float) -> Path:
 @pytest.mark.parametrize(
     ("budgets", "cost", "speed", "kind"),
     [
-        # estimate 3,059 J (nominal) < 3,200 J < 2,970 J of transitions + 3 m x 4 x 29.6 J/m
-        ("budgets: {energy_j: 3200.0}\n", 4.0, 1.0, "energy-budget"),
+        # estimate 2,026 J (nominal) < 2,200 J < 1,934 J of transitions + 3 m x 4 x 30.8 J/m
+        ("budgets: {energy_j: 2200.0}\n", 4.0, 1.0, "energy-budget"),
         ("budgets: {duration_s: 110.0}\n", 1.0, 0.5, "time-budget"),
     ],
 )
@@ -263,7 +263,7 @@ def test_learned_bounds_persist_and_foreign_state_is_refused(tmp_path: Path) -> 
     )
     assert r1.returncode == 0, r1.stderr
     learned = json.loads(state.read_text())["payload"]["lower_bounds"]
-    assert learned["DRIVE"] < 29.6  # eq. 19 lowered it
+    assert learned["DRIVE"] < 30.8  # eq. 19 lowered it
     r2 = uplink(SEQ / "sol-0001-drive.yaml", "--state", state, "--out", tmp_path / "b", "--no-plot")
     assert r2.returncode == 0
     first = json.loads((tmp_path / "b" / "events.jsonl").read_text().splitlines()[0])
@@ -285,7 +285,7 @@ def test_learned_bounds_persist_and_foreign_state_is_refused(tmp_path: Path) -> 
     events = read_events(tmp_path / "c" / "events.jsonl")
     assert events[0]["event"] == "STATE_REFUSED"
     assert events[0]["args"]["code"] == "foreign-dictionary"
-    assert events[1]["args"]["lower_bounds"]["DRIVE"] == 29.6  # cold start
+    assert events[1]["args"]["lower_bounds"]["DRIVE"] == 30.8  # cold start
     assert (tmp_path / "state.json.refused").read_bytes() == foreign
 
 

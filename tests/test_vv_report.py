@@ -71,7 +71,7 @@ def test_every_bound_says_what_it_compares_with_units(report: dict) -> None:
     by_name = {b["name"]: b for b in report["bounds"]}
     env = by_name["rstar-inside-envelope"]
     assert env["worst_unit"] == "J" and env["worst_is"] == "largest excess beyond the envelope"
-    assert "29.6 J/m x d - 150 J" in env["explanation"]
+    assert "30.8 J/m x d - 150 J" in env["explanation"]
     assert "2,640 J/m x d + 150 J" in env["explanation"]
     done = by_name["rstar-completes"]
     assert done["worst_unit"] is None and all(c["worst"] is None for c in done["cells"])
@@ -210,4 +210,4 @@ def test_a_one_level_envelope_is_named_once_on_the_page(report: dict) -> None:
     one = dict(report, envelope={"c_lo_j_per_m": 29.6, "c_hi_j_per_m": 29.6})
     page = render_html(one, {})
     assert "cost level, 29.6 J/m" in page and "29.6 J/m to 29.6 J/m" not in page
-    assert "from 29.6 J/m (cheapest reference mode) to 2,640 J/m" in render_html(report, {})
+    assert "from 30.8 J/m (cheapest reference mode) to 2,640 J/m" in render_html(report, {})

@@ -94,13 +94,13 @@ def test_r_star_without_noise_follows_its_reference_exactly() -> None:
     m = traverse_batch(
         SMOKE.campaign, SMOKE.scenario, GRAPH, entry, NoiseLevel(name="none"), range(5)
     ).metrics
-    # only the reference's own 9 transitions (5 to inch-worm at 1620 J, 4 back at 1740 J),
-    # the rest at the graph's cost levels: 29.6 J/m driving, 2640 J/m inch-worming, nothing else
+    # only the reference's own 9 transitions (5 to inch-worm at 2190 J, 4 back at 1620 J),
+    # the rest at the graph's cost levels: 30.8 J/m driving, 2640 J/m inch-worming, nothing else
     assert m.final_energy_j - m.mobility_energy_j == pytest.approx(
-        np.full(5, 5 * 1620.0 + 4 * 1740.0)
+        np.full(5, 5 * 2190.0 + 4 * 1620.0)
     )
     drive, inch = m.mode_distance_m[:, 0], m.mode_distance_m[:, 1]
-    assert m.mobility_energy_j == pytest.approx(29.6 * drive + 2640 * inch)
+    assert m.mobility_energy_j == pytest.approx(30.8 * drive + 2640 * inch)
     assert (m.mode_distance_m[:, 2:] == 0).all() and (m.switches == 0).all()
     assert inch == pytest.approx(np.full(5, 5 * 0.6))  # each 0.5 m leg: three 0.2 m steps
     assert ((drive > 3.5 - 1e-9) & (drive < 3.5 + 5 * 0.1)).all()

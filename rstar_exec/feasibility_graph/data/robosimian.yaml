@@ -8,7 +8,7 @@
 # when; re-run `python benchmarks/calibrate_pybullet.py --write` after a gait change); the
 # durations are the gaits' commanded times. A mobility primitive's energy_j is
 # lower_bound_j_per_m x distance_m (its unit distance).
-# calibrated: figures measured on the PyBullet plant by benchmarks/calibrate_pybullet.py on 2026-12-13 (flat, dt 0.002 s)
+# calibrated: figures measured on the PyBullet plant by benchmarks/calibrate_pybullet.py on 2026-12-15 15:30 UTC (flat, dt 0.002 s)
 graph: robosimian
 version: 1
 description: RoboSimian postures, unit mobility steps in four modes, and the posture transitions between them.
@@ -31,12 +31,12 @@ postures:
       -0.147, -1.856, 1.090, 1.496, -1.284, 1.134, -1.728, 0.000]  # FL
   - name: DRIVE_STANCE
     mode: DRIVE
-    description: "Home stance: wheel bottoms 0.831 m below the torso origin, track 1.486 m, wheelbase 0.926 m."
+    description: "Drive stance: RoboSimian's home footprint (wheel bottoms 0.831 m below the torso origin, track 1.486 m, wheelbase 0.926 m), our joint values."
     joints: [
-      0.262, 1.571, -0.524, -1.571, 1.571, -0.524, 1.571, 0.000,  # FR
-      -0.262, -1.571, 0.524, 1.571, -1.571, 0.524, -1.571, 0.000,  # RR
-      0.262, 1.571, -0.524, -1.571, 1.571, -0.524, 1.571, 0.000,  # RL
-      -0.262, -1.571, 0.524, 1.571, -1.571, 0.524, -1.571, 0.000]  # FL
+      -0.261, 1.502, -0.783, -1.324, 1.422, -0.792, 1.327, 0.000,  # FR
+      0.261, -1.502, 0.783, 1.324, -1.422, 0.792, -1.327, 0.000,  # RR
+      -0.261, 1.502, -0.783, -1.324, 1.422, -0.792, 1.327, 0.000,  # RL
+      0.261, -1.502, 0.783, 1.324, -1.422, 0.792, -1.327, 0.000]  # FL
   - name: INCHWORM_STANCE
     mode: INCHWORM
     description: "Inch-worm extended posture: wheels at x = +-0.813 m, body 0.30 m lower, wheelbase 1.625 m."
@@ -75,9 +75,9 @@ primitives:
     from_posture: DRIVE_STANCE
     to_posture: DRIVE_STANCE
     distance_m: 0.1
-    duration_s: 2.083
-    energy_j: 2.96
-    lower_bound_j_per_m: 29.6
+    duration_s: 2.084
+    energy_j: 3.08
+    lower_bound_j_per_m: 30.8
     description: "Drive 0.1 m, limbs locked in the home stance, wheels at +-0.4 rad/s."
   - name: INCHWORM_STEP
     kind: mobility
@@ -114,96 +114,96 @@ primitives:
     from_posture: STOWED
     to_posture: CROUCH
     duration_s: 12.0
-    energy_j: 1260.0
+    energy_j: 1240.0
     description: "Unfold the limbs and lift the body off the sled."
   - name: STOW
     kind: transition
     from_posture: CROUCH
     to_posture: STOWED
     duration_s: 12.0
-    energy_j: 1410.0
+    energy_j: 1380.0
     description: "Lower the body onto the sled and fold the limbs."
   - name: CROUCH_TO_DRIVE
     kind: transition
     from_posture: CROUCH
     to_posture: DRIVE_STANCE
     duration_s: 5.0
-    energy_j: 1710.0
+    energy_j: 694.0
     description: "Rise from the crouch to the home stance."
   - name: DRIVE_TO_CROUCH
     kind: transition
     from_posture: DRIVE_STANCE
     to_posture: CROUCH
     duration_s: 5.0
-    energy_j: 828.0
+    energy_j: 525.0
     description: "Lower from the home stance to the crouch."
   - name: DRIVE_TO_INCHWORM
     kind: transition
     from_posture: DRIVE_STANCE
     to_posture: INCHWORM_STANCE
     duration_s: 8.0
-    energy_j: 1620.0
+    energy_j: 2190.0
     description: "Front limbs reach forward, rear limbs back (8.0 s from home)."
   - name: INCHWORM_TO_DRIVE
     kind: transition
     from_posture: INCHWORM_STANCE
     to_posture: DRIVE_STANCE
     duration_s: 8.0
-    energy_j: 1740.0
+    energy_j: 1620.0
     description: "Contract from the inch-worm extended posture to home."
   - name: DRIVE_TO_SCULL
     kind: transition
     from_posture: DRIVE_STANCE
     to_posture: SCULL_STANCE
     duration_s: 3.9
-    energy_j: 827.0
+    energy_j: 434.0
     description: "Crouch from home to the scull stance (3.9 s), wheels still."
   - name: SCULL_TO_DRIVE
     kind: transition
     from_posture: SCULL_STANCE
     to_posture: DRIVE_STANCE
     duration_s: 3.9
-    energy_j: 1480.0
+    energy_j: 841.0
     description: "Rise from the scull crouch to home."
   - name: CROUCH_TO_SCULL
     kind: transition
     from_posture: CROUCH
     to_posture: SCULL_STANCE
     duration_s: 3.0
-    energy_j: 463.0
+    energy_j: 434.0
     description: "Settle from the crouch into the scull stance."
   - name: SCULL_TO_CROUCH
     kind: transition
     from_posture: SCULL_STANCE
     to_posture: CROUCH
     duration_s: 3.0
-    energy_j: 309.0
+    energy_j: 300.0
     description: "Lift from the scull stance to the crouch."
   - name: DRIVE_TO_HIGH
     kind: transition
     from_posture: DRIVE_STANCE
     to_posture: HIGH_STANCE
     duration_s: 6.0
-    energy_j: 1170.0
+    energy_j: 2260.0
     description: "Raise the body above the home stance."
   - name: HIGH_TO_DRIVE
     kind: transition
     from_posture: HIGH_STANCE
     to_posture: DRIVE_STANCE
     duration_s: 6.0
-    energy_j: 690.0
+    energy_j: 1040.0
     description: "Lower the body back to the home stance."
   - name: HIGH_TO_WALK
     kind: transition
     from_posture: HIGH_STANCE
     to_posture: WALK_STANCE
     duration_s: 5.0
-    energy_j: 309.0
+    energy_j: 284.0
     description: "Place the feet for the crawl."
   - name: WALK_TO_HIGH
     kind: transition
     from_posture: WALK_STANCE
     to_posture: HIGH_STANCE
     duration_s: 5.0
-    energy_j: 318.0
+    energy_j: 293.0
     description: "Gather the feet from the crawl stance."

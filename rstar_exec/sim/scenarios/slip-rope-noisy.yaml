@@ -1,7 +1,7 @@
 # As slip-rope, with 2 % odometry and power noise on the surrogate.
 # Seed 002, section 5, "Slip Recovery Experiments": a drive on firm ground while an
 # operator pulls the robot back with a rope, in discrete events, in the middle of the run.
-# calibrated: pull progress/energy_factor measured on the PyBullet plant by benchmarks/calibrate_pybullet.py on 2026-12-13 (350 N)
+# calibrated: pull progress/energy_factor measured on the PyBullet plant by benchmarks/calibrate_pybullet.py on 2026-12-15 15:30 UTC (350 N)
 scenario: slip-rope-noisy
 description: >-
   A 3 m drive on firm ground with three backward rope pulls in the middle (seed 002, Fig. 5
@@ -29,20 +29,20 @@ slips:
     at_m: 0.9
     force_n: 350.0
     duration_s: 3.0
-    progress: {DRIVE: -0.333, INCHWORM: 0.545, SCULL: 0.159, WALK: -6.21}
-    energy_factor: {DRIVE: 16.5, INCHWORM: 2.2, SCULL: 3.86, WALK: 3.88}
+    progress: {DRIVE: -0.437, INCHWORM: 0.545, SCULL: 0.159, WALK: -6.21}
+    energy_factor: {DRIVE: 14.8, INCHWORM: 2.2, SCULL: 3.86, WALK: 3.88}
   - kind: pull
     at_m: 1.1
     force_n: 350.0
     duration_s: 3.0
-    progress: {DRIVE: -0.333, INCHWORM: 0.545, SCULL: 0.159, WALK: -6.21}
-    energy_factor: {DRIVE: 16.5, INCHWORM: 2.2, SCULL: 3.86, WALK: 3.88}
+    progress: {DRIVE: -0.437, INCHWORM: 0.545, SCULL: 0.159, WALK: -6.21}
+    energy_factor: {DRIVE: 14.8, INCHWORM: 2.2, SCULL: 3.86, WALK: 3.88}
   - kind: pull
     at_m: 1.3
     force_n: 350.0
     duration_s: 3.0
-    progress: {DRIVE: -0.333, INCHWORM: 0.545, SCULL: 0.159, WALK: -6.21}
-    energy_factor: {DRIVE: 16.5, INCHWORM: 2.2, SCULL: 3.86, WALK: 3.88}
+    progress: {DRIVE: -0.437, INCHWORM: 0.545, SCULL: 0.159, WALK: -6.21}
+    energy_factor: {DRIVE: 14.8, INCHWORM: 2.2, SCULL: 3.86, WALK: 3.88}
 noise:
   odometry_rel: 0.02
   odometry_abs_m: 0.0005
