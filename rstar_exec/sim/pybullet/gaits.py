@@ -87,6 +87,7 @@ class Motion:
     phases: tuple[Phase, ...]
     target: np.ndarray
     ki: np.ndarray | None = None  # integral gains for this motion (None: the defaults)
+    probes: tuple[tuple[int, int], ...] = ()  # (phase, leg) lowered until contact (walk)
 
     @property
     def duration_s(self) -> float:
@@ -358,27 +359,80 @@ def scull(q_crouch: np.ndarray, distance_m: float, duration_s: float) -> Motion:
     )
 
 
-@functools.lru_cache(maxsize=32)
+@dataclass(frozen=True)
+class Footing:
+    """The ground under one crawl stride, heights relative to the ground under the body now.
+
+    The plant fills it (the gait stays pure): ``now`` is where each wheel stands (felt:
+    the wheel contacts), ``next`` the perceived height at each next foothold (the DEM the
+    robot saw; NaN where no cell was seen) and ``felt`` the legs whose ``next`` was felt
+    by a wheel contact during this stride (the plant re-plans with it).
+    """
+
+    now: tuple[float, float, float, float]
+    next: tuple[float, float, float, float]
+    felt: tuple[bool, bool, bool, bool] = (False, False, False, False)
+    crouch_m: float = 0.2  # body lowered so the feet reach up and down (below)
+
+
+# The walking stance stands near full extension: a foot reaches from 0.05 m below its
+# stance height to 0.55 m above (measured by IK over the sway positions), so on uneven
+# ground the body walks ``crouch_m`` lower, which leaves 0.25 m down and 0.35 m up.
+# On uneven ground every set-down is guarded: the foot is lowered past the foothold it
+# expects and stops where its wheel touches (the plant watches), so a 10 cm DEM cell's
+# highest point (which may belong to a riser's edge) never leaves a foot hanging.
+WALK_GUARD_M = 0.08  # a seen foothold: lowered at most this far past its perceived height
+WALK_PROBE_DEPTH_M = 0.20  # an unseen one: sought down to this far below the current ground
+WALK_PROBE_LIFT_M = 0.25  # ... after a lift this high (its height is unknown while it swings)
+WALK_SETDOWN_WEIGHT = 2.0  # a guarded set-down takes twice a normal frame (slowly)
+WALK_ROUGH_IK_ITERATIONS = 8  # the IK's residual is ~0.1 mm after 5 (the flat gait's 80)
+FLAT_FOOTING = Footing((0.0,) * 4, (0.0,) * 4, crouch_m=0.0)
+
+
+@functools.lru_cache(maxsize=64)
 def _walk_keyframes(
-    q_key: tuple[float, ...], distance_m: float
-) -> tuple[tuple[np.ndarray, float], ...]:
-    """Return the crawl's keyframes (32-joint configuration, relative duration)."""
+    q_key: tuple[float, ...], distance_m: float, footing: Footing = FLAT_FOOTING
+) -> tuple[tuple[tuple[np.ndarray, float], ...], tuple[tuple[int, int], ...]]:
+    """Return the crawl's keyframes (configuration, relative duration) and its set-downs.
+
+    Each foot is set down at its foothold's height; the body keeps its stance height
+    (less ``crouch_m``) above the mean of the four footholds, updated with each sway, so
+    it follows them as the crawl climbs or descends, and sways in the horizontal plane as
+    on flat ground, which is where static stability is decided: the centre of mass's
+    projection stays inside the support triangle. On uneven ground (any footing but
+    ``FLAT_FOOTING``) the set-downs are guarded and listed as (frame index, leg).
+
+    Raises:
+        ValueError: a foothold out of the limbs' reach (a step too high or too deep).
+    """
+    rough = footing != FLAT_FOOTING
+    iterations = WALK_ROUGH_IK_ITERATIONS if rough else 80
     q_stance = np.array(q_key)
     feet = wheel_centres(q_stance)  # torso frame, body at the origin
     ground = feet[:, :2].copy()
     body = np.zeros(2)
     z = feet[:, 2].copy()
+    now = np.array(footing.now, float)
+    ahead = np.array(footing.next, float)
+    gz = now.copy()  # the height under each foot as the stride goes
+    body_z = 0.0
     frames: list[tuple[np.ndarray, float]] = []
+    guarded: list[tuple[int, int]] = []
     q = q_stance.copy()
+    last = [np.full(3, np.nan)] * 4  # each limb's previous target (rough: solved once)
     goal = [limb_pose(limb, q_stance[8 * i : 8 * i + 7])[1] for i, limb in enumerate(LIMBS)]
 
-    def pose(lift: int | None, weight: float) -> None:
+    def pose(lift: int | None, weight: float, lift_z: float = 0.0) -> None:
         nonlocal q
         out = q.copy()
         for i, limb in enumerate(LIMBS):
-            target = np.array([*(ground[i] - body), z[i] + (WALK_LIFT_M if i == lift else 0.0)])
+            dz = lift_z if i == lift else gz[i]
+            target = np.array([*(ground[i] - body), z[i] + dz - body_z])
+            if rough and np.array_equal(target, last[i]):
+                continue  # unchanged: the same solution (the flat gait re-solves, as always)
+            last[i] = target
             out[8 * i : 8 * i + 7] = limb_ik(
-                limb, target, q[8 * i : 8 * i + 7], orientation=goal[i]
+                limb, target, q[8 * i : 8 * i + 7], orientation=goal[i], iterations=iterations
             )
         q = out
         frames.append((out, weight))
@@ -386,25 +440,67 @@ def _walk_keyframes(
     for side, legs in ((1.0, (1, 0)), (-1.0, (2, 3))):  # right legs, then left legs
         # sway away from the side about to step, and over the footholds' mean in x
         body = np.array([ground[:, 0].mean(), side * WALK_SWAY_M])
+        body_z = float(gz.mean()) - footing.crouch_m
         pose(None, 2.0)
         for leg in legs:
-            pose(leg, 1.0)
+            seen = bool(np.isfinite(ahead[leg]))
+            if seen:
+                lift_z = max(gz[leg], ahead[leg]) + WALK_LIFT_M
+            else:
+                lift_z = gz[leg] + WALK_PROBE_LIFT_M
+            pose(leg, 1.0, lift_z)
             ground[leg, 0] += distance_m
-            pose(leg, 1.0)
-            pose(None, 1.0)
+            pose(leg, 1.0, lift_z)
+            if not rough or footing.felt[leg]:
+                gz[leg] = ahead[leg]
+            elif seen:
+                gz[leg] = ahead[leg] - WALK_GUARD_M
+            else:
+                gz[leg] = now[leg] - WALK_PROBE_DEPTH_M
+            if rough:
+                guarded.append((len(frames), leg))
+            pose(None, WALK_SETDOWN_WEIGHT if rough else 1.0)
     body = ground.mean(axis=0)
+    body_z = float(gz.mean()) - footing.crouch_m
     pose(None, 2.0)
-    return tuple(frames)
+    return tuple(frames), tuple(guarded)
 
 
-def walk(q_stance: np.ndarray, distance_m: float, duration_s: float) -> Motion:
-    """Return one crawl stride of ``distance_m`` (one limb lifted at a time)."""
-    frames = _walk_keyframes(tuple(q_stance.tolist()), distance_m)
+def walk(
+    q_stance: np.ndarray,
+    distance_m: float,
+    duration_s: float,
+    footing: Footing | None = None,
+    q_start: np.ndarray | None = None,
+) -> Motion:
+    """Return one crawl stride of ``distance_m`` (one limb lifted at a time).
+
+    Args:
+        q_stance: the walking stance (the stride's shape on level ground).
+        distance_m: the stride.
+        duration_s: the primitive's time, the settle included.
+        footing: the ground under the stride (None: level ground).
+        q_start: the joints now, when the robot does not stand exactly in ``q_stance``
+            (uneven ground): the first phase starts from them.
+
+    The motion's ``probes`` name the phases (index, leg) in which a leg is lowered
+    until its wheel touches (uneven ground); the plant watches for the contact.
+    """
+    frames, probes = _walk_keyframes(
+        tuple(q_stance.tolist()), distance_m, FLAT_FOOTING if footing is None else footing
+    )
     c = _charged(True)
     unit = (duration_s - SETTLE_S) / sum(w for _, w in frames)
-    phases, prev = [], q_stance
+    prev = q_stance
+    if q_start is not None:
+        prev = q_start.copy()
+        prev[WHEEL_SLOTS] = 0.0  # a held wheel's slot is its counter-rotation, not its angle
+    phases = []
     for f, weight in frames:
         phases.append(Phase(unit * weight, prev, f, _ALL_HOLD, _ZERO4, c))
         prev = f
-    phases.append(_settle(q_stance, c))
-    return Motion(tuple(phases), q_stance)
+    # on level ground the stride ends in the stance itself (the last keyframe is it, to
+    # the IK's tolerance); on uneven ground in the stance fitted to the footholds
+    end = q_stance if footing is None else prev
+    phases.append(_settle(end, c))
+    return Motion(tuple(phases), end, probes=probes)

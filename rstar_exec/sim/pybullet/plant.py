@@ -17,6 +17,8 @@ import numpy as np
 from rstar_exec.errors import PlantError
 from rstar_exec.sim.plant import Outcome
 from rstar_exec.sim.pybullet import gaits
+from rstar_exec.sim.pybullet.footing import PerceivedGround, ProbingReference, stride_footing
+from rstar_exec.sim.pybullet.model import WHEEL_RADIUS
 from rstar_exec.sim.pybullet.motor import LIMB_SLOTS, WHEEL_HOLD, EnergyMeter
 from rstar_exec.sim.pybullet.senses import Senses, stance_height
 from rstar_exec.sim.pybullet.world import PhysicsWorld, WorldConfig
@@ -41,6 +43,7 @@ _WORLDS: dict[tuple, tuple[PhysicsWorld, int]] = {}
 
 _START: dict[int, dict] = {}  # each world's start state as values (terrain worlds reset to it)
 
+_WHEEL_LINKS = (7, 15, 23, 31)
 _GAITS = {
     "DRIVE": gaits.drive,
     "INCHWORM": gaits.inchworm,
@@ -135,6 +138,7 @@ class PybulletPlant:
         self._wheel_hold = self.world.joint_state()[0][7::8].copy()
         self._armed = [math.nan] * len(scenario.slips)
         self._fault_left = [f.count if f.count is not None else -1 for f in scenario.faults]
+        self._ground = PerceivedGround()  # every DEM cell seen so far (the walk's footholds)
 
     @property
     def position_m(self) -> float:
@@ -192,6 +196,7 @@ class PybulletPlant:
         self._wheel_hold[:] = hold
         self._armed, self._fault_left = armed, left
         self._senses.reset()
+        self._ground.clear()
         seg = self.scenario.segment_at(self.position_m)
         self.world.set_friction(self._friction_here(seg.surface))
         self.world.set_slope(seg.slope_deg)
@@ -216,12 +221,46 @@ class PybulletPlant:
         return self.scenario.surfaces[name].friction
 
     # -- one edge ------------------------------------------------------------------
-    def _motion(self, primitive: Primitive) -> gaits.Motion:
+    def _motion(self, primitive: Primitive) -> tuple[gaits.Motion, ProbingReference | None]:
+        """Return the primitive's motion and, for a crawl on shaped ground, its prober.
+
+        On shaped ground a transition starts from the joints as they are (a crawl over
+        uneven footholds does not end in the posture's exact values) and a crawl stride
+        places its feet on the perceived ground (``footing.py``).
+
+        Raises:
+            ValueError: a foothold the limbs cannot reach (the gait's IK).
+        """
         q_from = np.array(self.graph.postures[primitive.from_posture].joints)
         q_to = np.array(self.graph.postures[primitive.to_posture].joints)
+        shaped = self.scenario.terrain is not None
         if primitive.kind == "transition":
-            return gaits.transition(q_from, q_to, primitive.duration_s)
-        return _GAITS[primitive.mode or ""](q_from, primitive.distance_m, primitive.duration_s)
+            q_now = self.world.joint_state()[0] if shaped else q_from
+            return gaits.transition(q_now, q_to, primitive.duration_s), None
+        if primitive.mode == "WALK" and shaped:
+            return self._stride(q_from, primitive)
+        gait = _GAITS[primitive.mode or ""]
+        return gait(q_from, primitive.distance_m, primitive.duration_s), None
+
+    def _stride(
+        self, q_stance: np.ndarray, primitive: Primitive
+    ) -> tuple[gaits.Motion, ProbingReference]:
+        w = self.world
+        centres = np.array(
+            [s[4] for s in w._p.getLinkStates(w.robot, list(_WHEEL_LINKS), physicsClientId=w.cid)]
+        )
+        contacts = centres - np.array([0.0, 0.0, WHEEL_RADIUS])
+        yaw = float(w._p.getEulerFromQuaternion(w.base_pose()[1])[2])
+        footing = stride_footing(contacts, yaw, primitive.distance_m, self._ground)
+        q_now = w.joint_state()[0]
+
+        def plan(f: gaits.Footing) -> gaits.Motion:
+            return gaits.walk(q_stance, primitive.distance_m, primitive.duration_s, f, q_now)
+
+        motion = plan(footing)
+        return motion, ProbingReference(
+            motion, footing, plan, w.wheel_ground_contact, float(contacts[:, 2].mean())
+        )
 
     def _pull(self, x: float) -> list[tuple[float, float, float]]:
         pulls: list[tuple[float, float, float]] = []
@@ -255,10 +294,19 @@ class PybulletPlant:
         seg = self.scenario.segment_at(x0)
         self.world.set_friction(self._friction_here(seg.surface))
         self.world.set_slope(seg.slope_deg)
-        motion = self._motion(primitive)
+        try:
+            motion, prober = self._motion(primitive)
+        except ValueError:  # a foothold out of the limbs' reach: the stride is not started
+            return Outcome(
+                0.0,
+                0.0,
+                0.0,
+                {"position_m": self.position_m, "foothold_unreachable": 1.0},
+                fault="joint-tracking",
+            )
         mobility = primitive.kind == "mobility"
         injected = self._fault(x0, primitive.mode or "") if mobility else None
-        reference = motion.reference
+        reference = motion.reference if prober is None else prober
         if injected == "locked-wheel":
             # the FR wheel's brake seizes: the wheel is held whatever the gait asks
             def reference(t: float, _ref: Any = motion.reference) -> Any:
@@ -290,10 +338,15 @@ class PybulletPlant:
         self.time_s += duration
         true = self.position_m - x0
         shift = float(np.linalg.norm(self.world.base_pose()[0] - start))
+        if prober is not None:
+            motion = prober.motion  # re-planned on the footholds it felt
         err = float(np.max(np.abs(q[LIMB_SLOTS] - motion.target[LIMB_SLOTS])))
         tilt = self.world.tilt_rad()
         fault = injected if injected in ("locked-wheel", "joint-tracking") else None
-        if err > JOINT_TOLERANCE_RAD or tilt > TILT_LIMIT_RAD:
+        missing = prober is not None and prober.missing
+        if err > JOINT_TOLERANCE_RAD or tilt > TILT_LIMIT_RAD or missing:
+            # never accepted short of its posture: a transition or stride that does not
+            # reach it (or a probe that found no ground) is a fault
             fault = "joint-tracking"
         else:
             self.posture = primitive.to_posture
@@ -328,8 +381,14 @@ class PybulletPlant:
             "max_tick_jump_m": self.world.max_tick_jump_m,
             "tick_s": self.config.dt,
         }
+        if prober is not None:
+            telemetry["footholds_probed"] = float(len(prober.felt_m))
+            telemetry["foothold_missing"] = float(missing)
         observation = self._observe(primitive, duration)
         telemetry.update(observation.summary())
+        if observation.dem is not None:
+            pose, plane = self._senses.heading()
+            self._ground.add(observation.dem, pose, plane)
         return Outcome(measured, energy, duration, telemetry, fault=fault, observation=observation)
 
     def _observe(self, primitive: Primitive, duration: float) -> Observation:

@@ -22,7 +22,7 @@ from time import perf_counter
 import numpy as np
 
 from rstar_exec.errors import PlantError
-from rstar_exec.sim.pybullet.model import N_JOINTS, joint_names, write_urdf
+from rstar_exec.sim.pybullet.model import N_JOINTS, WHEEL_RADIUS, joint_names, write_urdf
 from rstar_exec.sim.pybullet.motor import (
     WHEEL_FREE,
     EnergyMeter,
@@ -308,6 +308,25 @@ class PhysicsWorld:
             ):
                 n += 1
         return n
+
+    def wheel_ground_contact(self, leg: int) -> tuple[float, float]:
+        """Return one wheel's normal force on the ground (N) and the height it stands at.
+
+        The height is the wheel centre's less a radius (where the gaits put the ground
+        under a wheel, on a riser's edge too); (0, NaN) when the wheel touches nothing.
+        The walk's guarded set-down reads it every step.
+        """
+        link = 8 * leg + 7
+        force = 0.0
+        for g in self.terrain.ground_bodies():
+            for cp in self._p.getContactPoints(
+                self.robot, g, linkIndexA=link, physicsClientId=self.cid
+            ):
+                force += cp[9]
+        if force <= 0.0:
+            return 0.0, math.nan
+        centre = self._p.getLinkState(self.robot, link, physicsClientId=self.cid)[4]
+        return force, centre[2] - WHEEL_RADIUS
 
     def lowest_point_z(self) -> float:
         """Return the lowest z of the torso and sled box (ground contact of the belly)."""

@@ -1,0 +1,81 @@
+"""The crawl on perceived ground: the memory of DEM cells, footholds, keyframes (pure)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from rstar_exec.feasibility_graph import load_graph
+from rstar_exec.sim import dem as demlib
+from rstar_exec.sim.pybullet import gaits
+from rstar_exec.sim.pybullet.footing import PerceivedGround, stride_footing
+from rstar_exec.sim.pybullet.kinematics import wheel_centres
+
+GRAPH = load_graph()
+WALK = np.array(GRAPH.postures["WALK_STANCE"].joints)
+
+
+def _memory_with_a_step(edge_m: float, rise_m: float) -> PerceivedGround:
+    g = demlib.GRID
+    lx, _ = g.centres()
+    dem = np.where(lx >= edge_m, rise_m, 0.0)
+    dem[:, 0] = np.nan  # a column never seen
+    mem = PerceivedGround()
+    mem.add(dem, demlib.Pose2(0.0, 0.0, 0.0), np.array([0.05, 0.0, 0.0]))  # plane at z 0.05
+    return mem
+
+
+def test_memory_holds_world_heights_of_seen_cells_only() -> None:
+    mem = _memory_with_a_step(1.05, 0.2)
+    assert len(mem) == 20 * 17
+    assert mem.height_at(0.42, 0.0) == pytest.approx(0.05)  # DEM 0 on a plane at 0.05
+    assert mem.height_at(1.51, 0.3) == pytest.approx(0.25)
+    assert math.isnan(mem.height_at(0.42, -0.85))  # the unseen column
+    assert math.isnan(mem.height_at(0.1, 0.0))  # behind the DEM
+    # a wheel whose sample 0.06 m ahead falls in the top's first cell (centre 1.1 m) rests
+    # on the edge, 0.2 - 0.12 + sqrt(0.12^2 - 0.06^2) = 0.184 above the plane
+    assert mem.foothold_at(1.05, 0.0, 0.0) == pytest.approx(
+        0.05 + 0.2 - 0.12 + math.sqrt(0.12**2 - 0.06**2)
+    )
+    assert mem.foothold_at(0.62, 0.0, 0.0) == pytest.approx(0.05)  # far from it: the floor
+
+
+def test_stride_footing_is_relative_to_the_ground_under_the_body() -> None:
+    mem = _memory_with_a_step(1.05, 0.2)
+    contacts = np.array([[1.4, -0.5, 0.25], [0.4, -0.5, 0.05], [0.4, 0.5, 0.05], [1.4, 0.5, 0.25]])
+    f = stride_footing(contacts, 0.0, 0.1, mem)
+    assert f.now == pytest.approx((0.1, -0.1, -0.1, 0.1))
+    assert f.next == pytest.approx((0.1, -0.1, -0.1, 0.1))
+    assert f.felt == (False,) * 4
+
+
+def test_level_footing_walk_is_the_flat_walk_exactly() -> None:
+    flat = gaits.walk(WALK, 0.1, 10.0)
+    assert flat.probes == () and np.array_equal(flat.target, WALK)
+    rough = gaits.walk(WALK, 0.1, 10.0, gaits.Footing((0.0,) * 4, (0.0,) * 4))
+    assert len(rough.probes) == 4  # every set-down guarded
+    assert rough.duration_s == pytest.approx(flat.duration_s)
+
+
+@pytest.mark.parametrize("rise", [0.1, 0.2, -0.2])
+def test_stepping_up_and_down_keeps_the_feet_on_their_footholds(rise: float) -> None:
+    footing = gaits.Footing((0.0,) * 4, (rise, 0.0, 0.0, rise), felt=(True,) * 4)
+    frames, probes = gaits._walk_keyframes(tuple(WALK.tolist()), 0.1, footing)
+    last = wheel_centres(frames[-1][0])
+    stance = wheel_centres(WALK)
+    # the front feet stand ``rise`` above the rear ones, the body above their mean
+    # less the crouch; one stride forward of the stance
+    dz = last[:, 2] - stance[:, 2]
+    assert dz[0] - dz[1] == pytest.approx(rise, abs=2e-3)
+    assert dz[3] - dz[2] == pytest.approx(rise, abs=2e-3)
+    assert dz[1] == pytest.approx(-rise / 2 + footing.crouch_m, abs=2e-3)
+    assert [leg for _, leg in probes] == [1, 0, 2, 3]
+
+
+def test_a_step_beyond_reach_is_refused() -> None:
+    with pytest.raises(ValueError, match="out of reach"):
+        gaits._walk_keyframes(
+            tuple(WALK.tolist()), 0.1, gaits.Footing((0.0,) * 4, (-0.4, 0.0, 0.0, -0.4))
+        )
