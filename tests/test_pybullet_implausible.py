@@ -196,9 +196,13 @@ def test_pulls_due_in_one_step_act_one_after_another() -> None:
 
 
 def _motion(prim):  # noqa: ANN001, ANN202 - the plant's own motion for a primitive
+    from rstar_exec.sim.scenario import load_scenario
+
     pl = PybulletPlant.__new__(PybulletPlant)
     pl.graph = GRAPH
-    return PybulletPlant._motion(pl, prim)
+    pl.scenario = load_scenario("flat")  # a plane: the motions are the graph postures'
+    motion, _ = PybulletPlant._motion(pl, prim)
+    return motion
 
 
 @pytest.mark.parametrize("name", sorted(GRAPH.primitives))
