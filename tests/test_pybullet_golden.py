@@ -1,0 +1,104 @@
+"""The stepping loop's results pinned: energies, telemetry and end states of short runs.
+
+``tests/data/pybullet_golden.json`` holds the figures of the stepping loop as it was
+before it was vectorised (recorded on main, 2026-12-15, with ``python
+tests/test_pybullet_golden.py --record``): every later change to how the loop computes
+must give the same physics. The runs cover every wheel law (driven with the speed ramp,
+held, free, mixed), a transition, the crawl, a rope pull and a seized wheel, and the
+10 Hz proprioception. Tolerance 1e-9 relative: the torques are computed in the same
+order (bit-identical on one machine); the energy sums may be added in another order.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from rstar_exec.feasibility_graph import load_graph
+from rstar_exec.sim.pybullet.plant import PybulletPlant
+from rstar_exec.sim.scenario import load_scenario
+
+GOLDEN = Path(__file__).parent / "data" / "pybullet_golden.json"
+GRAPH = load_graph()
+# an inch-worm step under a 200 N pull with its front-right wheel seized from the start
+PULLED = """scenario: golden-pulled
+length_m: 5.0
+surfaces:
+  firm:
+    friction: 0.8
+    modes:
+      DRIVE: {cost_factor: 1.0, speed_factor: 1.0}
+      INCHWORM: {cost_factor: 1.0, speed_factor: 1.0}
+      SCULL: {cost_factor: 1.0, speed_factor: 1.0}
+      WALK: {cost_factor: 1.0, speed_factor: 1.0}
+segments:
+  - {from_m: 0.0, surface: firm}
+slips:
+  - kind: pull
+    at_m: 0.0
+    force_n: 200.0
+    duration_s: 2.0
+    progress: {DRIVE: 0.0, INCHWORM: 0.5, SCULL: 0.0, WALK: 0.0}
+    energy_factor: {DRIVE: 1.0, INCHWORM: 1.0, SCULL: 1.0, WALK: 1.0}
+faults:
+  - {kind: locked-wheel, at_m: 0.0, count: 1, modes: [INCHWORM]}
+"""
+CASES = {
+    "drive": ("flat", "DRIVE_STANCE", ("DRIVE_STEP", "DRIVE_STEP", "DRIVE_TO_SCULL")),
+    "walk": ("flat", "WALK_STANCE", ("WALK_STEP",)),
+    "pulled": ("pulled", "INCHWORM_STANCE", ("INCHWORM_STEP",)),
+}
+
+
+def _figures(case: str, tmp: Path) -> dict[str, list[float]]:
+    """Run one case; return its figures by name (one list per executed primitive + end)."""
+    scenario_name, posture, steps = CASES[case]
+    if scenario_name == "pulled":
+        path = tmp / "golden-pulled.yaml"
+        path.write_text(PULLED)
+        scenario = load_scenario(path)
+    else:
+        scenario = load_scenario(scenario_name)
+    plant = PybulletPlant(scenario, GRAPH, 0, posture=posture)
+    out: dict[str, list[float]] = {}
+    for k, name in enumerate(steps):
+        res = plant.execute(GRAPH.primitives[name])
+        tel = {key: float(v) for key, v in res.telemetry.items()}
+        out[f"{k}:{name}:keys"] = sorted(tel)  # type: ignore[assignment]
+        out[f"{k}:{name}"] = [float(res.energy_j), float(res.duration_s)] + [
+            tel[key] for key in sorted(tel)
+        ]
+        out[f"{k}:{name}:fault"] = [] if res.fault is None else [res.fault]  # type: ignore[list-item]
+        obs = res.observation
+        assert obs is not None
+        out[f"{k}:{name}:trace"] = obs.trace.ravel().tolist()
+    state = plant.world.full_state()
+    out["end"] = [*state["base"], *state["q"], *state["qd"], *state["integral"]]
+    return out
+
+
+@pytest.mark.parametrize("case", sorted(CASES))
+def test_short_runs_give_the_recorded_physics(case: str, tmp_path: Path) -> None:
+    want = json.loads(GOLDEN.read_text())[case]
+    got = _figures(case, tmp_path)
+    assert sorted(got) == sorted(want)
+    for key, values in want.items():
+        if key.endswith((":keys", ":fault")):
+            assert got[key] == values, key
+        else:
+            a, b = np.array(got[key], float), np.array(values, float)
+            assert a.shape == b.shape, key
+            np.testing.assert_allclose(a, b, rtol=1e-9, atol=1e-12, err_msg=key)
+
+
+if __name__ == "__main__" and sys.argv[1:] == ["--record"]:
+    import tempfile
+
+    with tempfile.TemporaryDirectory() as d:
+        figures = {case: _figures(case, Path(d)) for case in sorted(CASES)}
+    GOLDEN.write_text(json.dumps(figures, indent=1) + "\n")
+    print(f"wrote {GOLDEN}")
