@@ -43,6 +43,7 @@ from rstar_exec.sim.pybullet.motor import (
     WHEEL_HOLD,
     WHEEL_SLOTS,
 )
+from rstar_exec.sim.pybullet.reference import ReferenceTable
 
 WHEEL_SIGN = np.array([-1.0, -1.0, 1.0, 1.0])  # FR, RR, RL, FL: right negative, left positive
 FRONT, REAR = (0, 3), (1, 2)
@@ -111,6 +112,41 @@ class Motion:
             qd = qd.copy()
             qd[WHEEL_SLOTS] = ph.wheel_speed * ramp
         return q, qd, ph.wheel_mode, ph.charged
+
+    def reference_table(self, dt: float, n: int) -> ReferenceTable:
+        """Return :meth:`reference` at ``t = i * dt`` for ``i`` in ``0 .. n-1``, vectorised.
+
+        The same operations in the same order as :meth:`reference`, on arrays (equal to
+        it tick by tick, bit for bit: a test): the first phase whose end lies after
+        ``t`` (the last one past the end), the clamped smooth step, the wheel ramps.
+        """
+        t = np.arange(n) * dt
+        q = np.empty((n, N_JOINTS))
+        qd = np.empty((n, N_JOINTS))
+        modes = np.empty((n, 4), dtype=self.phases[0].wheel_mode.dtype)
+        charged = np.empty((n, N_JOINTS), bool)
+        todo = np.ones(n, bool)
+        start = 0.0
+        for ph in self.phases:
+            mine = todo if ph is self.phases[-1] else todo & (t < start + ph.duration_s)
+            todo = todo & ~mine
+            lt = t[mine] - start
+            tau = np.minimum(np.maximum(lt / ph.duration_s, 0.0), 1.0)
+            s = tau * tau * (3.0 - 2.0 * tau)
+            ds = 6.0 * tau * (1.0 - tau) / ph.duration_s
+            span = ph.q1 - ph.q0
+            q[mine] = ph.q0 + s[:, None] * span
+            qd[mine] = span * ds[:, None]
+            if ph.wheel_speed.any():
+                ramp = np.minimum(
+                    np.minimum(lt / RAMP_UP_S, 1.0),
+                    np.maximum((ph.duration_s - lt) / RAMP_DOWN_S, 0.0),
+                )
+                qd[np.ix_(mine, WHEEL_SLOTS)] = ph.wheel_speed * ramp[:, None]
+            modes[mine] = ph.wheel_mode
+            charged[mine] = ph.charged
+            start += ph.duration_s
+        return ReferenceTable(q, qd, modes, charged)
 
 
 def _link_pitch(q0: np.ndarray, q1: np.ndarray, limb: int) -> float:

@@ -128,6 +128,32 @@ def pd_torques(
     return tau
 
 
+def law_gains(
+    motor: MotorModel, wheel_mode: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Return :func:`pd_torques` as one 32-wide law for fixed wheel modes: kp, kd, lo, hi.
+
+    With these, ``clip(kp * (q_ref' - q) + kd * (qd_ref - qd) + integral + bias, lo, hi)``
+    is :func:`pd_torques`, operation for operation, when ``q_ref'`` carries the held
+    wheels' anchors in their slots (``wheel_hold + q_ref``), ``bias`` is
+    ``wheel_tau_ff * sign(qd_ref)`` in the driven wheels' slots and zero elsewhere, and
+    the integral's wheel slots are zero: a driven wheel has no stiffness and the motor's
+    damping, a held one the brake's stiffness and the motor's damping, a free one
+    nothing. (The zero terms add exact zeros; only the sign of a zero torque can differ.)
+    """
+    kp = np.full(N_JOINTS, motor.kp)
+    kd = kd_vector(motor)
+    hi = np.full(N_JOINTS, motor.tau_max)
+    for w, mode in zip(WHEEL_SLOTS, wheel_mode, strict=True):
+        if mode == WHEEL_DRIVE:
+            kp[w], kd[w], hi[w] = 0.0, motor.wheel_kb, motor.wheel_tau_max
+        elif mode == WHEEL_HOLD:
+            kp[w], kd[w], hi[w] = motor.wheel_kp_hold, motor.wheel_kb, motor.brake_tau_max
+        else:
+            kp[w], kd[w], hi[w] = 0.0, 0.0, 0.0
+    return kp, kd, -hi, hi
+
+
 @dataclass(slots=True)
 class EnergyMeter:
     """Integrates power of the torques commanded over one primitive (the mutable shell)."""
@@ -157,6 +183,31 @@ class EnergyMeter:
         self.net_work_j += net * dt
         self.copper_loss_j += float((k_cu * tau * tau) @ on) * dt
         self.braked_work_j += (float(p.sum()) - net) * dt
+
+    def add_run(
+        self, tau: np.ndarray, omega: np.ndarray, charged: np.ndarray, k_cu: np.ndarray, dt: float
+    ) -> None:
+        """Add a run of steps at once: row ``i`` of each (n, 32) array is step ``i``.
+
+        The same sums as ``n`` calls of :meth:`add`, the steps added in order (a row's
+        32 terms may be summed in another order: equal to ~1e-15 relative).
+        """
+        p = tau * omega
+        on = charged.astype(float)
+        net = (p * on).sum(axis=1)
+        self.positive_work_j = _accumulate(
+            self.positive_work_j, (np.maximum(p, 0.0) * on).sum(axis=1) * dt
+        )
+        self.net_work_j = _accumulate(self.net_work_j, net * dt)
+        self.copper_loss_j = _accumulate(
+            self.copper_loss_j, (k_cu * tau * tau * on).sum(axis=1) * dt
+        )
+        self.braked_work_j = _accumulate(self.braked_work_j, (p.sum(axis=1) - net) * dt)
+
+
+def _accumulate(total: float, terms: np.ndarray) -> float:
+    """Return ``total`` plus ``terms`` added one after the other (as a running sum does)."""
+    return float(np.add.accumulate(np.concatenate(([total], terms)))[-1])
 
 
 def kd_vector(motor: MotorModel) -> np.ndarray:

@@ -258,14 +258,10 @@ class PybulletPlant:
         motion = self._motion(primitive)
         mobility = primitive.kind == "mobility"
         injected = self._fault(x0, primitive.mode or "") if mobility else None
-        reference = motion.reference
+        table = motion.reference_table(self.config.dt, self.world.ticks(motion.duration_s))
         if injected == "locked-wheel":
             # the FR wheel's brake seizes: the wheel is held whatever the gait asks
-            def reference(t: float, _ref: Any = motion.reference) -> Any:
-                q, qd, modes, charged = _ref(t)
-                modes = modes.copy()
-                modes[0] = WHEEL_HOLD
-                return q, qd, modes, charged
+            table = table.with_wheel_held(0, WHEEL_HOLD)
 
         pulls = self._pull(x0)
 
@@ -276,7 +272,7 @@ class PybulletPlant:
         self.world.t = self.time_s  # pulls are timed on the plant's clock
         self._senses.begin(primitive.distance_m / primitive.duration_s if mobility else 0.0)
         q, _ = self.world.run(
-            reference,
+            table,
             motion.duration_s,
             meter,
             self._wheel_hold,
@@ -284,7 +280,7 @@ class PybulletPlant:
             motion.ki,
             monitor=self._senses.monitor,
         )
-        n = int(round(motion.duration_s / self.config.dt))
+        n = len(table)
         self.steps += n
         duration = n * self.config.dt
         self.time_s += duration

@@ -13,6 +13,7 @@ no longer see, come from the scans of the steps before.
 
 from __future__ import annotations
 
+import functools
 import math
 from collections import deque
 from typing import TYPE_CHECKING
@@ -23,6 +24,7 @@ from rstar_exec.sim import dem as demlib
 from rstar_exec.sim.observation import CHANNELS, TRACE_HZ, Observation
 from rstar_exec.sim.pybullet.kinematics import wheel_centres
 from rstar_exec.sim.pybullet.model import SLED_BOTTOM_Z, TORSO_COM, WHEEL_RADIUS
+from rstar_exec.sim.pybullet.stepping import MONITOR_SLACK_S
 from rstar_exec.sim.pybullet.terrain_body import STATIC_GROUP
 
 if TYPE_CHECKING:
@@ -38,9 +40,15 @@ def stance_height(q32: np.ndarray) -> float:
     """Return the nominal height of the body's centre of mass above level ground in ``q32``.
 
     The lowest wheel's bottom, or the sled's when the limbs would put the body lower
-    (the crouch rests near the sled), plus the torso's centre-of-mass offset.
+    (the crouch rests near the sled), plus the torso's centre-of-mass offset. (Cached by
+    posture: every primitive asks it for its two postures, ~0.5 ms of kinematics.)
     """
-    lowest = float(wheel_centres(q32)[:, 2].min()) - WHEEL_RADIUS
+    return _stance_height(tuple(np.asarray(q32, float).tolist()))
+
+
+@functools.lru_cache(maxsize=64)
+def _stance_height(q: tuple[float, ...]) -> float:
+    lowest = float(wheel_centres(np.array(q))[:, 2].min()) - WHEEL_RADIUS
     return max(-lowest, -SLED_BOTTOM_Z) + TORSO_COM[2]
 
 
@@ -94,13 +102,18 @@ class Senses:
         self._begin(cmd_speed)
         self._sample(0.0, np.zeros(32))
 
-    def monitor(self, t: float, tau: np.ndarray) -> None:
-        """The world's per-step hook: sample at ``TRACE_HZ``, scan at the scanner's rate."""
-        if t + 1e-9 >= self._next_sample:
+    def monitor(self, t: float, tau: np.ndarray) -> float:
+        """The world's step hook: sample at ``TRACE_HZ``, scan at the scanner's rate.
+
+        Returns when it is next due (the world skips the steps in between: they would
+        do nothing here).
+        """
+        if t + MONITOR_SLACK_S >= self._next_sample:
             self._sample(t, tau)
-        if t + 1e-9 >= self._next_scan:
+        if t + MONITOR_SLACK_S >= self._next_scan:
             self._next_scan += self._scan_period
             self.scan()
+        return min(self._next_sample, self._next_scan)
 
     def _sample(self, t: float, tau: np.ndarray) -> None:
         p, c, w = self.world._p, self.world.cid, self.world

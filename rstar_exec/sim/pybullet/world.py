@@ -17,21 +17,15 @@ import os
 import sys
 from collections.abc import Callable
 from dataclasses import dataclass
-from time import perf_counter
 
 import numpy as np
 
 from rstar_exec.errors import PlantError
+from rstar_exec.sim.pybullet import stepping
 from rstar_exec.sim.pybullet.model import N_JOINTS, joint_names, write_urdf
-from rstar_exec.sim.pybullet.motor import (
-    WHEEL_FREE,
-    EnergyMeter,
-    MotorModel,
-    copper_coefficients,
-    kd_vector,
-    ki_vector,
-    pd_torques,
-)
+from rstar_exec.sim.pybullet.motor import EnergyMeter, MotorModel, copper_coefficients
+from rstar_exec.sim.pybullet.reference import Reference, ReferenceTable
+from rstar_exec.sim.pybullet.stepping import Monitor
 from rstar_exec.sim.pybullet.terrain_body import TerrainSlot
 
 GRAVITY = 9.81
@@ -85,10 +79,6 @@ def _flush_c_stdio() -> None:
         ctypes.CDLL(None).fflush(None)
     except (OSError, AttributeError):  # no C library to ask: nothing buffered by us
         pass
-
-
-# A reference provider: t -> (q_ref[32], qd_ref[32], wheel_mode[4], charged[32])
-Reference = Callable[[float], tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]]
 
 
 class PhysicsWorld:
@@ -314,84 +304,27 @@ class PhysicsWorld:
         return self._p.getAABB(self.robot, -1, physicsClientId=self.cid)[0][2]
 
     # -- stepping ----------------------------------------------------------------------
+    def ticks(self, duration_s: float) -> int:
+        """Return how many physics steps a run of ``duration_s`` takes (at least one)."""
+        return max(int(round(duration_s / self.config.dt)), 1)
+
     def run(
         self,
-        reference: Reference,
+        reference: Reference | ReferenceTable,
         duration_s: float,
         meter: EnergyMeter,
         wheel_hold: np.ndarray,
         force_n: Callable[[float], float] | None = None,
         ki: np.ndarray | None = None,
-        monitor: Callable[[float, np.ndarray], None] | None = None,
+        monitor: Monitor | None = None,
     ) -> tuple[np.ndarray, np.ndarray]:
         """Step for ``duration_s`` tracking ``reference``; meter the energy; return (q, qd).
 
-        Args:
-            reference: t (since the start of this run) -> q_ref, qd_ref, wheel modes, charged.
-            duration_s: how long to run.
-            meter: accumulates positive work, net work and copper loss.
-            wheel_hold: per wheel, the angle a held wheel keeps (updated in place when a
-                wheel switches to held, so it holds where it stopped).
-            force_n: t -> backward pull on the torso in newtons (re-applied every step:
-                PyBullet clears external forces after each step).
-            ki: the 32 integral gains for this run (None: the motor model's).
-            monitor: called after every physics step with (t since the start of this
-                run, the torques applied); it only reads the world (the senses).
+        The loop itself is ``stepping.run`` (the arguments are described there). Also sets
+        ``max_tick_jump_m``: the largest distance the torso's centre of mass moved
+        between two ticks of this run (the plausibility rule's per-tick evidence).
 
-        Also sets ``max_tick_jump_m``: the largest distance the torso's centre of mass
-        moved between two ticks of this run (the plausibility rule's per-tick evidence).
+        Raises:
+            ValueError: a reference table whose length is not the run's ticks.
         """
-        p, c, dt = self._p, self.cid, self.config.dt
-        motor = self.config.motor
-        n = max(int(round(duration_s / dt)), 1)
-        q, qd = self.joint_state()
-        # a wheel held from the first step holds where it is now, not where an earlier
-        # primitive last held it (it may have rolled since)
-        prev_mode = np.full(4, WHEEL_FREE)
-        tau = np.zeros(N_JOINTS)
-        charged = np.zeros(N_JOINTS, bool)
-        ki_dt = (ki_vector(motor) if ki is None else ki) * dt
-        kd = kd_vector(motor)
-        base = p.getBasePositionAndOrientation(self.robot, physicsClientId=c)[0]
-        jump2 = 0.0
-        for i in range(n):
-            t = i * dt
-            q_ref, qd_ref, wheel_mode, charged = reference(t)
-            switched = (wheel_mode != prev_mode) & (wheel_mode != WHEEL_FREE)
-            if switched.any():
-                # a held wheel's target is its anchor plus the gait's counter-rotation
-                # (q_ref's wheel slots): anchor it so the target is where it is now
-                wheel_hold[switched] = q[7::8][switched] - q_ref[7::8][switched]
-            prev_mode = wheel_mode
-            self.integral += ki_dt * (q_ref - q)
-            np.clip(self.integral, -motor.i_limit, motor.i_limit, out=self.integral)
-            self.integral[7::8] = 0.0
-            tau = pd_torques(motor, q, qd, q_ref, qd_ref, self.integral, wheel_mode, wheel_hold, kd)
-            p.setJointMotorControlArray(
-                self.robot, self.joints, p.TORQUE_CONTROL, forces=tau.tolist(), physicsClientId=c
-            )
-            if force_n is not None:
-                f = force_n(self.t)
-                if f:
-                    p.applyExternalForce(
-                        self.robot,
-                        -1,
-                        (-f, 0.0, 0.0),
-                        (0.0, 0.0, 0.0),
-                        p.LINK_FRAME,
-                        physicsClientId=c,
-                    )
-                self.external_force_n = f
-            s0 = perf_counter()
-            p.stepSimulation(physicsClientId=c)
-            self.physics_wall_s += perf_counter() - s0
-            self.t += dt
-            q, qd = self.joint_state()
-            meter.add(tau, qd, charged, self.k_cu, dt)
-            now = p.getBasePositionAndOrientation(self.robot, physicsClientId=c)[0]
-            d2 = (now[0] - base[0]) ** 2 + (now[1] - base[1]) ** 2 + (now[2] - base[2]) ** 2
-            jump2, base = max(jump2, d2), now
-            if monitor is not None:
-                monitor((i + 1) * dt, tau)
-        self.max_tick_jump_m = math.sqrt(jump2)
-        return q, qd
+        return stepping.run(self, reference, duration_s, meter, wheel_hold, force_n, ki, monitor)
