@@ -126,7 +126,12 @@ class ProbingReference:
     re-planned with the felt height (``replan``), whose later phases put weight on it
     and carry the body over it. A set-down that ends without contact leaves ``missing``
     set: the plant reports the stride as a fault (the foot found no ground).
+
+    ``live``: the world's stepping loop must call it tick by tick as it runs (it reads
+    the contacts), never table it ahead (``PhysicsWorld.run``).
     """
+
+    live = True
 
     def __init__(self, motion, footing: Footing, replan, felt, ref_z: float) -> None:  # noqa: ANN001
         """``replan``: Footing -> Motion; ``felt``: leg -> (N, z); ``ref_z``: heights' zero."""

@@ -306,14 +306,21 @@ class PybulletPlant:
             )
         mobility = primitive.kind == "mobility"
         injected = self._fault(x0, primitive.mode or "") if mobility else None
-        reference = motion.reference if prober is None else prober
-        if injected == "locked-wheel":
-            # the FR wheel's brake seizes: the wheel is held whatever the gait asks
-            def reference(t: float, _ref: Any = motion.reference) -> Any:
+        reference: Any = prober
+        if prober is None:  # a table of the whole primitive (the vectorised loop)
+            reference = motion.reference_table(self.config.dt, self.world.ticks(motion.duration_s))
+            if injected == "locked-wheel":
+                # the FR wheel's brake seizes: the wheel is held whatever the gait asks
+                reference = reference.with_wheel_held(0, WHEEL_HOLD)
+        elif injected == "locked-wheel":
+            # the probing crawl runs tick by tick: the seized brake overrides its wheel modes
+            def reference(t: float, _ref: Any = prober) -> Any:
                 q, qd, modes, charged = _ref(t)
                 modes = modes.copy()
                 modes[0] = WHEEL_HOLD
                 return q, qd, modes, charged
+
+            reference.live = True
 
         pulls = self._pull(x0)
 
@@ -332,7 +339,7 @@ class PybulletPlant:
             motion.ki,
             monitor=self._senses.monitor,
         )
-        n = int(round(motion.duration_s / self.config.dt))
+        n = self.world.ticks(motion.duration_s)
         self.steps += n
         duration = n * self.config.dt
         self.time_s += duration

@@ -22,6 +22,7 @@ from time import perf_counter
 import numpy as np
 
 from rstar_exec.errors import PlantError
+from rstar_exec.sim.pybullet import stepping
 from rstar_exec.sim.pybullet.model import N_JOINTS, WHEEL_RADIUS, joint_names, write_urdf
 from rstar_exec.sim.pybullet.motor import (
     WHEEL_FREE,
@@ -32,6 +33,8 @@ from rstar_exec.sim.pybullet.motor import (
     ki_vector,
     pd_torques,
 )
+from rstar_exec.sim.pybullet.reference import Reference, ReferenceTable
+from rstar_exec.sim.pybullet.stepping import Monitor
 from rstar_exec.sim.pybullet.terrain_body import TerrainSlot
 
 GRAVITY = 9.81
@@ -85,10 +88,6 @@ def _flush_c_stdio() -> None:
         ctypes.CDLL(None).fflush(None)
     except (OSError, AttributeError):  # no C library to ask: nothing buffered by us
         pass
-
-
-# A reference provider: t -> (q_ref[32], qd_ref[32], wheel_mode[4], charged[32])
-Reference = Callable[[float], tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]]
 
 
 class PhysicsWorld:
@@ -333,7 +332,34 @@ class PhysicsWorld:
         return self._p.getAABB(self.robot, -1, physicsClientId=self.cid)[0][2]
 
     # -- stepping ----------------------------------------------------------------------
+    def ticks(self, duration_s: float) -> int:
+        """Return how many physics steps a run of ``duration_s`` takes (at least one)."""
+        return max(int(round(duration_s / self.config.dt)), 1)
+
     def run(
+        self,
+        reference: Reference | ReferenceTable,
+        duration_s: float,
+        meter: EnergyMeter,
+        wheel_hold: np.ndarray,
+        force_n: Callable[[float], float] | None = None,
+        ki: np.ndarray | None = None,
+        monitor: Monitor | None = None,
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Step for ``duration_s`` tracking ``reference``; meter the energy; return (q, qd).
+
+        The loop itself is ``stepping.run`` (the arguments are described there). Also sets
+        ``max_tick_jump_m``: the largest distance the torso's centre of mass moved
+        between two ticks of this run (the plausibility rule's per-tick evidence).
+
+        Raises:
+            ValueError: a reference table whose length is not the run's ticks.
+        """
+        if not isinstance(reference, ReferenceTable) and getattr(reference, "live", False):
+            return self._run_live(reference, duration_s, meter, wheel_hold, force_n, ki, monitor)
+        return stepping.run(self, reference, duration_s, meter, wheel_hold, force_n, ki, monitor)
+
+    def _run_live(
         self,
         reference: Reference,
         duration_s: float,
@@ -341,9 +367,14 @@ class PhysicsWorld:
         wheel_hold: np.ndarray,
         force_n: Callable[[float], float] | None = None,
         ki: np.ndarray | None = None,
-        monitor: Callable[[float, np.ndarray], None] | None = None,
+        monitor: Monitor | None = None,
     ) -> tuple[np.ndarray, np.ndarray]:
-        """Step for ``duration_s`` tracking ``reference``; meter the energy; return (q, qd).
+        """The per-tick loop for a reference that reads the world as it runs (``live``).
+
+        A guarded set-down of the crawl (``footing.ProbingReference``) changes its
+        reference when a wheel feels the ground, so it cannot be tabled before the first
+        step as :func:`stepping.run` does; it is stepped here, one reference call, one PD
+        and one meter update a tick (the loop as it was before ``stepping.py``).
 
         Args:
             reference: t (since the start of this run) -> q_ref, qd_ref, wheel modes, charged.
