@@ -80,10 +80,11 @@ def test_verdict_golden_cases():
 
 
 def test_the_spatial_rule():
-    foot = footprint(GRAPH, "DRIVE")
-    assert foot.rear_m == pytest.approx(0.558, abs=1e-3)
-    assert foot.front_m == pytest.approx(0.678, abs=1e-3)
-    assert TRAVERSE_RULE.goal_m(2.0, foot) == pytest.approx(2.0 + 0.558 + 0.05, abs=1e-3)
+    foot = footprint(GRAPH, "DRIVE")  # RoboSimian's footprint: wheelbase 0.926, track 1.486
+    assert foot.rear_m == pytest.approx(0.463, abs=1e-3)
+    assert foot.front_m == pytest.approx(0.463 + 0.12, abs=1e-3)  # + the wheel radius
+    assert foot.track_half_m == pytest.approx(0.743, abs=1e-3)
+    assert TRAVERSE_RULE.goal_m(2.0, foot) == pytest.approx(2.0 + 0.463 + 0.05, abs=1e-3)
     assert TRAVERSE_RULE.budget(1.0, 0.1) == 30 + 3
     assert TRAVERSE_RULE.stalled([0.1, 0.01, 0.005, 0.01], 0.1)
     assert not TRAVERSE_RULE.stalled([0.01, 0.01], 0.1)  # window not full
