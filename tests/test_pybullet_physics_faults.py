@@ -10,11 +10,13 @@ from pathlib import Path
 
 import numpy as np
 import pybullet as p
+import pytest
 from test_pybullet_terrain import SURF  # the one firm-ground block of these tests
 
 from rstar_exec.executive.faults import PhysicsLimits, check_physics
 from rstar_exec.feasibility_graph import load_graph
 from rstar_exec.sim.pybullet.plant import PybulletPlant
+from rstar_exec.sim.pybullet.senses import stance_height
 from rstar_exec.sim.scenario import load_scenario
 
 GRAPH = load_graph()
@@ -67,6 +69,26 @@ def test_fall_nose_first_into_a_ditch(tmp_path: Path) -> None:
     fault = check_physics(out, DRIVE)
     assert fault is not None and fault.kind == "fall", fault
     assert fault.details["body_height_m"] < fault.details["stance_height_m"] - 0.2
+
+
+def test_the_crouched_crawl_on_shaped_ground_is_no_fall(tmp_path: Path) -> None:
+    # The crawl walks 0.2 m below its posture's stance on shaped ground (footing.py): the
+    # fall rule must measure the body against the height the stride commands. Before,
+    # every first stride on terrain was a "fall" (the capability sweep's WALK column).
+    walk = GRAPH.mobility_primitive("WALK")
+    sc = load_scenario(
+        scenario_file(tmp_path, "far-log", "{kind: log, at_m: 4.0, diameter_m: 0.1}")
+    )
+    pl = PybulletPlant(sc, GRAPH, 0, posture=walk.from_posture)
+    for _ in range(2):
+        out = pl.execute(walk)
+        assert out.telemetry.get("footholds_probed", 0.0) > 0  # the probing crawl ran
+        assert check_physics(out, walk) is None, check_physics(out, walk)
+        assert out.fault is None and out.telemetry["true_distance_m"] > 0.05
+    # the stance the rule measures against is the posture's, less the crawl's crouch
+    posture = stance_height(np.array(GRAPH.postures[walk.from_posture].joints))
+    assert out.observation is not None
+    assert out.observation.stance_height_m == pytest.approx(posture - 0.2, abs=1e-9)
 
 
 def test_stuck_against_a_wall(tmp_path: Path) -> None:

@@ -391,21 +391,27 @@ class PybulletPlant:
         if prober is not None:
             telemetry["footholds_probed"] = float(len(prober.felt_m))
             telemetry["foothold_missing"] = float(missing)
-        observation = self._observe(primitive, duration)
+        # a crawl on shaped ground walks ``crouch_m`` below its posture's stance: the fall
+        # rule must measure the body against the height it was commanded to hold
+        crouch = prober.footing.crouch_m if prober is not None else 0.0
+        observation = self._observe(primitive, duration, crouch)
         telemetry.update(observation.summary())
         if observation.dem is not None:
             pose, plane = self._senses.heading()
             self._ground.add(observation.dem, pose, plane)
         return Outcome(measured, energy, duration, telemetry, fault=fault, observation=observation)
 
-    def _observe(self, primitive: Primitive, duration: float) -> Observation:
+    def _observe(self, primitive: Primitive, duration: float, crouch_m: float = 0.0) -> Observation:
         mode = self.graph.posture(self.posture).mode
         if mode != self._mode:
             self._mode, self._mode_time_s = mode, 0.0
         self._mode_time_s += duration
-        stance = min(
-            stance_height(np.array(self.graph.postures[p].joints))
-            for p in (primitive.from_posture, primitive.to_posture)
+        stance = (
+            min(
+                stance_height(np.array(self.graph.postures[p].joints))
+                for p in (primitive.from_posture, primitive.to_posture)
+            )
+            - crouch_m
         )
         return self._senses.finish(
             mode=primitive.mode,
