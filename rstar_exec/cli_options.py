@@ -74,3 +74,13 @@ def scheduler_errors(scheduler: str | None) -> Iterator[None]:
                 f"cannot reach the Dask scheduler {scheduler}: {exc}"
             ) from exc
         raise
+
+
+PRODUCTS_OPTION = click.option(
+    "--products",
+    "products_dir",
+    type=click.Path(file_okay=False, exists=True),
+    default=None,
+    help="Folder of the model products SELECTOR_SET names (default: the sequence's folder).",
+)
+"""``--products DIR``: where uplinked model products are (``rstar validate`` and ``uplink``)."""

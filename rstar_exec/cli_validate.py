@@ -6,7 +6,7 @@ from typing import TYPE_CHECKING
 
 import click
 
-from rstar_exec.cli_options import DICTIONARY_OPTION, GRAPH_OPTION
+from rstar_exec.cli_options import DICTIONARY_OPTION, GRAPH_OPTION, PRODUCTS_OPTION
 
 if TYPE_CHECKING:
     from rstar_exec.diagnostics import Diagnostic
@@ -19,6 +19,7 @@ if TYPE_CHECKING:
 )
 @DICTIONARY_OPTION
 @GRAPH_OPTION
+@PRODUCTS_OPTION
 @click.option(
     "--format",
     "fmt",
@@ -28,7 +29,11 @@ if TYPE_CHECKING:
     help="Diagnostics as text lines or a JSON list.",
 )
 def validate_command(
-    sequences: tuple[str, ...], dictionary_path: str | None, graph_path: str | None, fmt: str
+    sequences: tuple[str, ...],
+    dictionary_path: str | None,
+    graph_path: str | None,
+    products_dir: str | None,
+    fmt: str,
 ) -> int:
     """Check SEQUENCES statically; exit 0 if every one is valid, 1 if any is not.
 
@@ -47,7 +52,7 @@ def validate_command(
     diagnostics: list[Diagnostic] = []
     verdicts = []
     for path in sequences:
-        result = check_path(path, dictionary, graph)  # YAML, or F Prime .bin
+        result = check_path(path, dictionary, graph, products_dir)  # YAML, or F Prime .bin
         diagnostics.extend(result.diagnostics)
         verdicts.append(_verdict(path, result))
     errors = sum(d.severity == "error" for d in diagnostics)

@@ -54,6 +54,7 @@ def test_shipped_dictionary_types() -> None:
     assert [e.qualified_name for e in wd.enums] == [
         "robosimian.Mode",
         "robosimian.Posture",
+        "robosimian.Selector",
         "robosimian.Product",
     ]
     assert [(w.name, w.fprime) for w in wd.args["DOWNLINK"]] == [

@@ -234,7 +234,12 @@ def _retarget(
     )
 
 
-def check_binary(path: str | Path, dictionary: Dictionary, graph: FeasibilityGraph) -> CheckResult:
+def check_binary(
+    path: str | Path,
+    dictionary: Dictionary,
+    graph: FeasibilityGraph,
+    products: str | Path | None = None,
+) -> CheckResult:
     """Decode and check an F Prime binary sequence; the plan is the one its YAML gives."""
     name = str(path)
     data, problem = read_capped(path)
@@ -265,13 +270,23 @@ def check_binary(path: str | Path, dictionary: Dictionary, graph: FeasibilityGra
         header, acks = made, {}
     if problems:
         return CheckResult(name, tuple(sorted(problems, key=sort_key)), None)
-    result = check_document(_document(name, header, records, acks), dictionary, graph)
+    doc = _document(name, header, records, acks)
+    result = check_document(doc, dictionary, graph, products)
     fixed = tuple(_retarget(d, name, records, comp_doc, comp_file) for d in result.diagnostics)
     return CheckResult(result.path, fixed, result.plan)
 
 
-def check_path(path: str | Path, dictionary: Dictionary, graph: FeasibilityGraph) -> CheckResult:
-    """Check a sequence file of either form: F Prime binary (``.bin``) or our YAML."""
+def check_path(
+    path: str | Path,
+    dictionary: Dictionary,
+    graph: FeasibilityGraph,
+    products: str | Path | None = None,
+) -> CheckResult:
+    """Check a sequence file of either form: F Prime binary (``.bin``) or our YAML.
+
+    ``products``: the folder of the model products ``SELECTOR_SET`` names (default: the
+    sequence file's folder).
+    """
     if is_binary(path):
-        return check_binary(path, dictionary, graph)
-    return check_file(path, dictionary, graph)
+        return check_binary(path, dictionary, graph, products)
+    return check_file(path, dictionary, graph, products)

@@ -18,6 +18,7 @@ from rstar_exec.feasibility_graph import FeasibilityGraph
 from rstar_exec.sequence.flight import Estimate, track
 from rstar_exec.sequence.model import Plan, PlanCommand, Sequence
 from rstar_exec.sequence.parse import parse_sequence
+from rstar_exec.sequence.products import check_products, products_folder
 from rstar_exec.sequence.rules import check_after_stop, check_hazards, check_pin
 from rstar_exec.yamlio import Document, load_file
 
@@ -66,15 +67,25 @@ def budgets_of(sequence: Sequence, dictionary: Dictionary) -> tuple[float, float
 
 
 def validate(
-    sequence: Sequence, dictionary: Dictionary, graph: FeasibilityGraph | None = None
+    sequence: Sequence,
+    dictionary: Dictionary,
+    graph: FeasibilityGraph | None = None,
+    products: str | Path | None = None,
 ) -> list[Diagnostic]:
-    """Return every semantic problem of a typed sequence (pin, hazards, graph, budgets)."""
-    diags, _ = _semantic(sequence, dictionary, graph)
+    """Return every semantic problem of a typed sequence (pin, hazards, graph, budgets).
+
+    ``products`` is the folder of the model products ``SELECTOR_SET`` names (default: the
+    sequence's folder); they are checked when a graph is given.
+    """
+    diags, _ = _semantic(sequence, dictionary, graph, products)
     return diags
 
 
 def _semantic(
-    sequence: Sequence, dictionary: Dictionary, graph: FeasibilityGraph | None
+    sequence: Sequence,
+    dictionary: Dictionary,
+    graph: FeasibilityGraph | None,
+    products: str | Path | None = None,
 ) -> tuple[list[Diagnostic], Estimate | None]:
     diags = [
         *check_pin(sequence, dictionary),
@@ -85,16 +96,23 @@ def _semantic(
     if graph is not None and sequence.complete:
         walk_diags, estimate = track(sequence, dictionary, graph, *budgets_of(sequence, dictionary))
         diags.extend(walk_diags)
+        folder = products_folder(sequence.document.path, products)
+        diags.extend(check_products(sequence, dictionary, graph, folder))
     return sorted(diags, key=sort_key), estimate
 
 
-def make_plan(sequence: Sequence, dictionary: Dictionary, graph: FeasibilityGraph) -> Plan:
+def make_plan(
+    sequence: Sequence,
+    dictionary: Dictionary,
+    graph: FeasibilityGraph,
+    products: str | Path | None = None,
+) -> Plan:
     """Validate ``sequence`` and return the plan the executive runs.
 
     Raises:
         InputError: with every problem, if any check fails.
     """
-    diags, estimate = _semantic(sequence, dictionary, graph)
+    diags, estimate = _semantic(sequence, dictionary, graph, products)
     if any(d.severity == "error" for d in diags) or estimate is None:
         raise InputError(
             diags
@@ -136,12 +154,17 @@ def _plan(sequence: Sequence, dictionary: Dictionary, estimate: Estimate) -> Pla
     )
 
 
-def check_document(doc: Document, dictionary: Dictionary, graph: FeasibilityGraph) -> CheckResult:
+def check_document(
+    doc: Document,
+    dictionary: Dictionary,
+    graph: FeasibilityGraph,
+    products: str | Path | None = None,
+) -> CheckResult:
     """Run every check on a read document (the pure core of ``rstar validate``)."""
     sequence, diags = parse_sequence(doc, dictionary)
     estimate = None
     if sequence is not None:
-        more, estimate = _semantic(sequence, dictionary, graph)
+        more, estimate = _semantic(sequence, dictionary, graph, products)
         diags = [*diags, *more]
     diags = sorted(diags, key=sort_key)
     plan = None
@@ -154,10 +177,15 @@ def check_document(doc: Document, dictionary: Dictionary, graph: FeasibilityGrap
     return CheckResult(doc.path, tuple(diags), plan, estimate)
 
 
-def check_file(path: str | Path, dictionary: Dictionary, graph: FeasibilityGraph) -> CheckResult:
+def check_file(
+    path: str | Path,
+    dictionary: Dictionary,
+    graph: FeasibilityGraph,
+    products: str | Path | None = None,
+) -> CheckResult:
     """Read and check one sequence file; a file the YAML door refuses gives its diagnostic."""
     try:
         doc = load_file(path)
     except InputError as exc:
         return CheckResult(str(path), exc.diagnostics, None)
-    return check_document(doc, dictionary, graph)
+    return check_document(doc, dictionary, graph, products)

@@ -107,6 +107,22 @@ commands:
     hazardous: true
     hazard_reason: discards the lower bounds learned on earlier sols
 
+  SELECTOR_SET:
+    opcode: 0x0304
+    category: rstar
+    description: >-
+      Choose who picks the mode at each TRAVERSE unit step from here on: RSTAR (seed 002,
+      measured J/m; the default) or LEARNED (a model product of seed 000 chooses from the
+      robot's senses). product names a model file in the products folder uplinked with the
+      sequence, model_sha256 pins its envelope sha256; both are checked by rstar validate and again on
+      board at this command (docs/executive.md).
+    args:
+      selector: {type: enum, values: [RSTAR, LEARNED]}
+      product: {type: string, max_length: 255, required: false, default: "",
+                description: model file name inside the products folder (LEARNED only)}
+      model_sha256: {type: string, max_length: 64, required: false, default: "",
+                     description: the model file's envelope sha256 (64 lowercase hex digits)}
+
   WAIT:
     opcode: 0x0401
     category: system
@@ -179,6 +195,8 @@ events:
                         format: "resumed at command {command}"}
   PARAMS_SET:          {id: 0x0050, severity: ACTIVITY_LO,
                         format: "R* parameters set: {params}"}
+  SELECTOR_SET:        {id: 0x0051, severity: ACTIVITY_HI,
+                        format: "mode selector {selector} active (product {product})"}
   DOWNLINK:            {id: 0x0060, severity: ACTIVITY_LO,
                         format: "downlink queued: {product} (priority {priority})"}
 
