@@ -8,6 +8,8 @@ from typing import TYPE_CHECKING
 
 import click
 
+from rstar_exec.cli_options import PRODUCTS_OPTION
+
 if TYPE_CHECKING:  # the plants import numpy: keep `rstar --help` fast
     from rstar_exec.feasibility_graph import FeasibilityGraph
     from rstar_exec.sim.plant import Plant
@@ -72,6 +74,7 @@ def _plant_factory(
     default=None,
     help="Output folder (default: a fresh ./uplink-<sequence>-* folder).",
 )
+@PRODUCTS_OPTION
 @click.option("--no-plot", is_flag=True, default=False, help="Skip the PNG plot.")
 def uplink_command(
     sequence: str,
@@ -80,6 +83,7 @@ def uplink_command(
     seed: int,
     state_path: str | None,
     out_dir: str | None,
+    products_dir: str | None,
     no_plot: bool,
 ) -> int:
     """Validate SEQUENCE, then run it as one sol on the robot.
@@ -102,7 +106,8 @@ def uplink_command(
 
     dictionary = load_dictionary()
     graph = load_graph()
-    result = check_path(sequence, dictionary, graph)  # YAML, or F Prime .bin
+    products = Path(products_dir) if products_dir else Path(sequence).parent
+    result = check_path(sequence, dictionary, graph, products)  # YAML, or F Prime .bin
     if not result.ok or result.plan is None:
         emit_diagnostics(result.diagnostics, err=True)
         click.echo(f"rstar uplink: {sequence} refused; nothing was executed", err=True)
@@ -142,6 +147,7 @@ def uplink_command(
             out_dir=Path("."),
             state_path=state_file,
             plot=not no_plot,
+            products_dir=products,
         )
         ck = session.resumable_checkpoint(loaded, req)
         if out_dir is not None:

@@ -90,6 +90,7 @@ def policy_effects(
                 {
                     "from_mode": taken,
                     "to_mode": nxt,
+                    "selector": "RSTAR",
                     "reference": reference,
                     "cost_j_per_m": cost,
                     "odometer_m": odometer_m,

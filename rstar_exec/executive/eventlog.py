@@ -38,6 +38,7 @@ class Event(StrEnum):
     RESUMED = "RESUMED"
     PARAMS_SET = "PARAMS_SET"
     DOWNLINK = "DOWNLINK"
+    SELECTOR_SET = "SELECTOR_SET"
 
 
 class EventDefLike(Protocol):

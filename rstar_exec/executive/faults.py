@@ -26,6 +26,8 @@ FaultKind = Literal[
     "tip-over",
     "stuck",
     "fall",
+    "selector-product",
+    "selector-no-senses",
 ]
 
 

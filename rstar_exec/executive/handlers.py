@@ -10,6 +10,7 @@ from __future__ import annotations
 from collections.abc import Callable
 from typing import TYPE_CHECKING, Any
 
+from rstar_exec.executive import selection
 from rstar_exec.executive.decisions import (
     PolicyView,
     max_unit_steps,
@@ -45,22 +46,37 @@ def _move(ex: Executive, goal_m: float, mode: str, agent: Any | None) -> Fault |
     mark = ProgressMark(0.0, 0.0)
     unit = graph.mobility_primitive(mode)
     cap = max_unit_steps(goal_m, unit.distance_m, b.no_progress_time_s, unit.duration_s)
-    for _ in range(cap):
+    active, fault = selection.current(ex) if agent is not None else (None, None)
+    if fault is not None:
+        return fault
+    learned = active is not None and active.learned is not None
+    for taken in range(cap):
         d = ob.distance_m - start_d
         if traverse_done(d, goal_m):
             return None
-        current = agent.action if agent is not None else mode
+        # LEARNED never chooses blind: with nothing sensed yet (posture transitions bring
+        # no DEM) the first step runs in the reference mode, and the decisions start from
+        # what it sensed; a plant whose steps bring no DEM faults at the next decision.
+        if learned and (taken > 0 or ex.last_observation is not None):
+            fault = _learned_switch(ex, active, d)
+            if fault is not None:
+                return fault
+            current = ob.mode or mode
+        else:
+            current = agent.action if agent is not None else mode
         prim = graph.mobility_primitive(current)
         ob.mode = current
         outcome, fault = ex.run_primitive(prim, unit_step=True)
         if fault is not None:
             if outcome is not None:
-                ex.record(prim, outcome, q=None if agent is None else agent.q)
+                ex.record(prim, outcome, q=None if agent is None or learned else agent.q)
             return fault
         d = ob.distance_m - start_d
         # C = energy / max(ξ, ξ_min): no division by zero, never negative.
         cost = unit_cost(outcome.energy_j, outcome.distance_m, b.xi_min_m)
-        if agent is None:
+        if agent is None or learned:
+            # LEARNED: R* is not fed. Its update would credit this mode's J/m to R*'s own
+            # action, which did not run; its bounds stay as they were (docs/executive.md).
             ex.record(prim, outcome, cost=cost)
         else:
             before = _view(agent)
@@ -79,14 +95,7 @@ def _move(ex: Executive, goal_m: float, mode: str, agent: Any | None) -> Fault |
                 )
             )
             if after.action != before.action:
-                ob.switches.append(
-                    {
-                        "cmd_index": ex.cmd_index,
-                        "at_m": ob.distance_m,
-                        "from_mode": before.action,
-                        "to_mode": after.action,
-                    }
-                )
+                _count_switch(ex, before.action, after.action)
                 # Transitions: energy and time count, but are not fed to update.
                 fault = ex.goto_posture(graph.mode_posture(after.action))
                 if fault is not None:
@@ -106,6 +115,58 @@ def _move(ex: Executive, goal_m: float, mode: str, agent: Any | None) -> Fault |
         f"{cap} unit steps without reaching {goal_m} m",
         {"steps": cap, "goal_m": goal_m},
     )
+
+
+def _count_switch(ex: Executive, from_mode: str, to_mode: str) -> None:
+    ex.onboard.switches.append(
+        {
+            "cmd_index": ex.cmd_index,
+            "at_m": ex.onboard.distance_m,
+            "from_mode": from_mode,
+            "to_mode": to_mode,
+        }
+    )
+
+
+def _learned_switch(ex: Executive, active: Any, traverse_m: float) -> Fault | None:
+    """Let the learned selector pick this step's mode; walk the graph there if it changed."""
+    ob = ex.onboard
+    chosen, fault = selection.learned_mode(active, ex.last_observation, ob.mode, ex.graph.modes)
+    if fault is not None or chosen == ob.mode or chosen is None:
+        return fault
+    ex.emit(
+        Event.MODE_SWITCH,
+        from_mode=ob.mode,
+        to_mode=chosen,
+        selector=active.selector,
+        product=active.product,
+        odometer_m=ob.distance_m,
+        traverse_m=traverse_m,
+    )
+    _count_switch(ex, str(ob.mode), chosen)
+    # the same transition path R*'s switches walk (energy and time count)
+    return ex.goto_posture(ex.graph.mode_posture(chosen))
+
+
+def selector_set(ex: Executive, step: Step) -> Fault | None:
+    """SELECTOR_SET(selector, product, model_sha256): load, check and record the selector."""
+    record = {
+        "selector": str(step.args["selector"]),
+        "product": str(step.args.get("product") or ""),
+        "sha256": str(step.args.get("model_sha256") or ""),
+    }
+    active, fault = selection.activate(ex.products_dir, record, ex.dictionary, ex.graph)
+    if fault is not None:
+        return fault
+    ex.selector = active
+    ex.onboard.selector = None if active.selector == "RSTAR" else record
+    ex.emit(
+        Event.SELECTOR_SET,
+        selector=active.selector,
+        product=active.product or "-",
+        sha256=active.sha256,
+    )
+    return None
 
 
 def traverse(ex: Executive, step: Step) -> Fault | None:
@@ -238,6 +299,7 @@ HANDLERS: dict[str, dict[str, Handler]] = {
         "RSTAR_SET_PARAMS": set_params,
         "RSTAR_SET_LOWER_BOUND": set_lower_bound,
         "RSTAR_RESET_BOUNDS": reset_bounds,
+        "SELECTOR_SET": selector_set,
     },
     "system": {
         "WAIT": wait,

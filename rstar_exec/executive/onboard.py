@@ -39,6 +39,8 @@ class Onboard:
     switches: list[dict[str, Any]] = field(default_factory=list)
     settings: dict[str, bool | float | str] = field(default_factory=dict)
     mode: str | None = None
+    # the SELECTOR_SET in force (selector, product, sha256); None: R*, the default
+    selector: dict[str, str] | None = None
 
     @property
     def mode_switches(self) -> int:
@@ -103,6 +105,7 @@ class Onboard:
             switches=[s.model_dump() for s in t.switches],
             settings=dict(ck.settings),
             mode=ck.mode,
+            selector=None if ck.selector is None else ck.selector.model_dump(),
         )
 
     def final_state(self, posture: str, position_m: float | None) -> dict[str, Any]:
@@ -114,6 +117,7 @@ class Onboard:
             "lower_bounds": dict(self.lower_bounds),
             "params": dict(self.params),
             "settings": dict(sorted(self.settings.items())),
+            "selector": None if self.selector is None else dict(self.selector),
             "commands_executed": self.executed,
             "commands_failed": self.failed,
         }

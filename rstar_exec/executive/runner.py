@@ -32,6 +32,7 @@ from rstar_exec.executive.faults import (
     motion_bound,
 )
 from rstar_exec.executive.onboard import Onboard
+from rstar_exec.executive.selection import RSTAR_DEFAULT
 from rstar_exec.executive.state import CheckpointStatus
 from rstar_exec.executive.telemetry import TelemetryWriter
 
@@ -119,6 +120,8 @@ class Executive:
         self.cmd_index: int | None = None
         self.out_dir: Any = None  # where products go (DOWNLINK DEM); None: nowhere
         self.last_observation: Any = None  # the last Observation with a DEM
+        self.products_dir: Any = None  # the folder of SELECTOR_SET's model products
+        self.selector: Any = RSTAR_DEFAULT  # the loaded selector (executive/selection.py)
         self.cmd_name = ""
         self.step_no = 0
         self.stop_requested = False

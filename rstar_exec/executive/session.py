@@ -65,6 +65,7 @@ class SolRequest:
     out_dir: Path
     state_path: Path | None
     plot: bool = True
+    products_dir: Path | None = None  # where SELECTOR_SET's model products are
 
 
 @dataclass(frozen=True, slots=True)
@@ -264,6 +265,11 @@ def _run_in(  # noqa: PLR0913 - the session's locals, handed over once
             mode=onboard.mode,
             params=onboard.params_model(),
             settings=dict(onboard.settings),
+            selector=(
+                None
+                if onboard.selector is None
+                else st.SelectorRecord.model_validate(onboard.selector)
+            ),
             plant_snapshot=plant_memory.snapshot(plant) if status == "running" else None,
             stop_reason=reason,
             event_seq=events.seq if events is not None else 0,
@@ -328,6 +334,7 @@ def _run_in(  # noqa: PLR0913 - the session's locals, handed over once
         progress=progress,
     )
     ex.out_dir = out
+    ex.products_dir = req.products_dir
     try:
         with termination_requests(ex):
             result = ex.run(start)

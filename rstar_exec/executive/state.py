@@ -113,6 +113,14 @@ class PlantPose(_Strict):
     time_s: Finite = 0.0
 
 
+class SelectorRecord(_Strict):
+    """The mode selector a SELECTOR_SET put in force, and its model product."""
+
+    selector: Literal["RSTAR", "LEARNED"]
+    product: str = Field(default="", max_length=255)
+    sha256: str = Field(default="", pattern=r"^([0-9a-f]{64})?$")
+
+
 CheckpointStatus = Literal["running", "completed", "faulted"]
 
 
@@ -137,6 +145,7 @@ class Checkpoint(_Strict):
         bool | Annotated[float, Field(allow_inf_nan=False)] | str,
     ] = Field(default_factory=dict, max_length=256)
     plant_snapshot: dict[str, Any] | None = None
+    selector: SelectorRecord | None = None  # None: R*, the default (older states)
     stop_reason: str = Field(default="", max_length=2000)
     event_seq: Count
     attempt: Annotated[int, Field(ge=0, le=MAX_ATTEMPTS)] = 0
