@@ -9,7 +9,14 @@ in this process:
    progress check), in memory (``EventLog(None)``) and with real files (flushed rows).
 
 Printed: microseconds per unit step and the ratios; the executive's own overhead is
-``(executive - bare loop) / policy``. Run: ``python benchmarks/bench_executive_overhead.py``.
+``(executive - bare loop) / policy``.
+
+4. ``LEARNED decision``: what a ``SELECTOR_SET(LEARNED)`` unit step adds in the executive
+   instead of the R* update: ``selection.learned_mode`` (the feature vector of one
+   PyBullet observation over ``train-pallet``, then the model's eq. 2 choice), with a model
+   fitted in this process on the shipped small dataset; as a ratio to (1).
+
+Run: ``python benchmarks/bench_executive_overhead.py``.
 """
 
 from __future__ import annotations
@@ -99,9 +106,51 @@ def executive(out_dir: Path | None) -> int:
     return ob.steps
 
 
+def learned_decisions() -> tuple[object, object]:
+    """Return (active LEARNED selector, one real PyBullet observation with a DEM)."""
+    import warnings
+
+    from rstar_exec.executive.selection import activate
+    from rstar_exec.learn.dataset import load_dataset
+    from rstar_exec.learn.model import fit_model
+    from rstar_exec.learn.product import encode_model
+    from rstar_exec.learn.reward import load_reward_config
+    from rstar_exec.sim.plants import make_plant
+
+    root = Path(__file__).resolve().parents[1]
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", UserWarning)
+        fitted = fit_model(load_dataset(root / "rstar_exec/learn/data/dataset-small"))
+    data = encode_model(fitted, load_reward_config())
+    with tempfile.TemporaryDirectory() as tmp:
+        (Path(tmp) / "m.json").write_bytes(data)
+        import json
+
+        pin = json.loads(data)["sha256"]
+        record = {"selector": "LEARNED", "product": "m.json", "sha256": pin}
+        active, fault = activate(Path(tmp), record, DICT, GRAPH)
+    assert fault is None, fault
+    plant = make_plant(
+        "pybullet", load_scenario("train-pallet", "pybullet"), GRAPH, 0, posture="DRIVE_STANCE"
+    )
+    obs = plant.execute(GRAPH.mobility_primitive("DRIVE")).observation
+    assert obs is not None and obs.dem is not None
+    return active, obs
+
+
 def main() -> None:
     """Time the loops and print the ratios."""
+    from rstar_exec.executive.selection import learned_mode
+
+    active, obs = learned_decisions()
+
+    def learned() -> int:
+        for _ in range(900):
+            learned_mode(active, obs, "DRIVE", GRAPH.modes)
+        return 900
+
     p = _best(policy_only)
+    ld = _best(learned)
     b = _best(bare_loop)
     mem = _best(lambda: executive(None))
     with tempfile.TemporaryDirectory() as tmp:
@@ -115,6 +164,7 @@ def main() -> None:
         f"executive's own overhead: {(mem - b) / p:.1f}x the R* update in memory, "
         f"{(files - b) / p:.1f}x with the files written"
     )
+    print(f"LEARNED decision (features + choose) {ld * 1e6:8.2f} us  {ld / p:5.1f}x the R* update")
 
 
 if __name__ == "__main__":
