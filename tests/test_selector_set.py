@@ -14,7 +14,7 @@ from pathlib import Path
 import pytest
 from selector_products import D, G, model_bytes, selector_sequence, write_model
 from test_sequence_bad_files import run_cli
-from test_uplink_hardening import start, uplink, wait_for
+from test_uplink_hardening import edit_state, start, uplink, wait_for
 
 from rstar_exec.executive.eventlog import read_events
 from rstar_exec.executive.selection import activate, learned_mode
@@ -179,3 +179,18 @@ def test_learned_chooses_on_the_pybullet_robot(tmp_path: Path) -> None:
     assert (switches[0]["from_mode"], switches[0]["to_mode"]) == ("DRIVE", "INCHWORM")
     summary = json.loads((out / "summary.json").read_text())
     assert summary["distance_m"] >= 0.19
+
+
+def test_a_forged_selector_in_the_checkpoint_is_refused(tmp_path: Path) -> None:
+    """A state whose selector is not what the plan's SELECTOR_SET put in force: cold start."""
+    pin = write_model(tmp_path / "m.json")
+    waits = "".join("  - cmd: WAIT\n    args: {duration_s: 1.0}\n" for _ in range(400))
+    seq = selector_sequence(tmp_path, waits, product="m.json", pin=pin)
+    state, out = tmp_path / "state.json", tmp_path / "run"
+    proc = start(seq, "--state", state, "--out", out)
+    wait_for(proc, out / "events.jsonl", 30, lambda: os.kill(proc.pid, signal.SIGKILL))
+    proc.wait(timeout=30)
+    edit_state(state, lambda p: p["checkpoint"].update(selector=None))
+    r = uplink(seq, "--state", state, "--out", tmp_path / "again")
+    assert r.returncode == 0, r.stderr
+    assert "checkpoint selector" in r.stderr and "resumed at command" not in r.stderr

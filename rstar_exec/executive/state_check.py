@@ -60,6 +60,24 @@ def check_bounds(bounds: dict[str, float], dictionary: Any, graph: Any) -> str |
     return None
 
 
+def replay_selector(commands: Any, upto: int) -> dict[str, str] | None:
+    """Return the selector record the plan's commands ``[0, upto)`` leave (None: R*)."""
+    record: dict[str, str] | None = None
+    for cmd in commands[:upto]:
+        if cmd.name == "SELECTOR_SET":
+            a = cmd.args
+            record = (
+                None
+                if a["selector"] == "RSTAR"
+                else {
+                    "selector": str(a["selector"]),
+                    "product": str(a.get("product") or ""),
+                    "sha256": str(a.get("model_sha256") or ""),
+                }
+            )
+    return record
+
+
 def replay_settings(commands: Any, upto: int) -> dict[str, Any]:
     """Return the settings the plan's commands ``[0, upto)`` leave (through the handlers)."""
     from rstar_exec.executive.handlers import HANDLERS
@@ -129,6 +147,9 @@ def check_checkpoint(ck: st.Checkpoint, plan: Any, dictionary: Any, graph: Any) 
             k for k in expected if ck.settings.get(k) != expected[k]
         )
         return f"checkpoint settings {changed} are not what the plan's commands set"
+    selector = None if ck.selector is None else ck.selector.model_dump()
+    if selector != replay_selector(plan.commands, ck.next_index):
+        return "checkpoint selector is not the one the plan's SELECTOR_SET commands put in force"
     return None
 
 
