@@ -41,6 +41,9 @@ def value_of(arg: ArgDef) -> st.SearchStrategy[Any]:
 @st.composite
 def command(draw: st.DrawFn, name: str | None = None) -> dict[str, Any]:
     name = name or draw(st.sampled_from([n for n in NAMES if n != "STOP"]))
+    if name == "SELECTOR_SET":
+        # LEARNED needs a real model file (tests/test_selector_set.py); RSTAR takes none
+        return {"cmd": name, "args": {"selector": "RSTAR"}}
     cmd = DICT.commands[name]
     args = {}
     for arg in cmd.args.values():
