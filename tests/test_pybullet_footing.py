@@ -10,7 +10,7 @@ import pytest
 from rstar_exec.feasibility_graph import load_graph
 from rstar_exec.sim import dem as demlib
 from rstar_exec.sim.pybullet import gaits
-from rstar_exec.sim.pybullet.footing import PerceivedGround, stride_footing
+from rstar_exec.sim.pybullet.footing import PerceivedGround, ProbingReference, stride_footing
 from rstar_exec.sim.pybullet.kinematics import wheel_centres
 
 GRAPH = load_graph()
@@ -79,3 +79,22 @@ def test_a_step_beyond_reach_is_refused() -> None:
         gaits._walk_keyframes(
             tuple(WALK.tolist()), 0.1, gaits.Footing((0.0,) * 4, (-0.4, 0.0, 0.0, -0.4))
         )
+
+
+def test_a_felt_foothold_out_of_reach_holds_the_stride_instead_of_raising() -> None:
+    # A guarded set-down feels the ground where no stride can reach it: the re-plan
+    # refuses (ValueError), and the reference must hold where it is, flag it and return,
+    # never raise out of the physics loop (it crashed `rstar learn collect`).
+    footing = gaits.Footing((0.0,) * 4, (0.0,) * 4)
+    motion = gaits.walk(WALK, 0.1, 10.0, footing)
+    (phase, leg), *_ = motion.probes
+    start = float(sum(ph.duration_s for ph in motion.phases[:phase]))
+
+    def replan(_f: gaits.Footing) -> gaits.Motion:
+        raise ValueError("RL: foothold out of reach")
+
+    probe = ProbingReference(motion, footing, replan, lambda _leg: (100.0, -0.9), 0.0)
+    held = probe(start + 1e-3)  # contact felt at once: freeze and re-plan
+    assert probe.unreachable and not probe.missing
+    later = probe(motion.duration_s - 1e-3)
+    assert np.array_equal(later[0], held[0]) and not later[1].any()  # held, at rest

@@ -143,6 +143,7 @@ class ProbingReference:
         self._frozen: tuple | None = None
         self._frozen_until = -1.0
         self.missing = False
+        self.unreachable = False  # a felt foothold the re-planned stride cannot reach
         self.felt_m: list[float] = []
 
     def __call__(self, t: float):  # noqa: ANN204 - the reference tuple of Motion.reference
@@ -163,7 +164,15 @@ class ProbingReference:
                     nxt[leg], felt[leg] = z - self._ref_z, True
                     self.felt_m.append(nxt[leg])
                     self.footing = Footing(f.now, tuple(nxt), tuple(felt), f.crouch_m)  # type: ignore[arg-type]
-                    self.motion = self._replan(self.footing)
+                    try:
+                        self.motion = self._replan(self.footing)
+                    except ValueError:
+                        # the felt ground is out of the limbs' reach: hold where the
+                        # stride is for the rest of the primitive (the plant faults it)
+                        self.unreachable = True
+                        self._frozen_until = math.inf
+                        self._windows.clear()
+                        return self._frozen
                     del self._windows[k]
                     return self._frozen
                 break

@@ -350,7 +350,7 @@ class PybulletPlant:
         err = float(np.max(np.abs(q[LIMB_SLOTS] - motion.target[LIMB_SLOTS])))
         tilt = self.world.tilt_rad()
         fault = injected if injected in ("locked-wheel", "joint-tracking") else None
-        missing = prober is not None and prober.missing
+        missing = prober is not None and (prober.missing or prober.unreachable)
         if err > JOINT_TOLERANCE_RAD or tilt > TILT_LIMIT_RAD or missing:
             # never accepted short of its posture: a transition or stride that does not
             # reach it (or a probe that found no ground) is a fault
@@ -390,6 +390,7 @@ class PybulletPlant:
         }
         if prober is not None:
             telemetry["footholds_probed"] = float(len(prober.felt_m))
+            telemetry["foothold_unreachable"] = float(prober.unreachable)
             telemetry["foothold_missing"] = float(missing)
         # a crawl on shaped ground walks ``crouch_m`` below its posture's stance: the fall
         # rule must measure the body against the height it was commanded to hold
