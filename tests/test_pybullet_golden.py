@@ -17,6 +17,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from test_pybullet_terrain import SURF  # the one firm-ground block of these tests
 
 from rstar_exec.feasibility_graph import load_graph
 from rstar_exec.sim.pybullet.plant import PybulletPlant
@@ -25,19 +26,10 @@ from rstar_exec.sim.scenario import load_scenario
 GOLDEN = Path(__file__).parent / "data" / "pybullet_golden.json"
 GRAPH = load_graph()
 # an inch-worm step under a 200 N pull with its front-right wheel seized from the start
-PULLED = """scenario: golden-pulled
-length_m: 5.0
-surfaces:
-  firm:
-    friction: 0.8
-    modes:
-      DRIVE: {cost_factor: 1.0, speed_factor: 1.0}
-      INCHWORM: {cost_factor: 1.0, speed_factor: 1.0}
-      SCULL: {cost_factor: 1.0, speed_factor: 1.0}
-      WALK: {cost_factor: 1.0, speed_factor: 1.0}
-segments:
-  - {from_m: 0.0, surface: firm}
-slips:
+PULLED = (
+    "scenario: golden-pulled\nlength_m: 5.0\n"
+    + SURF
+    + """slips:
   - kind: pull
     at_m: 0.0
     force_n: 200.0
@@ -47,6 +39,7 @@ slips:
 faults:
   - {kind: locked-wheel, at_m: 0.0, count: 1, modes: [INCHWORM]}
 """
+)
 CASES = {
     "drive": ("flat", "DRIVE_STANCE", ("DRIVE_STEP", "DRIVE_STEP", "DRIVE_TO_SCULL")),
     "walk": ("flat", "WALK_STANCE", ("WALK_STEP",)),
