@@ -15,13 +15,15 @@ import re
 import types
 import typing
 from collections.abc import Callable, Hashable, Iterable, Mapping, Sequence
-from typing import Any, Literal, Union, get_args, get_origin
+from typing import Any, Literal, TypeVar, Union, get_args, get_origin
 
 from pydantic import BaseModel, ValidationError
 from pydantic_core import ErrorDetails
 
 from rstar_exec.diagnostics import MAX_SHOWN, Diagnostic
 from rstar_exec.yamlio import Document
+
+ModelT = TypeVar("ModelT", bound=BaseModel)
 
 ErrorDict = ErrorDetails
 RuleFor = Callable[[ErrorDict], str]
@@ -402,3 +404,24 @@ __all__ = [
     "show_path",
     "type_at",
 ]
+
+
+def load_section(path: Any, key: str, model: type[ModelT], rule: str) -> ModelT:
+    """Read a YAML file holding one ``key:`` mapping and validate it as ``model``.
+
+    The shape of the project's small config files (the reward weights, the expert's
+    rules): one top-level key, a strict pydantic model under it.
+
+    Raises:
+        InputError: located diagnostics for every problem of the file (nothing loaded).
+    """
+    from rstar_exec.errors import InputError
+    from rstar_exec.yamlio import load_file
+
+    doc = load_file(path)
+    if not isinstance(doc.data, dict) or set(doc.data) != {key}:
+        raise InputError([doc.diagnostic((), "schema", f"the file must hold one '{key}:' mapping")])
+    try:
+        return model.model_validate(doc.data[key])
+    except ValidationError as exc:
+        raise InputError(located(doc, exc, rule, model=model, prefix=(key,))) from None

@@ -34,11 +34,9 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, ValidationError
+from pydantic import BaseModel, ConfigDict, Field
 
-from rstar_exec.errors import InputError
-from rstar_exec.schema_errors import located
-from rstar_exec.yamlio import load_file
+from rstar_exec.schema_errors import load_section
 
 if TYPE_CHECKING:
     from rstar_exec.feasibility_graph import FeasibilityGraph
@@ -85,15 +83,8 @@ def load_expert_config(path: Path | str | None = None) -> ExpertConfig:
     Raises:
         InputError: located diagnostics for every problem of the file.
     """
-    doc = load_file(Path(path) if path is not None else DEFAULT_EXPERT_FILE)
-    if not isinstance(doc.data, dict) or set(doc.data) != {"expert"}:
-        raise InputError([doc.diagnostic((), "schema", "the file must hold one 'expert:' mapping")])
-    try:
-        return ExpertConfig.model_validate(doc.data["expert"])
-    except ValidationError as exc:
-        raise InputError(
-            located(doc, exc, "expert-schema", model=ExpertConfig, prefix=("expert",))
-        ) from None
+    p = Path(path) if path is not None else DEFAULT_EXPERT_FILE
+    return load_section(p, "expert", ExpertConfig, "expert-schema")
 
 
 @dataclass(frozen=True, slots=True)

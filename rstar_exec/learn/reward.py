@@ -21,11 +21,9 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Literal
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError
+from pydantic import BaseModel, ConfigDict, Field
 
-from rstar_exec.errors import InputError
-from rstar_exec.schema_errors import located
-from rstar_exec.yamlio import load_file
+from rstar_exec.schema_errors import load_section
 
 DEFAULT_REWARD_FILE = Path(__file__).parent / "data" / "reward.yaml"
 
@@ -55,16 +53,7 @@ def load_reward_config(path: Path | str | None = None) -> RewardConfig:
         InputError: located diagnostics for every problem of the file.
     """
     p = Path(path) if path is not None else DEFAULT_REWARD_FILE
-    doc = load_file(p)
-    data = doc.data
-    if not isinstance(data, dict) or set(data) != {"reward"}:
-        raise InputError([doc.diagnostic((), "schema", "the file must hold one 'reward:' mapping")])
-    try:
-        return RewardConfig.model_validate(data["reward"])
-    except ValidationError as exc:
-        raise InputError(
-            located(doc, exc, "reward-schema", model=RewardConfig, prefix=("reward",))
-        ) from None
+    return load_section(p, "reward", RewardConfig, "reward-schema")
 
 
 @dataclass(frozen=True, slots=True)
