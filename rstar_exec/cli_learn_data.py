@@ -231,6 +231,8 @@ def collect(
 @MAX_DECISIONS_OPTION
 @LENGTH_OPTION
 @WORKERS_OPTION
+@SCHEDULER_OPTION
+@WAIT_WORKERS_OPTION
 @QUIET_OPTION
 def evaluate(
     model: str,
@@ -240,6 +242,8 @@ def evaluate(
     max_decisions: int,
     length_m: float | None,
     workers: int | None,
+    scheduler: str | None,
+    wait_workers: float,
     quiet: bool,
 ) -> None:
     """Run AC (MODEL), MC (the expert) and R* on PyBullet and write seed 000's tables."""
@@ -256,6 +260,7 @@ def evaluate(
     from rstar_exec.progress import LineProgress
     from rstar_exec.sim.scenario import load_scenario
 
+    check_cluster_options(scheduler, workers)
     out = Path(out_dir)
     if out.exists() or out.is_symlink():
         raise RunRefused(f"--out {out} already exists; give a new --out (never overwritten)")
@@ -267,12 +272,22 @@ def evaluate(
         sc = load_scenario(name, plant="pybullet")
         goal = sc.length_m if length_m is None else length_m
         windows[name] = Window(*obstacle_window(plan_course(sc, graph), goal))
-    tasks = plan_evaluation(tuple(names), seeds, str(Path(model)), max_decisions, length_m)
+    # the model's absolute path: a Dask worker need not share this process's directory
+    tasks = plan_evaluation(
+        tuple(names), seeds, str(Path(model).resolve()), max_decisions, length_m
+    )
     started = time.perf_counter()
     shown = LineProgress()
     episodes = []
-    with shown:
-        for k, (t, steps) in enumerate(map_tasks(run_eval_task, tasks, workers=workers or 1), 1):
+    runs = map_tasks(
+        run_eval_task,
+        tasks,
+        workers=workers or 1,
+        scheduler=scheduler,
+        wait_workers_s=wait_workers,
+    )
+    with scheduler_errors(scheduler), shown:
+        for k, (t, steps) in enumerate(runs, 1):
             episodes.append(steps)
             if not quiet:
                 took = time.perf_counter() - started
