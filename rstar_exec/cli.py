@@ -2,7 +2,8 @@
 
 Exit codes are part of the contract (docs/architecture.md): 0 success, 1 invalid input or a
 violated bound, 2 usage error, 3 a sol that ended in a fault / safe stop, 4 an internal
-error (a bug; the message says so, never a traceback). Sub-commands live in the
+error (a bug; the message says so, never a traceback), 5 a sol halted in place for an
+operator decision (the terrain model's gate permitted no mode). Sub-commands live in the
 ``cli_*`` modules beside this one, one per verb; they keep heavy imports (matplotlib,
 dask, pybullet) inside the command functions so ``rstar --help`` stays fast.
 """
@@ -24,6 +25,7 @@ EXIT_INVALID = 1
 EXIT_USAGE = 2
 EXIT_FAULT = 3
 EXIT_INTERNAL = 4
+EXIT_HALTED = 5
 
 
 def emit_diagnostics(

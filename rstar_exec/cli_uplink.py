@@ -95,7 +95,9 @@ def uplink_command(
     Exit 0: sequence completed; 1: refused (invalid sequence, scenario, state or output
     folder, or another process using the same --state/--out: nothing moved); 3: a fault
     stopped the robot in its safe posture (the rest of the sol skipped), an output that
-    could not be written once the robot moved included.
+    could not be written once the robot moved included; 5: halted in place, brakes on, for
+    an operator decision (a LEARNED or GUARDED selector's gate permitted no mode; the DEM
+    and the QPDF plot are in OUT, the state saved for the next sol's commands).
     """
     from rstar_exec.cli import EXIT_INVALID, emit_diagnostics
     from rstar_exec.dictionary import load_dictionary
@@ -194,7 +196,13 @@ def uplink_command(
     click.echo(line)
     for problem in report.problems:
         click.echo(f"io-failure: could not write {problem}", err=True)
-    if s["fault"]:
+    if s["status"] == "halted":
+        click.echo(
+            f"operator call: {s['fault']['message']}; halted in "
+            f"{s['final_state']['posture']}, brakes on; exit 5 (operator decision needed)",
+            err=True,
+        )
+    elif s["fault"]:
         click.echo(
             f"fault: {s['fault']['kind']}: {s['fault']['message']}; robot in "
             f"{s['final_state']['posture']}",

@@ -11,6 +11,7 @@ from __future__ import annotations
 import json
 import warnings
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -27,15 +28,23 @@ G = load_graph()
 
 
 def model_bytes(
-    favour: str = "INCHWORM", pins: tuple[str, str] | None = None, rows: int = 120
+    favour: str = "INCHWORM",
+    pins: tuple[str, str] | None = None,
+    rows: int = 120,
+    forbid: tuple[str, ...] = (),
 ) -> bytes:
-    """Return the bytes of a model file whose selector always picks ``favour``."""
+    """Return the bytes of a model file whose selector always picks ``favour``.
+
+    Rows of a mode in ``forbid`` earn −10: its Q is negative everywhere, so the QPDF gate
+    never permits it (forbid every mode and the gate permits none: the operator call).
+    """
     dsha, gsha = pins or (D.sha256, G.sha256)
     rng = np.random.default_rng(0)
     n, f = rows, len(FEATURE_NAMES)
     modes = tuple(D.modes)
     C = np.arange(n) % len(modes)
     R = np.where(C == modes.index(favour), 1.0, -1.0)
+    R[np.isin(C, [modes.index(m) for m in forbid])] = -10.0
     ts = TransitionSet.build(
         feature_names=FEATURE_NAMES,
         modes=modes,
@@ -58,9 +67,9 @@ def model_bytes(
     return encode_model(fitted, load_reward_config())
 
 
-def write_model(path: Path, favour: str = "INCHWORM", **kw: object) -> str:
+def write_model(path: Path, favour: str = "INCHWORM", **kw: Any) -> str:
     """Write a model file at ``path``; return its envelope sha256 (the pin)."""
-    data = model_bytes(favour, **kw)  # type: ignore[arg-type]
+    data = model_bytes(favour, **kw)
     path.write_bytes(data)
     return str(json.loads(data)["sha256"])
 

@@ -17,7 +17,7 @@ from test_sequence_bad_files import run_cli
 from test_uplink_hardening import edit_state, start, uplink, wait_for
 
 from rstar_exec.executive.eventlog import read_events
-from rstar_exec.executive.selection import activate, learned_mode
+from rstar_exec.executive.selection import activate, assess
 from rstar_exec.learn.product_check import RULES, check_selector_product
 
 TRAVERSE = "  - cmd: TRAVERSE\n    args: {distance_m: 0.2, mode: DRIVE}\n"
@@ -116,8 +116,8 @@ def test_no_observation_is_a_selector_no_senses_fault(tmp_path: Path) -> None:
     pin = write_model(tmp_path / "m.json")
     record = {"selector": "LEARNED", "product": "m.json", "sha256": pin}
     active, _ = activate(tmp_path, record, D, G)
-    mode, fault = learned_mode(active, None, "DRIVE", tuple(G.modes))
-    assert mode is None and fault is not None and fault.kind == "selector-no-senses"
+    seen, fault = assess(active, None)
+    assert seen is None and fault is not None and fault.kind == "selector-no-senses"
 
 
 def test_the_checks_are_one_function_for_ground_and_board(tmp_path: Path) -> None:

@@ -50,6 +50,7 @@ def policy_effects(
     cost: float,
     odometer_m: float,
     traverse_m: float,
+    selector: str = "RSTAR",
 ) -> tuple[Emit, ...]:
     """Return the events one R* update caused.
 
@@ -60,6 +61,7 @@ def policy_effects(
         cost: the measured cost C fed to the update.
         odometer_m: the sol's odometer (metres since the sol started), for the record.
         traverse_m: metres travelled in this command so far, for the record.
+        selector: who chose (``RSTAR``, or ``GUARDED``: R* inside the model's permitted set).
 
     Returns:
         ``LOWER_BOUND_UPDATE`` when C̄(a_t) dropped (eq. 19-20 only lower it), then, when
@@ -90,7 +92,7 @@ def policy_effects(
                 {
                     "from_mode": taken,
                     "to_mode": nxt,
-                    "selector": "RSTAR",
+                    "selector": selector,
                     "reference": reference,
                     "cost_j_per_m": cost,
                     "odometer_m": odometer_m,

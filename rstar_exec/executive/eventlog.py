@@ -39,6 +39,7 @@ class Event(StrEnum):
     PARAMS_SET = "PARAMS_SET"
     DOWNLINK = "DOWNLINK"
     SELECTOR_SET = "SELECTOR_SET"
+    OPERATOR_CALL = "OPERATOR_CALL"
 
 
 class EventDefLike(Protocol):

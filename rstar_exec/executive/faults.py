@@ -28,6 +28,7 @@ FaultKind = Literal[
     "fall",
     "selector-product",
     "selector-no-senses",
+    "operator-call",  # not answered by a safe stop: the robot halts in place (runner.halt)
 ]
 
 

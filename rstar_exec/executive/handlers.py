@@ -35,6 +35,8 @@ def _move(ex: Executive, goal_m: float, mode: str, agent: Any | None) -> Fault |
     """Algorithm 1's main loop: unit steps until ``d >= Δ`` (R* picks the mode if given).
 
     With ``agent`` None this is manual operation: every step in ``mode``, nothing learned.
+    Under LEARNED the model picks each step's mode (R* is not fed); under GUARDED R* picks
+    it inside the model's permitted set (``agent`` is then a ``GuardedRStar``).
     """
     graph, ob, b = ex.graph, ex.onboard, ex.budgets
     if ex.plant.posture != graph.mode_posture(mode):
@@ -49,27 +51,37 @@ def _move(ex: Executive, goal_m: float, mode: str, agent: Any | None) -> Fault |
     active, fault = selection.current(ex) if agent is not None else (None, None)
     if fault is not None:
         return fault
-    learned = active is not None and active.learned is not None
+    kind = "RSTAR" if active is None or active.learned is None else active.selector
+    learned = kind == "LEARNED"
+    if kind == "GUARDED" and agent is not None:
+        agent = _guarded(agent)
+    seen: selection.Assessment | None = None  # what the model said of the step to come
     for taken in range(cap):
         d = ob.distance_m - start_d
         if traverse_done(d, goal_m):
             return None
-        # LEARNED never chooses blind: with nothing sensed yet (posture transitions bring
+        # A model never chooses blind: with nothing sensed yet (posture transitions bring
         # no DEM) the first step runs in the reference mode, and the decisions start from
         # what it sensed; a plant whose steps bring no DEM faults at the next decision.
         if learned and (taken > 0 or ex.last_observation is not None):
-            fault = _learned_switch(ex, active, d)
+            seen, fault = _learned_switch(ex, active, d)
             if fault is not None:
                 return fault
             current = ob.mode or mode
+        elif kind == "GUARDED" and agent and active and taken == 0 and ex.last_observation:
+            seen, fault = _guarded_enter(ex, active, agent, d)
+            if fault is not None:
+                return fault
+            current = agent.action
         else:
             current = agent.action if agent is not None else mode
         prim = graph.mobility_primitive(current)
         ob.mode = current
+        q_now = None if agent is None or learned else agent.q
         outcome, fault = ex.run_primitive(prim, unit_step=True)
         if fault is not None:
             if outcome is not None:
-                ex.record(prim, outcome, q=None if agent is None or learned else agent.q)
+                ex.record(prim, outcome, q=q_now, model=seen)
             return fault
         d = ob.distance_m - start_d
         # C = energy / max(ξ, ξ_min): no division by zero, never negative.
@@ -77,13 +89,21 @@ def _move(ex: Executive, goal_m: float, mode: str, agent: Any | None) -> Fault |
         if agent is None or learned:
             # LEARNED: R* is not fed. Its update would credit this mode's J/m to R*'s own
             # action, which did not run; its bounds stay as they were (docs/executive.md).
-            ex.record(prim, outcome, cost=cost)
+            ex.record(prim, outcome, cost=cost, model=seen)
         else:
             before = _view(agent)
-            agent.update(cost)
+            if kind == "GUARDED" and active is not None:
+                nxt, fault = _guarded_update(ex, active, agent, cost, traverse_done(d, goal_m))
+                if fault is not None:
+                    ex.record(prim, outcome, cost=cost, q=before.q, model=seen)
+                    return fault
+            else:
+                agent.update(cost)
             after = _view(agent)
             ob.lower_bounds.update(after.lower_bounds)
-            ex.record(prim, outcome, cost=cost, q=after.q)
+            ex.record(prim, outcome, cost=cost, q=after.q, model=seen)
+            if kind == "GUARDED":
+                seen = nxt
             ex.apply(
                 policy_effects(
                     before,
@@ -92,6 +112,7 @@ def _move(ex: Executive, goal_m: float, mode: str, agent: Any | None) -> Fault |
                     cost=cost,
                     odometer_m=ob.distance_m,
                     traverse_m=d,
+                    selector=kind,
                 )
             )
             if after.action != before.action:
@@ -117,6 +138,34 @@ def _move(ex: Executive, goal_m: float, mode: str, agent: Any | None) -> Fault |
     )
 
 
+def _guarded(agent: Any) -> Any:
+    """The TRAVERSE's fresh R* as GUARDED: the same reference, bounds and parameters."""
+    from rstar_exec.policy.guarded import GuardedRStar
+
+    return GuardedRStar(agent.lower_bounds, agent.reference, agent.config, agent.actions)
+
+
+def _guarded_update(
+    ex: Executive, active: Any, agent: Any, cost: float, done: bool
+) -> tuple[selection.Assessment | None, Fault | None]:
+    """GUARDED after a step: the gate on what it sensed decides the next one (eq. 18 ∩ P).
+
+    At the goal no step is chosen: R* still learns from this one, and an empty permitted
+    set calls no operator (the next command's first decision is gated again).
+    """
+    seen, fault = selection.assess(active, ex.last_observation)
+    if fault is not None or seen is None:
+        return None, fault
+    n = len(ex.graph.modes)
+    if seen.gate.operator_call:
+        if not done:
+            return seen, selection.operator_call(seen, ex.graph.modes, active.selector)
+        agent.update(cost, (True,) * n, tuple(range(n)))
+        return None, None
+    agent.update(cost, seen.permitted, seen.rank)
+    return seen, None
+
+
 def _count_switch(ex: Executive, from_mode: str, to_mode: str) -> None:
     ex.onboard.switches.append(
         {
@@ -128,12 +177,50 @@ def _count_switch(ex: Executive, from_mode: str, to_mode: str) -> None:
     )
 
 
-def _learned_switch(ex: Executive, active: Any, traverse_m: float) -> Fault | None:
+def _guarded_enter(
+    ex: Executive, active: Any, agent: Any, traverse_m: float
+) -> tuple[selection.Assessment | None, Fault | None]:
+    """GUARDED before a TRAVERSE's first step, when something was sensed already."""
+    seen, fault = selection.assess(active, ex.last_observation)
+    if fault is not None or seen is None:
+        return None, fault
+    if seen.gate.operator_call:
+        return seen, selection.operator_call(seen, ex.graph.modes, active.selector)
+    before = agent.action
+    agent.enter(seen.permitted, seen.rank)
+    if agent.action != before:
+        ex.emit(
+            Event.MODE_SWITCH,
+            from_mode=before,
+            to_mode=agent.action,
+            selector=active.selector,
+            product=active.product,
+            reference=agent.reference,
+            odometer_m=ex.onboard.distance_m,
+            traverse_m=traverse_m,
+            q=agent.q,
+            lower_bounds=agent.lower_bounds,
+        )
+        _count_switch(ex, before, agent.action)
+        return seen, ex.goto_posture(ex.graph.mode_posture(agent.action))
+    return seen, None
+
+
+def _learned_switch(
+    ex: Executive, active: Any, traverse_m: float
+) -> tuple[selection.Assessment | None, Fault | None]:
     """Let the learned selector pick this step's mode; walk the graph there if it changed."""
     ob = ex.onboard
-    chosen, fault = selection.learned_mode(active, ex.last_observation, ob.mode, ex.graph.modes)
-    if fault is not None or chosen == ob.mode or chosen is None:
-        return fault
+    seen, fault = selection.assess(active, ex.last_observation)
+    if fault is not None or seen is None:
+        return None, fault
+    chosen, fault = selection.learned_mode(active, seen, ob.mode, ex.graph.modes)
+    if fault is not None:
+        return seen, fault
+    if chosen is None:
+        return seen, selection.operator_call(seen, ex.graph.modes, active.selector)
+    if chosen == ob.mode:
+        return seen, None
     ex.emit(
         Event.MODE_SWITCH,
         from_mode=ob.mode,
@@ -145,7 +232,7 @@ def _learned_switch(ex: Executive, active: Any, traverse_m: float) -> Fault | No
     )
     _count_switch(ex, str(ob.mode), chosen)
     # the same transition path R*'s switches walk (energy and time count)
-    return ex.goto_posture(ex.graph.mode_posture(chosen))
+    return seen, ex.goto_posture(ex.graph.mode_posture(chosen))
 
 
 def selector_set(ex: Executive, step: Step) -> Fault | None:

@@ -23,6 +23,8 @@ MAX_EVENT_ROWS = 5000
 EXIT_MEANING = {
     0: "0: the sequence completed (or stopped at its STOP command)",
     3: "3: a fault stopped the robot in its safe posture; the rest of the sol was skipped",
+    5: "5: halted in place, brakes on: the terrain model permits no mode; operator decision "
+    "needed (the DEM and the QPDF plot are in this folder)",
 }
 
 

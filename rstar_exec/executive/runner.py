@@ -51,7 +51,7 @@ class Step:
 class SolResult:
     """How a sol ended."""
 
-    status: Literal["completed", "stopped", "faulted"]
+    status: Literal["completed", "stopped", "faulted", "halted"]
     next_index: int
     fault: Fault | None = None
 
@@ -167,8 +167,13 @@ class Executive:
         *,
         cost: float | None = None,
         q: Mapping[str, float] | None = None,
+        model: Any = None,
     ) -> None:
-        """Write the telemetry row of one primitive."""
+        """Write the telemetry row of one primitive.
+
+        ``q`` is R*'s action values; ``model`` the terrain model's assessment that chose or
+        permitted this step (``qm_*`` its mean Q, ``qp_*`` its P(Q > 0); LEARNED, GUARDED).
+        """
         ob = self.onboard
         row: dict[str, Any] = {
             "sol": self.sol,
@@ -184,9 +189,11 @@ class Executive:
             "posture": self.plant.posture,
             "cost_j_per_m": cost,
         }
-        for m in self.graph.modes:
+        for k, m in enumerate(self.graph.modes):
             row[f"lb_{m}"] = ob.lower_bounds[m]
             row[f"q_{m}"] = None if q is None else q[m]
+            row[f"qm_{m}"] = None if model is None else model.q[k]
+            row[f"qp_{m}"] = None if model is None else model.gate.p_positive[k]
         header = set(self.telemetry.header)
         for name, value in getattr(outcome, "telemetry", {}).items():
             if name in header and name not in row:
@@ -441,6 +448,10 @@ class Executive:
                     fault = dispatch(self, step)
             except Exception as exc:  # noqa: BLE001 - a bug must still leave the robot safe
                 fault = fault_from_exception(exc, step.name)
+            if fault is not None and fault.kind == "operator-call":
+                from rstar_exec.executive.operator_call import halt
+
+                return halt(self, step.index, step.name, fault)
             if fault is not None:
                 return self.respond(step.index, step.name, fault)
             self.onboard.executed += 1

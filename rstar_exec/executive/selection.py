@@ -1,4 +1,4 @@
-"""Who chooses the mode of a TRAVERSE unit step: R* (the default) or a learned model product.
+"""Who chooses the mode of a TRAVERSE unit step: R* (the default) or a terrain model product.
 
 ``SELECTOR_SET(selector, product, sha256)`` makes the choice for the rest of the sol. The
 product is loaded again on board with the very checks ``rstar validate`` ran
@@ -7,20 +7,30 @@ now (changed, removed, another dictionary) is a ``selector-product`` fault and a
 The on-board state records the active selector by file name and sha256 (the checkpoint's
 ``selector``), so a resumed sol loads and checks the same product before its first step.
 
-A ``LEARNED`` step chooses from :func:`rstar_exec.learn.features.features` of the last
-observation with a DEM (:attr:`Executive.last_observation`). Posture transitions bring no
-DEM, so with nothing sensed yet the first step of a TRAVERSE runs in its reference mode;
-from then on a decision with no observation (the surrogate plant never sees) is a
-``selector-no-senses`` fault and a safe stop: the executive never guesses blind.
+``LEARNED`` and ``GUARDED`` read the model on :func:`rstar_exec.learn.features.features` of
+the last observation with a DEM (:attr:`Executive.last_observation`) and pass its ``Q̄``
+through the QPDF gate (:func:`assess`, seed 001 §III-C). ``LEARNED`` flies the permitted
+mode of highest ``Q̄``; ``GUARDED`` is R* inside the permitted set
+(:mod:`rstar_exec.policy.guarded`). No permitted mode: an ``operator-call`` halt
+(:func:`operator_call`), answered by ``Executive.halt``, not by a safe stop. Posture
+transitions bring no DEM, so with nothing sensed yet the first step of a TRAVERSE runs in
+its reference mode; from then on a decision with no observation (the surrogate plant never
+sees) is a ``selector-no-senses`` fault and a safe stop: the executive never guesses blind.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
 
 from rstar_exec.executive.faults import Fault
+
+if TYPE_CHECKING:  # the gate imports scipy: only when a learned selector is set
+    from rstar_exec.learn.gate import GateDecision
 
 
 @dataclass(frozen=True, slots=True)
@@ -30,7 +40,7 @@ class ActiveSelector:
     selector: str
     product: str = ""
     sha256: str = ""
-    learned: Any = None  # a LearnedSelector for LEARNED
+    learned: Any = None  # a LearnedSelector for LEARNED and GUARDED
 
     def record(self) -> dict[str, str]:
         """Return what the on-board state keeps of it (the model is loaded again)."""
@@ -75,12 +85,46 @@ def activate(
     return ActiveSelector(name, product, sha, learned), None
 
 
-def learned_mode(
-    active: ActiveSelector, observation: Any, mode_now: str | None, modes: tuple[str, ...]
-) -> tuple[str | None, Fault | None]:
-    """Return the mode the learned selector picks from the last observation, or a fault.
+@dataclass(frozen=True, slots=True)
+class Assessment:
+    """What the terrain model says of the next step: ``Q̄`` per mode and the gate's verdict.
 
-    Seed 000 eq. 2 with the selector's hysteresis (``LearnedSelector.choose``).
+    The PWC model of seed 000 gives a point value per mode, no variance: its QPDF is one
+    zero-variance component, so ``P(Q > 0)`` is 1 where ``Q̄ > 0`` and 0 elsewhere (a
+    deterministic gate; a mode the data never took has ``Q̄ = −∞``, P = 0).
+    """
+
+    q: tuple[float, ...]
+    gate: GateDecision
+
+    @property
+    def permitted(self) -> tuple[bool, ...]:
+        """Per mode, whether the gate permits it (``P(Q > 0) > 0.8``)."""
+        return tuple(k in self.gate.permitted for k in range(len(self.q)))
+
+    @property
+    def rank(self) -> tuple[int, ...]:
+        """Mode indices by the model's mean Q, best first (ties: the dictionary's order)."""
+        mean = self.gate.mean
+        return tuple(sorted(range(len(mean)), key=lambda k: (-mean[k], k)))
+
+    def by_mode(self, modes: tuple[str, ...]) -> dict[str, dict[str, float | None]]:
+        """``{"p_positive": {mode: P}, "mean": {mode: Q̄}}`` (−∞ as None), for the records."""
+        return {
+            "p_positive": dict(zip(modes, self.gate.p_positive, strict=True)),
+            "mean": {
+                m: (v if math.isfinite(v) else None)
+                for m, v in zip(modes, self.gate.mean, strict=True)
+            },
+        }
+
+
+def assess(active: ActiveSelector, observation: Any) -> tuple[Assessment | None, Fault | None]:
+    """Evaluate the model and its gate on the last observation (seed 001 §III-C), or a fault.
+
+    Args:
+        active: a LEARNED or GUARDED selector.
+        observation: the last observation with a DEM, or None (nothing sensed).
     """
     if observation is None:
         return None, Fault(
@@ -90,17 +134,50 @@ def learned_mode(
             {"product": active.product},
         )
     from rstar_exec.learn.features import features
+    from rstar_exec.learn.gate import QPDF, gate
 
+    try:
+        q = active.learned.q_values(features(observation))
+    except ValueError as exc:  # a DEM of another shape
+        return None, Fault(
+            "selector-product",
+            f"learned selector cannot evaluate: {exc}",
+            {"product": active.product},
+        )
+    qpdf = QPDF(q.reshape(1, -1), np.zeros((1, q.size)))
+    return Assessment(tuple(map(float, q)), gate(qpdf)), None
+
+
+def learned_mode(
+    active: ActiveSelector, seen: Assessment, mode_now: str | None, modes: tuple[str, ...]
+) -> tuple[str | None, Fault | None]:
+    """Return the mode LEARNED picks among the gate's permitted modes, or a fault.
+
+    Seed 000 eq. 2 with the selector's hysteresis (``LearnedSelector.pick``), restricted to
+    the permitted modes (seed 001: the permitted mode of highest mean). None and no fault:
+    nothing is permitted, the operator must be called.
+    """
+    if seen.gate.operator_call:
+        return None, None
     now = modes.index(mode_now) if mode_now in modes else None
     try:
-        index = active.learned.choose(features(observation), now)
-    except ValueError as exc:  # a DEM of another shape, no allowed mode with a learned Q
+        index = active.learned.pick(np.asarray(seen.q), now, seen.permitted)
+    except ValueError as exc:  # no allowed mode with a learned Q
         return None, Fault(
             "selector-product",
             f"learned selector cannot choose: {exc}",
             {"product": active.product},
         )
     return modes[index], None
+
+
+def operator_call(seen: Assessment, modes: tuple[str, ...], selector: str) -> Fault:
+    """The halt the executive answers with the operator call (not a safe stop)."""
+    return Fault(
+        "operator-call",
+        f"{selector}: the terrain model permits no mode (every P(Q > 0) <= 0.8)",
+        {"selector": selector, **seen.by_mode(modes)},
+    )
 
 
 def current(ex: Any) -> tuple[ActiveSelector, Fault | None]:

@@ -52,6 +52,7 @@ __all__ = ["EVENTS_FILE", "PLOT_FILE", "SUMMARY_FILE", "TELEMETRY_FILE"]
 
 EXIT_OK = 0
 EXIT_FAULT = 3
+EXIT_HALTED = 5  # halted in place: the operator call (executive/operator_call.py)
 
 
 @dataclass(frozen=True, slots=True)
@@ -117,6 +118,42 @@ def resumable_checkpoint(loaded: st.LoadResult, req: SolRequest) -> st.Checkpoin
     return ck if same else None
 
 
+def halted_checkpoint(loaded: st.LoadResult, req: SolRequest) -> st.Checkpoint | None:
+    """Return the checkpoint of an operator call this sol continues from, if any.
+
+    Any sequence may continue it (the next sol's are manual commands, typically), on the
+    same plant and scenario: the robot is still standing where it halted.
+    """
+    if not isinstance(loaded, st.Loaded) or loaded.payload.checkpoint is None:
+        return None
+    ck = loaded.payload.checkpoint
+    same_place = ck.scenario == req.scenario and ck.plant == req.plant
+    return ck if ck.status == "halted" and same_place else None
+
+
+def _continue_halted(  # noqa: PLR0913 - the session's values, handed over once
+    plant: Any,
+    halted: st.Checkpoint | None,
+    plan: Any,
+    req: SolRequest,
+    graph: Any,
+    make_plant: Callable[[int, str], Any],
+) -> tuple[Any, str]:
+    """Put the plant back where the operator call halted it; the plant and a note."""
+    if halted is None:
+        return plant, ""
+    where = f"the operator call of sol {halted.sol} '{halted.sequence_name}'"
+    snap = halted.plant_snapshot
+    if snap is not None and plant_memory.restore(plant, snap):
+        if state_check.check_restored_plant(plant, graph) is None:
+            return (
+                plant,
+                f"continues from {where}: the robot is where it halted, in {plant.posture}",
+            )
+    fresh = make_plant(req.seed, plan.start_posture)
+    return fresh, f"{where} left no plant state this plant can restore; started in {fresh.posture}"
+
+
 def check_state(
     loaded: st.LoadResult, plan: Any, dictionary: Any, graph: Any, req: SolRequest
 ) -> st.LoadResult:
@@ -164,8 +201,11 @@ def run_sol(
     req = request
     loaded = check_state(loaded, plan, dictionary, graph, req)
     ck = resumable_checkpoint(loaded, req)
+    halted = halted_checkpoint(loaded, req) if ck is None else None
     # The plant first: a plant that cannot be built is refused before anything is written.
-    plant = make_plant(req.seed, ck.pose.posture if ck is not None else plan.start_posture)
+    posture = plan.start_posture if halted is None else halted.pose.posture
+    plant = make_plant(req.seed, ck.pose.posture if ck is not None else posture)
+    plant, continued = _continue_halted(plant, halted, plan, req, graph, make_plant)
     restart_note = ""
     folder_ck = ck  # the run whose folder this is, even when its plant cannot resume
     if ck is not None:
@@ -199,7 +239,16 @@ def run_sol(
         folder = outfolder.start_fresh(req.out_dir, identity)
     try:
         return _run_in(
-            folder, plan, dictionary, graph, req, loaded, ck, plant, restart_note, progress
+            folder,
+            plan,
+            dictionary,
+            graph,
+            req,
+            loaded,
+            ck,
+            plant,
+            (restart_note, continued),
+            progress,
         )
     finally:
         os.close(folder.lock_fd)
@@ -214,9 +263,10 @@ def _run_in(  # noqa: PLR0913 - the session's locals, handed over once
     loaded: st.LoadResult,
     ck: st.Checkpoint | None,
     plant: Any,
-    restart_note: str,
+    notes: tuple[str, str],
     progress: Callable[[str], None] | None,
 ) -> SolReport:
+    restart_note, continued = notes
     c = dictionary.constants
     if isinstance(loaded, st.Loaded):
         # The graph's modes, learned values where the state has them (a mode the state
@@ -233,8 +283,9 @@ def _run_in(  # noqa: PLR0913 - the session's locals, handed over once
         onboard = Onboard.from_checkpoint(ck, bounds)
         start, attempt = ck.next_index, ck.attempt + 1
     else:
+        # the plant's posture: the plan's start, or where an operator call left the robot
         onboard = Onboard(
-            lower_bounds=bounds, params=params, mode=graph.posture(plan.start_posture).mode
+            lower_bounds=bounds, params=params, mode=graph.posture(plant.posture).mode
         )
         start, attempt = 0, 0
     budgets = Budgets(
@@ -270,7 +321,10 @@ def _run_in(  # noqa: PLR0913 - the session's locals, handed over once
                 if onboard.selector is None
                 else st.SelectorRecord.model_validate(onboard.selector)
             ),
-            plant_snapshot=plant_memory.snapshot(plant) if status == "running" else None,
+            # kept when halted too: the next sol continues from where the robot stands
+            plant_snapshot=(
+                plant_memory.snapshot(plant) if status in ("running", "halted") else None
+            ),
             stop_reason=reason,
             event_seq=events.seq if events is not None else 0,
             attempt=attempt,
@@ -314,10 +368,22 @@ def _run_in(  # noqa: PLR0913 - the session's locals, handed over once
         # finds it to resume; an unwritable --out never left a "running" checkpoint).
         write_checkpoint(start, "running")
         note = _state_events(events, loaded, req, aside)
-        _start_event(events, plan, req, ck, onboard, start, attempt, params, bounds, restart_note)
+        _start_event(
+            events,
+            plan,
+            req,
+            ck,
+            onboard,
+            start,
+            attempt,
+            params,
+            bounds,
+            restart_note or continued,
+        )
     except (OSError, OutputError, StateError) as exc:
         raise RunRefused(f"{exc}; nothing was executed") from None
-    note = f"{note}; {restart_note}" if restart_note else note
+    for extra in (restart_note, continued):
+        note = f"{note}; {extra}" if extra and note else (extra or note)
     ex = Executive(
         steps=plan.commands,
         dictionary=dictionary,
@@ -450,6 +516,13 @@ def _state_events(
     return f"state {path}: cold start"
 
 
+def _exit_code(status: str, problems: list[str]) -> int:
+    """0 done, 3 a fault (or an output lost), 5 halted for the operator."""
+    if status == "faulted" or problems:
+        return EXIT_FAULT
+    return EXIT_HALTED if status == "halted" else EXIT_OK
+
+
 def _finish(
     ex: Executive,
     result: SolResult,
@@ -486,7 +559,7 @@ def _finish(
         except Exception as exc:  # noqa: BLE001 - the robot is stopped; report, go on
             problems.append(f"{what}: {exc}")
 
-    if result.status != "faulted":
+    if result.status in ("completed", "stopped"):
         attempt(
             "events",
             lambda: ex.emit(
@@ -526,11 +599,13 @@ def _finish(
             PLOT_FILE,
             lambda: plot_energy(out / TELEMETRY_FILE, out / PLOT_FILE, nominal, title),
         )
-    status: st.CheckpointStatus = "faulted" if result.status == "faulted" else "completed"
+    status: st.CheckpointStatus = (
+        result.status if result.status in ("faulted", "halted") else "completed"
+    )
     reason = "" if result.fault is None else result.fault.message
     attempt("state", lambda: write_checkpoint(result.next_index, status, reason))
     # The robot moved: an output lost at the end is a failure too (exit 3), never exit 1.
-    code = EXIT_FAULT if result.status == "faulted" or problems else EXIT_OK
+    code = _exit_code(result.status, problems)
     attempt(
         report_page.REPORT_FILE,
         lambda: report_page.write(
@@ -543,5 +618,5 @@ def _finish(
             plot_png=out / PLOT_FILE if req.plot and (out / PLOT_FILE).exists() else None,
         ),
     )
-    code = EXIT_FAULT if result.status == "faulted" or problems else EXIT_OK
+    code = _exit_code(result.status, problems)
     return SolReport(code, out, summary, resumed_at, note, tuple(dict.fromkeys(problems)))

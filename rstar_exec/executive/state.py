@@ -116,12 +116,12 @@ class PlantPose(_Strict):
 class SelectorRecord(_Strict):
     """The mode selector a SELECTOR_SET put in force, and its model product."""
 
-    selector: Literal["RSTAR", "LEARNED"]
+    selector: Literal["RSTAR", "LEARNED", "GUARDED"]
     product: str = Field(default="", max_length=255)
     sha256: str = Field(default="", pattern=r"^([0-9a-f]{64})?$")
 
 
-CheckpointStatus = Literal["running", "completed", "faulted"]
+CheckpointStatus = Literal["running", "completed", "faulted", "halted"]
 
 
 class Checkpoint(_Strict):

@@ -8,9 +8,9 @@ locates it (the command's line on the ground, a fault on board).
 
 Rules:
 
-- ``selector-product-name``: ``LEARNED`` without a product or pin, ``RSTAR`` with one, a
-  name that is not a plain file name inside the products folder (no ``/``, ``..``, hidden
-  file);
+- ``selector-product-name``: ``LEARNED`` or ``GUARDED`` without a product or pin,
+  ``RSTAR`` with one, a name that is not a plain file name inside the products folder
+  (no ``/``, ``..``, hidden file);
 - ``selector-sha256``: a pin that is not 64 lowercase hex digits;
 - ``selector-product-missing``: no such regular file in the folder;
 - the model door's own rules (``model-file``, ``model-checksum``, ``model-schema``,
@@ -29,10 +29,14 @@ from typing import Any
 
 from rstar_exec.errors import InputError
 
-SELECTORS = ("RSTAR", "LEARNED")
+SELECTORS = ("RSTAR", "LEARNED", "GUARDED")
 """The selector enum of ``SELECTOR_SET`` (the dictionary's values, in its order)."""
 
-ACCEPTS: dict[str, tuple[str, ...]] = {"RSTAR": (), "LEARNED": ("seed000-pwc-fqi",)}
+ACCEPTS: dict[str, tuple[str, ...]] = {
+    "RSTAR": (),
+    "LEARNED": ("seed000-pwc-fqi",),
+    "GUARDED": ("seed000-pwc-fqi",),
+}
 """Per selector, the model learners it flies (``RSTAR`` takes no product)."""
 
 RULES: dict[str, str] = {
@@ -63,7 +67,7 @@ def check_selector_product(
 
     Args:
         folder: the products folder.
-        selector: ``RSTAR`` or ``LEARNED``.
+        selector: ``RSTAR``, ``LEARNED`` or ``GUARDED``.
         product: the file name inside ``folder`` ('' for none).
         sha256: the pin of the file's envelope sha256 ('' for none).
         dictionary: the dictionary in use (the model must be trained against it).

@@ -86,7 +86,13 @@ class LearnedSelector:
             ValueError: bad features, ``mode_now`` out of range, no mode allowed, or only
                 modes without a learned Q allowed.
         """
-        q = self.q_values(features)
+        return self.pick(self.q_values(features), mode_now, allowed)
+
+    def pick(
+        self, q: np.ndarray, mode_now: int | None, allowed: Sequence[bool] | None = None
+    ) -> int:
+        """:meth:`choose` from ``Q̄`` already computed (:meth:`q_values`); same rules, errors."""
+        q = np.asarray(q, dtype=float)
         ok = np.ones(q.size, bool) if allowed is None else np.asarray(allowed, bool)
         if ok.shape != q.shape or not ok.any():
             raise ValueError(f"allowed must mark at least one of {q.size} modes")

@@ -111,15 +111,16 @@ commands:
     opcode: 0x0304
     category: rstar
     description: >-
-      Choose who picks the mode at each TRAVERSE unit step from here on: RSTAR (seed 002,
-      measured J/m; the default) or LEARNED (a model product of seed 000 chooses from the
-      robot's senses). product names a model file in the products folder uplinked with the
-      sequence, model_sha256 pins its envelope sha256; both are checked by rstar validate and again on
-      board at this command (docs/executive.md).
+      Choose who picks the mode at each TRAVERSE unit step: RSTAR (seed 002, measured J/m;
+      the default), LEARNED (a seed 000 model product, gated by P(Q > 0)) or GUARDED (R*
+      inside the modes the model permits). No permitted mode: halt in place, call the
+      operator (exit 5). product names a model file in the products folder, model_sha256
+      pins its envelope sha256; checked by rstar validate and again on board
+      (docs/executive.md).
     args:
-      selector: {type: enum, values: [RSTAR, LEARNED]}
+      selector: {type: enum, values: [RSTAR, LEARNED, GUARDED]}
       product: {type: string, max_length: 255, required: false, default: "",
-                description: model file name inside the products folder (LEARNED only)}
+                description: model file name inside the products folder (LEARNED and GUARDED)}
       model_sha256: {type: string, max_length: 64, required: false, default: "",
                      description: the model file's envelope sha256 (64 lowercase hex digits)}
 
@@ -197,6 +198,8 @@ events:
                         format: "R* parameters set: {params}"}
   SELECTOR_SET:        {id: 0x0051, severity: ACTIVITY_HI,
                         format: "mode selector {selector} active (product {product})"}
+  OPERATOR_CALL:       {id: 0x0032, severity: WARNING_HI,
+                        format: "operator call: the terrain model permits no mode at odometer {odometer_m:.3f} m; halted in {posture}, brakes on"}
   DOWNLINK:            {id: 0x0060, severity: ACTIVITY_LO,
                         format: "downlink queued: {product} (priority {priority})"}
 
@@ -211,6 +214,14 @@ telemetry:
   q_INCHWORM:     {type: float, description: R* action value of INCHWORM}
   q_SCULL:        {type: float, description: R* action value of SCULL}
   q_WALK:         {type: float, description: R* action value of WALK}
+  qm_DRIVE:       {type: float, description: "terrain model's mean Q of DRIVE (LEARNED, GUARDED)"}
+  qm_INCHWORM:    {type: float, description: "terrain model's mean Q of INCHWORM (LEARNED, GUARDED)"}
+  qm_SCULL:       {type: float, description: "terrain model's mean Q of SCULL (LEARNED, GUARDED)"}
+  qm_WALK:        {type: float, description: "terrain model's mean Q of WALK (LEARNED, GUARDED)"}
+  qp_DRIVE:       {type: float, min: 0.0, max: 1.0, description: "P(Q > 0) of DRIVE, the gate's figure (LEARNED, GUARDED)"}
+  qp_INCHWORM:    {type: float, min: 0.0, max: 1.0, description: "P(Q > 0) of INCHWORM (LEARNED, GUARDED)"}
+  qp_SCULL:       {type: float, min: 0.0, max: 1.0, description: "P(Q > 0) of SCULL (LEARNED, GUARDED)"}
+  qp_WALK:        {type: float, min: 0.0, max: 1.0, description: "P(Q > 0) of WALK (LEARNED, GUARDED)"}
   lb_DRIVE:       {type: float, units: J/m, min: 0.0, description: R* lower bound of DRIVE}
   lb_INCHWORM:    {type: float, units: J/m, min: 0.0, description: R* lower bound of INCHWORM}
   lb_SCULL:       {type: float, units: J/m, min: 0.0, description: R* lower bound of SCULL}
