@@ -12,15 +12,23 @@ Printed: microseconds per unit step and the ratios; the executive's own overhead
 ``(executive - bare loop) / policy``.
 
 4. ``LEARNED decision``: what a ``SELECTOR_SET(LEARNED)`` unit step adds in the executive
-   instead of the R* update: ``selection.learned_mode`` (the feature vector of one
-   PyBullet observation over ``train-pallet``, then the model's eq. 2 choice), with a model
-   fitted in this process on the shipped small dataset; as a ratio to (1).
+   instead of the R* update: ``selection.assess`` (the feature vector of one PyBullet
+   observation over ``train-pallet``, the model's Q̄, the QPDF gate) then
+   ``selection.learned_mode`` (eq. 2 among the permitted modes), with a model fitted in
+   this process on the shipped small dataset; as a ratio to (1).
+5. ``GUARDED``: the pure GUARDED step alone (``GuardedRStar.update``: R*'s update with
+   ``I_t ∩ P``), and the whole GUARDED decision (``assess`` + that step); ratios to (1).
+
+When the shipped dataset was collected against an older dictionary (its hash pin), the
+model is fitted on it re-stamped with this dictionary's hash, and the script says so: the
+timing does not depend on the pin, only the flight check does.
 
 Run: ``python benchmarks/bench_executive_overhead.py``.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import tempfile
 import time
 from pathlib import Path
@@ -120,7 +128,11 @@ def learned_decisions() -> tuple[object, object]:
     root = Path(__file__).resolve().parents[1]
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", UserWarning)
-        fitted = fit_model(load_dataset(root / "rstar_exec/learn/data/dataset-small"))
+        ts = load_dataset(root / "rstar_exec/learn/data/dataset-small")
+        if ts.dictionary_sha256 != DICT.sha256:
+            print("note: dataset-small pins another dictionary hash; re-stamped for timing")
+            ts = dataclasses.replace(ts, dictionary_sha256=DICT.sha256)
+        fitted = fit_model(ts)
     data = encode_model(fitted, load_reward_config())
     with tempfile.TemporaryDirectory() as tmp:
         (Path(tmp) / "m.json").write_bytes(data)
@@ -140,17 +152,39 @@ def learned_decisions() -> tuple[object, object]:
 
 def main() -> None:
     """Time the loops and print the ratios."""
-    from rstar_exec.executive.selection import learned_mode
+    from rstar_exec.executive.selection import assess, learned_mode
+    from rstar_exec.policy.guarded import GuardedRStar
 
     active, obs = learned_decisions()
+    costs = np.random.default_rng(0).normal(12.0, 0.5, 900).tolist()
 
     def learned() -> int:
         for _ in range(900):
-            learned_mode(active, obs, "DRIVE", GRAPH.modes)
+            seen, _ = assess(active, obs)
+            learned_mode(active, seen, "DRIVE", GRAPH.modes)  # type: ignore[arg-type]
         return 900
+
+    n = len(GRAPH.modes)
+    everything, order = (True,) * n, tuple(range(n))
+
+    def guarded_step() -> int:
+        agent = GuardedRStar(GRAPH.lower_bounds(), "DRIVE", CFG, actions=GRAPH.modes)
+        for c in costs:
+            agent.update(c, everything, order)
+        return len(costs)
+
+    def guarded_decision() -> int:
+        agent = GuardedRStar(GRAPH.lower_bounds(), "DRIVE", CFG, actions=GRAPH.modes)
+        for c in costs:
+            seen, _ = assess(active, obs)
+            if seen is not None and not seen.gate.operator_call:
+                agent.update(c, seen.permitted, seen.rank)
+        return len(costs)
 
     p = _best(policy_only)
     ld = _best(learned)
+    gs = _best(guarded_step)
+    gd = _best(guarded_decision)
     b = _best(bare_loop)
     mem = _best(lambda: executive(None))
     with tempfile.TemporaryDirectory() as tmp:
@@ -164,7 +198,9 @@ def main() -> None:
         f"executive's own overhead: {(mem - b) / p:.1f}x the R* update in memory, "
         f"{(files - b) / p:.1f}x with the files written"
     )
-    print(f"LEARNED decision (features + choose) {ld * 1e6:8.2f} us  {ld / p:5.1f}x the R* update")
+    print(f"LEARNED decision (features + gate + choose) {ld * 1e6:8.2f} us  {ld / p:5.1f}x R*")
+    print(f"GUARDED step alone (R* with I ∩ P)         {gs * 1e6:8.2f} us  {gs / p:5.1f}x R*")
+    print(f"GUARDED decision (features + gate + step)  {gd * 1e6:8.2f} us  {gd / p:5.1f}x R*")
 
 
 if __name__ == "__main__":
