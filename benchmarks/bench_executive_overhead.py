@@ -168,13 +168,13 @@ def main() -> None:
     everything, order = (True,) * n, tuple(range(n))
 
     def guarded_step() -> int:
-        agent = GuardedRStar(GRAPH.lower_bounds(), "DRIVE", CFG, actions=GRAPH.modes)
+        agent = GuardedRStar(RStar(GRAPH.lower_bounds(), "DRIVE", CFG, actions=GRAPH.modes))
         for c in costs:
             agent.update(c, everything, order)
         return len(costs)
 
     def guarded_decision() -> int:
-        agent = GuardedRStar(GRAPH.lower_bounds(), "DRIVE", CFG, actions=GRAPH.modes)
+        agent = GuardedRStar(RStar(GRAPH.lower_bounds(), "DRIVE", CFG, actions=GRAPH.modes))
         for c in costs:
             seen, _ = assess(active, obs)
             if seen is not None and not seen.gate.operator_call:

@@ -87,3 +87,20 @@ def selector_sequence(
         f"{body}"
     )
     return path
+
+
+def first_switch(out: Path, selector: str) -> tuple[str, str]:
+    """Return (from, to) of a run's first MODE_SWITCH, which ``selector`` must have made."""
+    from rstar_exec.executive.eventlog import read_events
+
+    events = read_events(out / "events.jsonl")
+    switches = [e["args"] for e in events if e["event"] == "MODE_SWITCH"]
+    assert switches and switches[0]["selector"] == selector, switches[:1]
+    return switches[0]["from_mode"], switches[0]["to_mode"]
+
+
+def fly_on_pybullet(seq: Path, out: Path, *extra: str | Path) -> Any:
+    """Run ``rstar uplink SEQ`` on the PyBullet robot over ``train-pallet`` (a subprocess)."""
+    from test_uplink_hardening import uplink
+
+    return uplink(seq, "--plant", "pybullet", "--scenario", "train-pallet", "--out", out, *extra)

@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from selector_products import D, G, selector_sequence, write_model
+from selector_products import D, G, first_switch, fly_on_pybullet, selector_sequence, write_model
 from test_sequence_bad_files import run_cli
 from test_uplink_hardening import uplink
 
@@ -114,12 +114,9 @@ def test_guarded_leaves_a_forbidden_reference_on_pybullet(tmp_path: Path) -> Non
     body = "  - cmd: TRAVERSE\n    args: {distance_m: 0.5, mode: DRIVE}\n"
     seq = _sequence(tmp_path, "GUARDED", pin, body)
     out = tmp_path / "out"
-    r = uplink(seq, "--plant", "pybullet", "--scenario", "train-pallet", "--out", out)
+    r = fly_on_pybullet(seq, out)
     assert r.returncode == 0, r.stderr
-    events = read_events(out / "events.jsonl")
-    switches = [e["args"] for e in events if e["event"] == "MODE_SWITCH"]
-    assert switches and switches[0]["selector"] == "GUARDED"
-    assert (switches[0]["from_mode"], switches[0]["to_mode"]) == ("DRIVE", "INCHWORM")
+    assert first_switch(out, "GUARDED") == ("DRIVE", "INCHWORM")
     rows = _rows(out)
     assert rows[0]["mode"] == "DRIVE" and rows[1]["mode"] == "INCHWORM"
     assert len(rows) >= 2 and "DRIVE" not in {row["mode"] for row in rows[1:]}
@@ -136,9 +133,7 @@ def test_the_operator_call_halts_downlinks_and_the_next_sol_continues(tmp_path: 
     pin = write_model(tmp_path / "m.json", forbid=MODES)
     seq = _sequence(tmp_path, "GUARDED", pin)
     state, out = tmp_path / "state.json", tmp_path / "sol1"
-    r = uplink(
-        seq, "--plant", "pybullet", "--scenario", "train-pallet", "--state", state, "--out", out
-    )
+    r = fly_on_pybullet(seq, out, "--state", state)
     assert r.returncode == 5, r.stderr
     assert "operator call" in r.stderr and "exit 5" in r.stderr and "Traceback" not in r.stderr
     events = read_events(out / "events.jsonl")
@@ -172,9 +167,7 @@ def test_the_operator_call_halts_downlinks_and_the_next_sol_continues(tmp_path: 
         "  - cmd: SET_DISTANCE_GOAL\n    args: {mode: INCHWORM, distance_m: 0.1}\n"
     )
     out2 = tmp_path / "sol2"
-    r = uplink(
-        manual, "--plant", "pybullet", "--scenario", "train-pallet", "--state", state, "--out", out2
-    )
+    r = fly_on_pybullet(manual, out2, "--state", state)
     assert r.returncode == 0, r.stderr
     assert "continues from the operator call of sol 90" in r.stderr
     s2 = json.loads((out2 / "summary.json").read_text())
@@ -186,7 +179,7 @@ def test_learned_is_gated_and_calls_the_operator_on_pybullet(tmp_path: Path) -> 
     pin = write_model(tmp_path / "m.json", forbid=MODES)
     seq = _sequence(tmp_path, "LEARNED", pin)
     out = tmp_path / "out"
-    r = uplink(seq, "--plant", "pybullet", "--scenario", "train-pallet", "--out", out)
+    r = fly_on_pybullet(seq, out)
     assert r.returncode == 5, r.stderr
     events = read_events(out / "events.jsonl")
     (call,) = [e["args"] for e in events if e["event"] == "OPERATOR_CALL"]

@@ -12,21 +12,11 @@ from __future__ import annotations
 import pytest
 from hypothesis import given
 from hypothesis import strategies as st
+from test_policy_properties import NAMES, bound_values, configs, cost_values
 
 from rstar_exec.errors import CostError
 from rstar_exec.policy import RStar, RStarConfig
 from rstar_exec.policy.guarded import GuardedRStar, GuardedState, enter, initial, step
-
-NAMES = ("DRIVE", "INCHWORM", "SCULL", "WALK", "M4", "M5")
-configs = st.builds(
-    RStarConfig,
-    alpha=st.floats(0.01, 1.0),
-    delta=st.floats(0.01, 30.0),
-    lam=st.floats(0.01, 100.0),
-    rho=st.floats(0.01, 0.99),
-)
-bound_values = st.one_of(st.integers(1, 200).map(float), st.floats(0.5, 300.0))
-cost_values = st.one_of(st.integers(0, 300).map(float), st.floats(0.0, 400.0))
 
 
 @st.composite
@@ -48,7 +38,7 @@ def permitted_sets(draw: st.DrawFn, n: int) -> tuple[bool, ...]:
 def test_with_everything_permitted_guarded_is_rstar_exactly(setup, costs, rnd) -> None:
     bounds, ref, cfg = setup
     rstar = RStar(bounds, ref, cfg)
-    guarded = GuardedRStar(bounds, ref, cfg)
+    guarded = GuardedRStar(RStar(bounds, ref, cfg))
     n = len(bounds)
     everything = (True,) * n
     assert guarded.enter(everything, tuple(range(n))) == rstar.action
@@ -64,7 +54,7 @@ def test_with_everything_permitted_guarded_is_rstar_exactly(setup, costs, rnd) -
 def test_never_a_forbidden_mode_and_the_bound_holds_on_the_permitted(setup, data) -> None:
     bounds, ref, cfg = setup
     n = len(bounds)
-    g = GuardedRStar(bounds, ref, cfg)
+    g = GuardedRStar(RStar(bounds, ref, cfg))
     r = g.actions.index(ref)
     first = data.draw(permitted_sets(n))
     g.enter(first, tuple(range(n)))

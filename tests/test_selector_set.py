@@ -12,7 +12,15 @@ import signal
 from pathlib import Path
 
 import pytest
-from selector_products import D, G, model_bytes, selector_sequence, write_model
+from selector_products import (
+    D,
+    G,
+    first_switch,
+    fly_on_pybullet,
+    model_bytes,
+    selector_sequence,
+    write_model,
+)
 from test_sequence_bad_files import run_cli
 from test_uplink_hardening import edit_state, start, uplink, wait_for
 
@@ -171,12 +179,9 @@ def test_learned_chooses_on_the_pybullet_robot(tmp_path: Path) -> None:
     body = "  - cmd: GOTO_POSTURE\n    args: {posture: DRIVE_STANCE}\n" + TRAVERSE
     seq = selector_sequence(tmp_path, body, product="m.json", pin=pin)
     out = tmp_path / "out"
-    r = uplink(seq, "--plant", "pybullet", "--scenario", "train-pallet", "--out", out)
+    r = fly_on_pybullet(seq, out)
     assert r.returncode == 0, r.stderr
-    events = read_events(out / "events.jsonl")
-    switches = [e["args"] for e in events if e["event"] == "MODE_SWITCH"]
-    assert switches and switches[0]["selector"] == "LEARNED"
-    assert (switches[0]["from_mode"], switches[0]["to_mode"]) == ("DRIVE", "INCHWORM")
+    assert first_switch(out, "LEARNED") == ("DRIVE", "INCHWORM")
     summary = json.loads((out / "summary.json").read_text())
     assert summary["distance_m"] >= 0.19
 

@@ -142,7 +142,7 @@ def _guarded(agent: Any) -> Any:
     """The TRAVERSE's fresh R* as GUARDED: the same reference, bounds and parameters."""
     from rstar_exec.policy.guarded import GuardedRStar
 
-    return GuardedRStar(agent.lower_bounds, agent.reference, agent.config, agent.actions)
+    return GuardedRStar(agent)
 
 
 def _guarded_update(

@@ -24,11 +24,12 @@ The functions take and return frozen values (:class:`GuardedState`); the executi
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass, replace
 
 from rstar_exec.errors import CostError
-from rstar_exec.policy.config import RStarConfig, check_lower_bounds, check_reference
+from rstar_exec.policy.config import RStarConfig
+from rstar_exec.policy.rstar import RStar
 
 
 @dataclass(frozen=True, slots=True)
@@ -172,24 +173,17 @@ class GuardedRStar:
     """The executive's holder of a :class:`GuardedState`, with R*'s read-only interface.
 
     Args:
-        lower_bounds: mode -> C̄_0(a) (J/m), in the action order unless ``actions`` is given.
-        reference: a'.
-        config: α, δ, λ, ρ.
-        actions: the action order.
+        rstar: a fresh R* (a TRAVERSE's): its bounds, reference, parameters and action
+            order are taken, already validated, and its q values (eq. 15).
     """
 
-    def __init__(
-        self,
-        lower_bounds: Mapping[str, float],
-        reference: str,
-        config: RStarConfig,
-        actions: Sequence[str] | None = None,
-    ) -> None:
-        acts, bounds = check_lower_bounds(lower_bounds, actions)
-        self.actions = acts
-        self.config = config
-        self._r = check_reference(reference, acts)
-        self.state = initial(bounds, self._r, config.lam)
+    def __init__(self, rstar: RStar) -> None:
+        self.actions = rstar.actions
+        self.config = rstar.config
+        self._r = self.actions.index(rstar.reference)
+        self.state = GuardedState(
+            tuple(rstar.q.values()), tuple(rstar.lower_bounds.values()), self._r
+        )
 
     @property
     def reference(self) -> str:
