@@ -128,6 +128,24 @@ def test_guarded_leaves_a_forbidden_reference_on_pybullet(tmp_path: Path) -> Non
         assert float(row["qp_INCHWORM"]) == 1.0 and float(row["qm_INCHWORM"]) > 0
 
 
+@pytest.mark.slow
+def test_a_traverse_after_sensing_is_gated_before_its_first_step(tmp_path: Path) -> None:
+    """A second TRAVERSE in a forbidden DRIVE never takes a DRIVE step, not even its first.
+
+    (Its transitions may pass through DRIVE_STANCE: the graph's hub posture.)
+    """
+    pin = write_model(tmp_path / "m.json", favour="INCHWORM", forbid=("DRIVE",))
+    body = "".join(
+        f"  - cmd: TRAVERSE\n    args: {{distance_m: {d}, mode: DRIVE}}\n" for d in (0.5, 0.1)
+    )
+    out = tmp_path / "out"
+    r = fly_on_pybullet(_sequence(tmp_path, "GUARDED", pin, body), out)
+    assert "Traceback" not in r.stderr
+    second = [row for row in _rows(out) if row["command"] == "3"]
+    assert second and second[0]["mode"] == "INCHWORM" and second[0]["qp_DRIVE"] == "0.0"
+    assert "DRIVE" not in {row["mode"] for row in second}
+
+
 def test_the_operator_call_halts_downlinks_and_the_next_sol_continues(tmp_path: Path) -> None:
     """No mode permitted: exit 5, brakes on in place, products, the state; then manual."""
     pin = write_model(tmp_path / "m.json", forbid=MODES)

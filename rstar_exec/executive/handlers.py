@@ -39,23 +39,31 @@ def _move(ex: Executive, goal_m: float, mode: str, agent: Any | None) -> Fault |
     it inside the model's permitted set (``agent`` is then a ``GuardedRStar``).
     """
     graph, ob, b = ex.graph, ex.onboard, ex.budgets
-    if ex.plant.posture != graph.mode_posture(mode):
-        fault = ex.goto_posture(graph.mode_posture(mode))
-        if fault is not None:
-            return fault
-    ob.mode = mode
-    start_d, start_t = ob.distance_m, ob.time_s
-    mark = ProgressMark(0.0, 0.0)
-    unit = graph.mobility_primitive(mode)
-    cap = max_unit_steps(goal_m, unit.distance_m, b.no_progress_time_s, unit.duration_s)
     active, fault = selection.current(ex) if agent is not None else (None, None)
     if fault is not None:
         return fault
     kind = "RSTAR" if active is None or active.learned is None else active.selector
     learned = kind == "LEARNED"
-    if kind == "GUARDED" and agent is not None:
-        agent = _guarded(agent)
     seen: selection.Assessment | None = None  # what the model said of the step to come
+    start_mode = mode
+    if kind == "GUARDED" and agent is not None and active is not None:
+        agent = _guarded(agent)
+        if ex.last_observation is not None:
+            # something was sensed already: the gate applies before the first step, and
+            # before walking into the reference's posture (it may be forbidden)
+            seen, fault = _guarded_enter(ex, active, agent)
+            if fault is not None:
+                return fault
+            start_mode = agent.action
+    if ex.plant.posture != graph.mode_posture(start_mode):
+        fault = ex.goto_posture(graph.mode_posture(start_mode))
+        if fault is not None:
+            return fault
+    ob.mode = start_mode
+    start_d, start_t = ob.distance_m, ob.time_s
+    mark = ProgressMark(0.0, 0.0)
+    unit = graph.mobility_primitive(mode)
+    cap = max_unit_steps(goal_m, unit.distance_m, b.no_progress_time_s, unit.duration_s)
     for taken in range(cap):
         d = ob.distance_m - start_d
         if traverse_done(d, goal_m):
@@ -68,11 +76,6 @@ def _move(ex: Executive, goal_m: float, mode: str, agent: Any | None) -> Fault |
             if fault is not None:
                 return fault
             current = ob.mode or mode
-        elif kind == "GUARDED" and agent and active and taken == 0 and ex.last_observation:
-            seen, fault = _guarded_enter(ex, active, agent, d)
-            if fault is not None:
-                return fault
-            current = agent.action
         else:
             current = agent.action if agent is not None else mode
         prim = graph.mobility_primitive(current)
@@ -178,31 +181,34 @@ def _count_switch(ex: Executive, from_mode: str, to_mode: str) -> None:
 
 
 def _guarded_enter(
-    ex: Executive, active: Any, agent: Any, traverse_m: float
+    ex: Executive, active: Any, agent: Any
 ) -> tuple[selection.Assessment | None, Fault | None]:
-    """GUARDED before a TRAVERSE's first step, when something was sensed already."""
+    """GUARDED before a TRAVERSE's first step, when something was sensed already.
+
+    The caller walks to the chosen mode's posture; a change from the mode the robot is in
+    is a GUARDED ``MODE_SWITCH`` (counted as R*'s switches are).
+    """
     seen, fault = selection.assess(active, ex.last_observation)
     if fault is not None or seen is None:
         return None, fault
     if seen.gate.operator_call:
         return seen, selection.operator_call(seen, ex.graph.modes, active.selector)
-    before = agent.action
     agent.enter(seen.permitted, seen.rank)
-    if agent.action != before:
+    now = ex.onboard.mode
+    if agent.action != agent.reference and agent.action != now:
         ex.emit(
             Event.MODE_SWITCH,
-            from_mode=before,
+            from_mode=now,
             to_mode=agent.action,
             selector=active.selector,
             product=active.product,
             reference=agent.reference,
             odometer_m=ex.onboard.distance_m,
-            traverse_m=traverse_m,
+            traverse_m=0.0,
             q=agent.q,
             lower_bounds=agent.lower_bounds,
         )
-        _count_switch(ex, before, agent.action)
-        return seen, ex.goto_posture(ex.graph.mode_posture(agent.action))
+        _count_switch(ex, str(now), agent.action)
     return seen, None
 
 
