@@ -12,12 +12,20 @@ import signal
 from pathlib import Path
 
 import pytest
-from selector_products import D, G, model_bytes, selector_sequence, write_model
+from selector_products import (
+    D,
+    G,
+    first_switch,
+    fly_on_pybullet,
+    model_bytes,
+    selector_sequence,
+    write_model,
+)
 from test_sequence_bad_files import run_cli
 from test_uplink_hardening import edit_state, start, uplink, wait_for
 
 from rstar_exec.executive.eventlog import read_events
-from rstar_exec.executive.selection import activate, learned_mode
+from rstar_exec.executive.selection import activate, assess
 from rstar_exec.learn.product_check import RULES, check_selector_product
 
 TRAVERSE = "  - cmd: TRAVERSE\n    args: {distance_m: 0.2, mode: DRIVE}\n"
@@ -116,8 +124,8 @@ def test_no_observation_is_a_selector_no_senses_fault(tmp_path: Path) -> None:
     pin = write_model(tmp_path / "m.json")
     record = {"selector": "LEARNED", "product": "m.json", "sha256": pin}
     active, _ = activate(tmp_path, record, D, G)
-    mode, fault = learned_mode(active, None, "DRIVE", tuple(G.modes))
-    assert mode is None and fault is not None and fault.kind == "selector-no-senses"
+    seen, fault = assess(active, None)
+    assert seen is None and fault is not None and fault.kind == "selector-no-senses"
 
 
 def test_the_checks_are_one_function_for_ground_and_board(tmp_path: Path) -> None:
@@ -171,12 +179,9 @@ def test_learned_chooses_on_the_pybullet_robot(tmp_path: Path) -> None:
     body = "  - cmd: GOTO_POSTURE\n    args: {posture: DRIVE_STANCE}\n" + TRAVERSE
     seq = selector_sequence(tmp_path, body, product="m.json", pin=pin)
     out = tmp_path / "out"
-    r = uplink(seq, "--plant", "pybullet", "--scenario", "train-pallet", "--out", out)
+    r = fly_on_pybullet(seq, out)
     assert r.returncode == 0, r.stderr
-    events = read_events(out / "events.jsonl")
-    switches = [e["args"] for e in events if e["event"] == "MODE_SWITCH"]
-    assert switches and switches[0]["selector"] == "LEARNED"
-    assert (switches[0]["from_mode"], switches[0]["to_mode"]) == ("DRIVE", "INCHWORM")
+    assert first_switch(out, "LEARNED") == ("DRIVE", "INCHWORM")
     summary = json.loads((out / "summary.json").read_text())
     assert summary["distance_m"] >= 0.19
 
