@@ -34,6 +34,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from rstar_exec.sim.pybullet.conform import Contour, lifted
 from rstar_exec.sim.pybullet.kinematics import limb_ik, limb_pose, wheel_centres
 from rstar_exec.sim.pybullet.model import LIMBS, N_JOINTS, WHEEL_RADIUS
 from rstar_exec.sim.pybullet.motor import (
@@ -289,7 +290,13 @@ def _inchworm_keyframes(
     return q_c, _steer_straight(q_ext, FRONT), _steer_straight(q_ext, REAR)
 
 
-def inchworm(q_ext: np.ndarray, distance_m: float, duration_s: float) -> Motion:
+def inchworm(
+    q_ext: np.ndarray,
+    distance_m: float,
+    duration_s: float,
+    contour: Contour | None = None,
+    q_start: np.ndarray | None = None,
+) -> Motion:
     """Return one inch-worm cycle of ``distance_m`` from (and back to) the extended stance.
 
     Contraction: the front pair holds while the wheels move straight along x toward each
@@ -301,8 +308,19 @@ def inchworm(q_ext: np.ndarray, distance_m: float, duration_s: float) -> Motion:
     track by 8 cm mid-stroke), the wheels were dragged sideways (measured: 1,443 J a
     step, now ~510 J). Steering in place is cheap here: the sphere wheels have no
     spinning friction.
+
+    On uneven ground (``contour``: ``conform.contour_for`` of ``conform.inchworm_travel``)
+    the contracted and the extended keyframes have each wheel moved along the body's z by
+    the ground's twist there, and the cycle starts from the joints as they are
+    (``q_start``) and ends in the extended stance fitted to the ground.
     """
     q_c, steer_front, steer_rear = _inchworm_keyframes(tuple(q_ext.tolist()), distance_m)
+    q_s = q_ext
+    if contour is not None:
+        q_c = lifted(q_c, contour.offsets[0])
+        q_ext = lifted(q_ext, contour.offsets[1])
+    if q_start is not None:
+        q_s = _limbs_of(q_start)
     c = _charged(True, (0, 1, 2, 3))
     stroke = 0.5 * (duration_s - SETTLE_S) - 2.0 * INCHWORM_STEER_S
     front_hold = _modes(FR=WHEEL_HOLD, FL=WHEEL_HOLD, RR=WHEEL_DRIVE, RL=WHEEL_DRIVE)
@@ -310,8 +328,8 @@ def inchworm(q_ext: np.ndarray, distance_m: float, duration_s: float) -> Motion:
     settle = _modes(FR=WHEEL_FREE, FL=WHEEL_FREE, RR=WHEEL_HOLD, RL=WHEEL_HOLD)
     st, sr, sf = INCHWORM_STEER_S, steer_rear, steer_front
     phases = (
-        Phase(st, q_ext, q_ext + sr, _ALL_HOLD, _ZERO4, c),
-        Phase(stroke, q_ext + sr, q_c + sr, front_hold, _ZERO4, c),
+        Phase(st, q_s, q_s + sr, _ALL_HOLD, _ZERO4, c),
+        Phase(stroke, q_s + sr, q_c + sr, front_hold, _ZERO4, c),
         Phase(st, q_c + sr, q_c, _ALL_HOLD, _ZERO4, c),
         Phase(st, q_c, q_c + sf, _ALL_HOLD, _ZERO4, c),
         Phase(stroke, q_c + sf, q_ext + sf, rear_hold, _ZERO4, c),
@@ -320,7 +338,7 @@ def inchworm(q_ext: np.ndarray, distance_m: float, duration_s: float) -> Motion:
     )
     rolls = (
         None,
-        _roll_angles(q_ext + sr, q_c + sr, FRONT),
+        _roll_angles(q_s + sr, q_c + sr, FRONT),
         None,
         None,
         _roll_angles(q_c + sf, q_ext + sf, REAR),
@@ -328,6 +346,13 @@ def inchworm(q_ext: np.ndarray, distance_m: float, duration_s: float) -> Motion:
         None,
     )
     return Motion(counter_rotated(phases, rolls), q_ext)
+
+
+def _limbs_of(q: np.ndarray) -> np.ndarray:
+    """Return the joints ``q`` as a keyframe: a held wheel's slot is its counter-rotation."""
+    out = np.array(q, float)
+    out[WHEEL_SLOTS] = 0.0
+    return out
 
 
 def _roll_angles(q0: np.ndarray, q1: np.ndarray, held: tuple[int, int]) -> np.ndarray:
@@ -372,25 +397,41 @@ def _scull_keyframes(q_key: tuple[float, ...], distance_m: float) -> tuple[np.nd
     return _shifted(q, amp * (d2 - d1)), _shifted(q, amp * (d1 - d2))
 
 
-def scull(q_crouch: np.ndarray, distance_m: float, duration_s: float) -> Motion:
+def scull(
+    q_crouch: np.ndarray,
+    distance_m: float,
+    duration_s: float,
+    contour: Contour | None = None,
+    q_start: np.ndarray | None = None,
+) -> Motion:
     """Return one scull cycle: the diagonal pairs sweep in turn (see the module doc).
 
     Each wheel moves straight along x relative to the body (inverse kinematics keeping
     the wheel link's orientation), so the free pair rolls without scrubbing sideways.
+    On uneven ground (``contour``: ``conform.contour_for`` of ``conform.scull_travel``)
+    the three keyframes have each wheel moved along the body's z by the ground's twist
+    there, and the cycle starts from the joints as they are (``q_start``).
     """
     q_a, q_b = _scull_keyframes(tuple(q_crouch.tolist()), distance_m)
+    q_s = q_end = q_crouch
+    if contour is not None:
+        q_a = lifted(q_a, contour.offsets[0])
+        q_b = lifted(q_b, contour.offsets[1])
+        q_end = lifted(q_crouch, contour.offsets[2])
+    if q_start is not None:
+        q_s = _limbs_of(q_start)
     hold1 = _modes(FR=WHEEL_HOLD, RL=WHEEL_HOLD, RR=WHEEL_FREE, FL=WHEEL_FREE)
     hold2 = _modes(FR=WHEEL_FREE, RL=WHEEL_FREE, RR=WHEEL_HOLD, FL=WHEEL_HOLD)
     c = _charged(True)
     t = (duration_s - SETTLE_S) / 4.0
     return Motion(
         (
-            Phase(t, q_crouch, q_a, hold1, _ZERO4, c),
+            Phase(t, q_s, q_a, hold1, _ZERO4, c),
             Phase(2 * t, q_a, q_b, hold2, _ZERO4, c),
-            Phase(t, q_b, q_crouch, hold1, _ZERO4, c),
-            _settle(q_crouch, c, hold1),
+            Phase(t, q_b, q_end, hold1, _ZERO4, c),
+            _settle(q_end, c, hold1),
         ),
-        q_crouch,
+        q_end,
         SCULL_KI,
     )
 

@@ -10,16 +10,18 @@ electrical energy of the torques commanded (``motor.py``).
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from rstar_exec.errors import PlantError
 from rstar_exec.sim.plant import Outcome
-from rstar_exec.sim.pybullet import gaits
+from rstar_exec.sim.pybullet import conform, gaits, posture_check
 from rstar_exec.sim.pybullet.footing import PerceivedGround, ProbingReference, stride_footing
 from rstar_exec.sim.pybullet.model import WHEEL_RADIUS
 from rstar_exec.sim.pybullet.motor import LIMB_SLOTS, WHEEL_HOLD, EnergyMeter
+from rstar_exec.sim.pybullet.posture_check import JOINT_TOLERANCE_RAD as JOINT_TOLERANCE_RAD
 from rstar_exec.sim.pybullet.senses import Senses, stance_height
 from rstar_exec.sim.pybullet.world import PhysicsWorld, WorldConfig
 from rstar_exec.sim.scenario import PatchSlip, PullSlip
@@ -30,11 +32,6 @@ if TYPE_CHECKING:
     from rstar_exec.sim.observation import Observation
     from rstar_exec.sim.scenario import Scenario
 
-JOINT_TOLERANCE_RAD = 0.08  # a primitive must end within this of its target posture:
-# the roll joints twist by up to ~0.05 rad when the wheels, which can only roll along
-# their heading, cannot scrub back to a stance's exact track (measured over 10 inch-worm
-# steps and after rope pulls); a fall or a lost limb is far beyond it
-TILT_LIMIT_RAD = 0.35  # beyond this the body is taken as fallen
 START_SETTLE_S = 3.0  # long enough for the pitch integrators to take up the weight
 
 # Worlds by (dt, solver iterations, start posture joints): the imperative shell's cache,
@@ -44,11 +41,18 @@ _WORLDS: dict[tuple, tuple[PhysicsWorld, int]] = {}
 _START: dict[int, dict] = {}  # each world's start state as values (terrain worlds reset to it)
 
 _WHEEL_LINKS = (7, 15, 23, 31)
-_GAITS = {
+_GAITS: dict[str, Callable[..., gaits.Motion]] = {
     "DRIVE": gaits.drive,
     "INCHWORM": gaits.inchworm,
     "SCULL": gaits.scull,
     "WALK": gaits.walk,
+}
+# on shaped ground these follow the ground's twist (conform.py): keyframes, mode
+_CONFORMING: dict[
+    str, tuple[Callable[[float], tuple[np.ndarray, ...]], Callable[..., gaits.Motion]]
+] = {
+    "INCHWORM": (conform.inchworm_travel, gaits.inchworm),
+    "SCULL": (conform.scull_travel, gaits.scull),
 }
 
 
@@ -239,6 +243,8 @@ class PybulletPlant:
             return gaits.transition(q_now, q_to, primitive.duration_s), None
         if primitive.mode == "WALK" and shaped:
             return self._stride(q_from, primitive)
+        if primitive.mode in _CONFORMING and shaped:
+            return self._conformed(q_from, primitive), None
         gait = _GAITS[primitive.mode or ""]
         return gait(q_from, primitive.distance_m, primitive.duration_s), None
 
@@ -261,6 +267,23 @@ class PybulletPlant:
         return motion, ProbingReference(
             motion, footing, plan, w.wheel_ground_contact, float(contacts[:, 2].mean())
         )
+
+    def _conformed(self, q_stance: np.ndarray, primitive: Primitive) -> gaits.Motion:
+        """Return an inch-worm or scull cycle fitted to the ground's twist (``conform.py``)."""
+        w = self.world
+        centres = np.array(
+            [s[4] for s in w._p.getLinkStates(w.robot, list(_WHEEL_LINKS), physicsClientId=w.cid)]
+        )
+        yaw = float(w._p.getEulerFromQuaternion(w.base_pose()[1])[2])
+        travel, gait = _CONFORMING[primitive.mode or ""]
+        contour = conform.contour_for(
+            travel(primitive.distance_m),
+            centres - np.array([0.0, 0.0, WHEEL_RADIUS]),
+            yaw,
+            self._ground,
+        )
+        q_now = w.joint_state()[0]
+        return gait(q_stance, primitive.distance_m, primitive.duration_s, contour, q_now)
 
     def _pull(self, x: float) -> list[tuple[float, float, float]]:
         pulls: list[tuple[float, float, float]] = []
@@ -351,7 +374,10 @@ class PybulletPlant:
         tilt = self.world.tilt_rad()
         fault = injected if injected in ("locked-wheel", "joint-tracking") else None
         missing = prober is not None and (prober.missing or prober.unreachable)
-        if err > JOINT_TOLERANCE_RAD or tilt > TILT_LIMIT_RAD or missing:
+        loads = None  # a transition on shaped ground must end standing on its wheels
+        if primitive.kind == "transition" and self.scenario.terrain is not None:
+            loads = np.array([self.world.wheel_ground_contact(i)[0] for i in range(4)])
+        if posture_check.missed(err, tilt, loads, motion.target) is not None or missing:
             # never accepted short of its posture: a transition or stride that does not
             # reach it (or a probe that found no ground) is a fault
             fault = "joint-tracking"
@@ -388,6 +414,8 @@ class PybulletPlant:
             "max_tick_jump_m": self.world.max_tick_jump_m,
             "tick_s": self.config.dt,
         }
+        if loads is not None:
+            telemetry["wheel_load_min_n"] = float(loads.min())
         if prober is not None:
             telemetry["footholds_probed"] = float(len(prober.felt_m))
             telemetry["foothold_unreachable"] = float(prober.unreachable)
