@@ -1,17 +1,19 @@
 """Wheel contacts, normal forces and body attitude through one mode's steps over a feature.
 
-Builds a one-feature scenario (firm ground, friction 0.8) as ``bench_rough_step.py`` does,
-starts the robot in the mode's stance at x = 0 (or in ``--posture`` and runs one
-``--transition`` instead of steps), and samples every physics tick's tenth (50 Hz at dt
-2 ms): each wheel's normal force on the ground, the body's pitch and roll. Per unit step
-it prints the body x, the distance, the energy, the fault, the share of samples with all
-four wheels on the ground, each wheel's smallest force and the largest |pitch| and |roll|.
-The figures of docs/robot.md's "Inch-worm and scull on uneven ground" come from it, e.g.
+Builds a one-feature scenario (firm ground, friction 0.8; ``--pull N``: a backward rope
+pull of N newtons from x = 0.5 m on), starts the robot in the mode's stance at x = 0 and
+samples every tenth physics tick (50 Hz at dt 2 ms): each wheel's normal force on the
+ground, the body's pitch and roll. Per unit step it prints the body x, the distance, the
+energy, the joint error, the fault, the share of samples with all four wheels bearing
+>= 5 N, each wheel's smallest force and the largest |pitch| and |roll|. ``--transition``
+runs one posture transition instead, from its start posture put down ``--x`` metres
+along (``place_at``). The inch-worm, scull and transition figures of docs/robot.md's
+"On uneven ground" come from it, e.g.
 
-    python benchmarks/bench_wheel_contact.py INCHWORM "{kind: rubble, at_m: 1.1, \
-length_m: 1.5, density_per_m2: 3, size_min_m: 0.05, size_max_m: 0.25, seed: 11}" 12
+    python benchmarks/bench_wheel_contact.py INCHWORM "{kind: mound, at_m: 1.6, \
+y_m: 0.5, radius_m: 0.4, height_m: 0.1}" 8
 
-Usage: python benchmarks/bench_wheel_contact.py MODE FEATURE STEPS
+Usage: python benchmarks/bench_wheel_contact.py MODE FEATURE STEPS [--pull N]
        python benchmarks/bench_wheel_contact.py --transition NAME FEATURE [--x M]
 """
 
@@ -37,8 +39,11 @@ EVERY = 10  # ticks between samples
 CONTACT_N = 5.0  # a wheel bearing less is off the ground
 
 
-def scenario_with(feature: str):  # noqa: ANN201 - a Scenario
-    """Return a firm-ground scenario (friction 0.8) with the one ``feature`` (YAML flow)."""
+def scenario_with(feature: str, pull_n: float = 0.0):  # noqa: ANN201 - a Scenario
+    """Return a firm-ground scenario (friction 0.8) with the one ``feature`` (YAML flow).
+
+    ``pull_n``: a backward rope pull of that force from x = 0.5 m on, for 600 s.
+    """
     doc = {
         "scenario": "one",
         "length_m": 5.0,
@@ -51,6 +56,16 @@ def scenario_with(feature: str):  # noqa: ANN201 - a Scenario
         "segments": [{"from_m": 0.0, "surface": "firm"}],
         "terrain": {"x_max_m": 6.0, "features": [yaml.safe_load(feature)]},
     }
+    if pull_n:
+        doc["slips"] = [
+            {
+                "kind": "pull",
+                "at_m": 0.5,
+                "force_n": pull_n,
+                "duration_s": 600.0,
+                "progress": {m: 0.0 for m in MODES},
+            }
+        ]
     with tempfile.TemporaryDirectory() as tmp:
         path = Path(tmp) / "one.yaml"
         path.write_text(yaml.safe_dump(doc))
@@ -96,7 +111,11 @@ def summary(rows: np.ndarray) -> str:
 
 def main(argv: list[str]) -> int:
     graph = load_graph()
-    if argv and argv[0] == "--transition" and len(argv) in (3, 5):
+    if (
+        argv
+        and argv[0] == "--transition"
+        and (len(argv) == 3 or (len(argv) == 5 and argv[3] == "--x"))
+    ):
         prim = graph.primitives[argv[1]] if argv[1] in graph.primitives else None
         if prim is None or prim.kind != "transition":
             print(f"not a transition: {argv[1]}", file=sys.stderr)
@@ -113,11 +132,14 @@ def main(argv: list[str]) -> int:
             f"fault={out.fault} {summary(rec.take())}"
         )
         return 0
+    pull = 0.0
+    if len(argv) == 5 and argv[3] == "--pull":
+        pull, argv = float(argv[4]), argv[:3]
     if len(argv) != 3 or argv[0] not in MODES or not argv[2].isdigit():
         print(__doc__.strip().splitlines()[-2].split(":", 1)[1].strip(), file=sys.stderr)
         return 2
     mode, n = argv[0], int(argv[2])
-    plant = PybulletPlant(scenario_with(argv[1]), graph, 0, posture=graph.mode_posture(mode))
+    plant = PybulletPlant(scenario_with(argv[1], pull), graph, 0, posture=graph.mode_posture(mode))
     rec = Recorder(plant)
     step = graph.mobility_primitive(mode)
     for i in range(n):

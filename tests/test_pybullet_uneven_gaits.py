@@ -104,3 +104,14 @@ def test_a_transition_that_ends_with_a_wheel_over_a_pit_faults() -> None:
     assert out.fault == "joint-tracking"
     assert plant.posture == "DRIVE_STANCE"  # not silently in the new posture
     assert out.telemetry["wheel_load_min_n"] < posture_check.WHEEL_LOAD_N
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(("mode", "feature"), [("INCHWORM", MOUND_IW), ("SCULL", MOUND_SC)])
+def test_they_get_over_the_mound_by_the_capability_rule(mode: str, feature: str) -> None:
+    # the whole traverse, every wheel past the mound (rigid, the scull was stuck on it)
+    plant = _plant(feature, mode)
+    (mound,) = obstacles(plant.scenario.terrain)
+    goal = TRAVERSE_RULE.goal_m(mound.far_m, footprint(GRAPH, mode))
+    result = traverse(plant, GRAPH.mobility_primitive(mode), goal)
+    assert result.outcome == "over", result

@@ -23,6 +23,9 @@ anchor is the flat gait's. Between keyframes the joints interpolate, and what th
 DEM cells miss is taken up by the joints' own compliance (the PD's stiffness, ~3,000
 N·m/rad per joint, gives a few centimetres at a wheel under a quarter of the weight).
 
+A keyframe out of a limb's reach (IK) is not started: the plant reports a ``joint-tracking``
+fault, as for a crawl's unreachable foothold.
+
 Why the DEM and not a force loop: a contact-force target needs the reference to read the
 contacts every tick (the crawl's probing loop, the slow per-tick path); the twist from the
 perceived ground keeps these gaits tabled before the first step (the fast loop) and pure.
