@@ -344,3 +344,22 @@ def test_observation_summaries_are_frozen_values() -> None:
     )
     # every summary channel is declared in the dictionary (telemetry needs declared names)
     assert set(summary_channels()) <= set(load_dictionary().telemetry)
+
+
+def test_shipped_terrain_maps_reach_past_what_the_robot_senses_at_its_goal() -> None:
+    # at the goal the body centre is near length_m (the odometer starts at x = 0; a gait's
+    # last unit step and stance can carry it up to ~1 m further: the inch-worm's front
+    # wheels reached 6.25 m on a 4.5 m course); the DEM reaches GRID.x0_m + rows * cell_m
+    # ahead of it. A map that ended sooner would show the robot its own edge (a drop to
+    # the plane below) as the last obstacle of the course.
+    from rstar_exec.sim.dem import GRID
+
+    reach = GRID.x0_m + GRID.rows * GRID.cell_m
+    checked = 0
+    for name in shipped_scenarios():
+        sc = load_scenario(name)
+        if sc.terrain is None:
+            continue
+        checked += 1
+        assert sc.terrain.x_max_m >= sc.length_m + reach + 1.0, name
+    assert checked >= 8

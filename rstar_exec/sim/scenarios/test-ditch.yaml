@@ -32,6 +32,6 @@ surfaces:
 segments:
   - {from_m: 0.0, surface: firm}
 terrain:
-  x_max_m: 6.0
+  x_max_m: 8.0
   features:
     - {kind: ditch, at_m: 2.0, width_m: 0.4, depth_m: 0.2}

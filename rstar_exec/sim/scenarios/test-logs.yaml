@@ -32,7 +32,7 @@ surfaces:
 segments:
   - {from_m: 0.0, surface: firm}
 terrain:
-  x_max_m: 6.0
+  x_max_m: 8.0
   features:
     - {kind: log, at_m: 1.5, diameter_m: 0.10, y_m: -0.5, length_m: 1.6}
     - {kind: log, at_m: 2.6, diameter_m: 0.18, y_m: 0.4, length_m: 1.8}

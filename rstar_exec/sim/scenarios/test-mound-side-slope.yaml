@@ -32,7 +32,7 @@ surfaces:
 segments:
   - {from_m: 0.0, surface: firm}
 terrain:
-  x_max_m: 6.0
+  x_max_m: 8.0
   features:
     - {kind: side-slope, at_m: 1.2, length_m: 2.5, angle_deg: 12.0, transition_m: 0.4}
     - {kind: mound, at_m: 2.5, y_m: 0.5, radius_m: 0.9, height_m: 0.25}

@@ -32,7 +32,7 @@ surfaces:
 segments:
   - {from_m: 0.0, surface: firm}
 terrain:
-  x_max_m: 6.0
+  x_max_m: 8.0
   features:
     - {kind: log, at_m: 1.6, diameter_m: 0.25}
     - {kind: log, at_m: 2.77, diameter_m: 0.25}

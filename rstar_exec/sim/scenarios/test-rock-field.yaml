@@ -32,6 +32,6 @@ surfaces:
 segments:
   - {from_m: 0.0, surface: firm}
 terrain:
-  x_max_m: 6.0
+  x_max_m: 8.0
   features:
     - {kind: rubble, at_m: 1.5, length_m: 3.0, density_per_m2: 6.0, size_min_m: 0.05, size_max_m: 0.25, seed: 11}

@@ -32,7 +32,7 @@ surfaces:
 segments:
   - {from_m: 0.0, surface: firm}
 terrain:
-  x_max_m: 6.0
+  x_max_m: 8.0
   features:
     - {kind: box, at_m: 1.5, length_m: 2.4, width_m: 2.4, height_m: 0.144, surface: wood}
     - {kind: box, at_m: 2.3, length_m: 1.6, width_m: 2.4, height_m: 0.144, surface: wood}

@@ -32,6 +32,6 @@ surfaces:
 segments:
   - {from_m: 0.0, surface: firm}
 terrain:
-  x_max_m: 6.0
+  x_max_m: 8.0
   features:
     - {kind: box, at_m: 1.5, y_m: 0.6, length_m: 1.2, width_m: 0.8, height_m: 0.144, surface: wood}

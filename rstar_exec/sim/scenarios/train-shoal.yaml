@@ -34,7 +34,7 @@ segments:
   - {from_m: 1.5, surface: concrete}
   - {from_m: 4.034, surface: firm}
 terrain:
-  x_max_m: 6.0
+  x_max_m: 8.0
   features:
     - {kind: ramp, at_m: 1.5, length_m: 0.567, angle_deg: 10.0}
     - {kind: ramp, at_m: 3.467, length_m: 0.567, angle_deg: -10.0}
