@@ -8,7 +8,10 @@ The figures of docs/robot.md's "On uneven ground" come from it, e.g.
     python benchmarks/bench_rough_step.py WALK "{kind: step, at_m: 0.85, height_m: 0.12}" 12
     python benchmarks/bench_rough_step.py DRIVE "{kind: step, at_m: 0.85, height_m: 0.05}" 8
 
-Usage: python benchmarks/bench_rough_step.py MODE FEATURE STEPS
+A fourth argument ``climbing`` runs the driven wheels' PI speed loop
+(``motor.CLIMBING_MOTOR``; docs/robot.md, Driven wheels).
+
+Usage: python benchmarks/bench_rough_step.py MODE FEATURE STEPS [climbing]
 """
 
 from __future__ import annotations
@@ -19,6 +22,7 @@ import time
 from pathlib import Path
 
 from rstar_exec.feasibility_graph import load_graph
+from rstar_exec.sim.pybullet.motor import CLIMBING_MOTOR
 from rstar_exec.sim.pybullet.plant import PybulletPlant
 from rstar_exec.sim.scenario import MODES, load_scenario
 
@@ -26,7 +30,8 @@ SURFACES = "".join(f"      {m}: {{cost_factor: 1.0, speed_factor: 1.0}}\n" for m
 
 
 def main(argv: list[str]) -> int:
-    if len(argv) != 3 or argv[0] not in MODES or not argv[2].isdigit():
+    climbing = argv[3:] == ["climbing"]
+    if len(argv) - climbing != 3 or argv[0] not in MODES or not argv[2].isdigit():
         print(__doc__.strip().splitlines()[-1], file=sys.stderr)
         return 2
     mode, feature, n = argv[0], argv[1], int(argv[2])
@@ -39,7 +44,8 @@ def main(argv: list[str]) -> int:
             f"terrain:\n  x_max_m: 6.0\n  features:\n    - {feature}\n"
         )
         scenario = load_scenario(path)
-    plant = PybulletPlant(scenario, graph, 0, posture=graph.mode_posture(mode))
+    motor = CLIMBING_MOTOR if climbing else None
+    plant = PybulletPlant(scenario, graph, 0, posture=graph.mode_posture(mode), motor=motor)
     step = graph.mobility_primitive(mode)
     t0 = time.perf_counter()
     for i in range(n):

@@ -16,6 +16,7 @@ from hypothesis import strategies as st
 from rstar_exec.feasibility_graph import load_graph
 from rstar_exec.sim.pybullet import gaits
 from rstar_exec.sim.pybullet.motor import (
+    CLIMBING_MOTOR,
     WHEEL_DRIVE,
     WHEEL_FREE,
     WHEEL_HOLD,
@@ -23,6 +24,9 @@ from rstar_exec.sim.pybullet.motor import (
     EnergyMeter,
     MotorModel,
     copper_coefficients,
+    integral_gains,
+    integral_limits,
+    integrate,
     law_gains,
     pd_torques,
 )
@@ -151,7 +155,7 @@ def _fused(
     q_eff[WHEEL_SLOTS[held]] += hold[held]
     bias = MOTOR.wheel_tau_ff * np.sign(qd_ref[WHEEL_SLOTS]) * (modes == WHEEL_DRIVE)
     integral = integral.copy()
-    integral[WHEEL_SLOTS] = 0.0
+    integral[WHEEL_SLOTS[modes != WHEEL_DRIVE]] = 0.0  # the stepping loop's segment start
     tau = kp * (q_eff - q)
     tau += kd * (qd_ref - qd)
     tau += integral
@@ -169,8 +173,10 @@ def test_the_32_wide_law_is_pd_torques_for_every_wheel_mode(modes: tuple[int, ..
         qd_ref[WHEEL_SLOTS[:2]] = 0.0  # sign(0) = 0: no feed-forward
         integral = rng.uniform(-100, 100, 32)
         hold = rng.normal(0, 2, 4)
-        integral_wheels_zero = integral.copy()
-        integral_wheels_zero[WHEEL_SLOTS] = 0.0
+        integral_wheels_zero = integral.copy()  # a held or free wheel's slot is 0
+        integral_wheels_zero[WHEEL_SLOTS[wm != WHEEL_DRIVE]] = 0.0
+        integral_wheels_zero[WHEEL_SLOTS] = np.clip(integral_wheels_zero[WHEEL_SLOTS], -60, 60)
+        integral[WHEEL_SLOTS] = integral_wheels_zero[WHEEL_SLOTS]
         want = pd_torques(MOTOR, q, qd, q_ref, qd_ref, integral_wheels_zero, wm, hold)
         got = _fused(wm, q, qd, q_ref, qd_ref, integral, hold)
         assert np.array_equal(got, want)  # bit for bit (-0.0 == 0.0)
@@ -206,3 +212,44 @@ def test_metering_by_hand() -> None:
     assert m.net_work_j == 0.0
     assert m.copper_loss_j == 1.0  # 0.01 x 100 W x 1 s
     assert m.braked_work_j == 5.0
+
+
+def test_the_integral_by_hand_limbs_on_angle_driven_wheels_on_speed() -> None:
+    # one step of 0.01 s: joint 1 (ki 1000) 0.02 rad short, the FR wheel (driven, k_i 280)
+    # 0.5 rad/s slow, the RR wheel (held) and every rate error of a limb joint ignored
+    modes = np.array([WHEEL_DRIVE, WHEEL_HOLD, WHEEL_FREE, WHEEL_DRIVE])
+    gains = integral_gains(CLIMBING_MOTOR, modes, np.array(([0.0, 1000.0] + [0.0] * 6) * 4)) * 0.01
+    err = np.zeros((2, 32))
+    err[0, 1], err[1, 1] = 0.02, 7.0
+    err[1, WHEEL_SLOTS] = (0.5, 3.0, 3.0, -0.25)
+    err[0, WHEEL_SLOTS] = 9.0  # a wheel's angle error is no speed loop's
+    integral = np.zeros(32)
+    integral[WHEEL_SLOTS[3]] = -59.5
+    integrate(integral, gains, err, integral_limits(CLIMBING_MOTOR))
+    assert integral[1] == pytest.approx(0.2)
+    assert integral[WHEEL_SLOTS].tolist() == pytest.approx([1.4, 0.0, 0.0, -60.0])  # clamped
+    assert np.count_nonzero(integral) == 3
+
+
+def test_a_stalled_driven_wheel_pushes_up_to_its_stall_torque_and_no_further() -> None:
+    # a wheel held at 0 rad/s against a 0.4 rad/s reference: the voltage drive alone gives
+    # k_b 0.4 + tau_ff = 7.1 N m; the integral adds k_i 0.4 N m a second up to the clamp
+    modes = np.full(4, WHEEL_DRIVE)
+    gains = integral_gains(CLIMBING_MOTOR, modes, np.zeros(32)) * DT
+    integral, limit = np.zeros(32), integral_limits(CLIMBING_MOTOR)
+    qd_ref = np.zeros(32)
+    qd_ref[WHEEL_SLOTS] = 0.4
+    err = np.stack((np.zeros(32), qd_ref))
+    zeros, hold = np.zeros(32), np.zeros(4)
+    first = pd_torques(CLIMBING_MOTOR, zeros, zeros, zeros, qd_ref, integral, modes, hold)
+    assert first[WHEEL_SLOTS] == pytest.approx(16.0 * 0.4 + 0.73)
+    for _ in range(int(round(0.25 / DT))):
+        integrate(integral, gains, err, limit)
+    quarter = pd_torques(CLIMBING_MOTOR, zeros, zeros, zeros, qd_ref, integral, modes, hold)
+    assert quarter[WHEEL_SLOTS] == pytest.approx(16.0 * 0.4 + 0.73 + 280.0 * 0.4 * 0.25)
+    for _ in range(int(round(2.0 / DT))):
+        integrate(integral, gains, err, limit)
+    assert pd_torques(CLIMBING_MOTOR, zeros, zeros, zeros, qd_ref, integral, modes, hold)[
+        WHEEL_SLOTS
+    ] == pytest.approx(CLIMBING_MOTOR.wheel_tau_max)
+    assert integral[WHEEL_SLOTS] == pytest.approx(CLIMBING_MOTOR.wheel_tau_max)  # anti-windup

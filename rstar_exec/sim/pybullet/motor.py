@@ -12,10 +12,32 @@ net work ``integral tau omega dt`` is reported beside it. A joint whose brake is
 (RoboSimian's limbs carry brakes; seed 002's operators switched "active articulation" on
 and off) holds with the brake, which costs nothing: its torque is applied but not charged.
 
-The wheels' velocity loop is the voltage drive itself: commanding the motor voltage for a
-speed omega* gives ``tau = k_b (omega* - omega)`` with the motor's own damping
-``k_b = (k_t G)^2 / R = 1 / k_cu``, which is why a pulled, driving robot is back-driven
-at a finite speed rather than held (seed 002's rope pulls drag it back).
+A driven wheel runs a PI speed loop on its motor's voltage. The motor's own response to a
+voltage set for a speed omega* is ``k_b (omega* - omega)``, with its back-EMF damping
+``k_b = (k_t G)^2 / R = 1 / k_cu``; on that the drive adds the rolling resistance's
+feed-forward and an integral of the speed error, and its current limit caps the torque at
+the stall torque ``wheel_tau_max``::
+
+    tau = clip(k_b (omega* - omega) + tau_ff sign(omega*) + I, -tau_stall, tau_stall)
+    I  <- clip(I + k_i dt (omega* - omega), -tau_stall, tau_stall)   (anti-windup)
+
+The integral of the speed error is the wheel's angle lag behind its reference, so a
+wheel stopped by a riser or a pull raises its torque at ``k_i omega*`` per second until
+it turns or the drive saturates: it climbs what its torque and the contact's friction
+allow and stalls or slips where they do not. The voltage drive alone pushes a stalled
+wheel with ``k_b omega* + tau_ff`` = 7.1 N m at the drive's 0.4 rad/s, a quarter of what a
+5 cm riser takes. ``k_i`` = 280 N m/rad puts the loop's poles at a damping ratio of ~0.7
+for the inertia a wheel drives (a quarter of the robot's mass at the wheel radius, ~0.46
+kg m^2): ``J s^2 + k_b s + k_i``. The integral lives in the driven wheels' slots of the
+shared integral state, starts at 0 with each primitive and is reset when a wheel changes
+law (a held wheel has the brake's law, a free one none). Its torque is applied and
+charged like any other.
+
+**The shipped model keeps** ``wheel_ki = 0`` (the voltage drive alone): with the loop on
+(:data:`CLIMBING_MOTOR`) a rope pull of 350 N no longer drags the driving robot back
+(its four wheels push up to 2,000 N, the ground holds 970 N), so seed 002's slip-rope
+switch is gone, and DRIVE's firm-ground cost moves from 30.8 to 40.2 J/m
+(docs/robot.md, Driven wheels: the measurements and what turning it on changes).
 """
 
 from __future__ import annotations
@@ -47,12 +69,18 @@ class MotorModel:
             inch-worm step cost 1.6x the copper of this setting).
         i_limit: cap of the integral term, N m.
         tau_max: limb joint torque limit, N m (the URDF effort).
-        wheel_kb: wheel motor damping k_b = (k_t G)^2 / R, N m s/rad (its velocity loop).
+        wheel_kb: wheel motor damping k_b = (k_t G)^2 / R, N m s/rad (the proportional
+            part of its speed loop: the motor's own response to a voltage).
+        wheel_ki: integral gain of the driven wheel's speed loop, N m/rad (per radian of
+            angle lag: the integral of the speed error). 0 ships: the voltage drive
+            alone, on which the graph's C-bar and the slip-rope pulls are calibrated;
+            :data:`CLIMBING_MOTOR` has the loop on (docs/robot.md, Driven wheels).
         wheel_tau_ff: feed-forward torque of a driven wheel, N m: the expected rolling
             resistance (0.02 x 1215 N x 0.12 m / 4 wheels), so the unit step rolls its
             distance instead of drooping 10 % below the commanded speed.
         wheel_kp_hold: stiffness of a braked wheel about its held angle, N m/rad.
-        wheel_tau_max: wheel motor torque limit, N m.
+        wheel_tau_max: the wheel drive's current limit as a torque, N m: its stall
+            torque, and the integral's anti-windup clamp.
         brake_tau_max: holding limit of a brake, N m.
         k_cu_limb: limb copper-loss coefficient R / (k_t G)^2, W/(N m)^2.
     """
@@ -63,6 +91,7 @@ class MotorModel:
     i_limit: float = 100.0
     tau_max: float = 1000.0
     wheel_kb: float = 16.0
+    wheel_ki: float = 0.0
     wheel_tau_ff: float = 0.73
     wheel_kp_hold: float = 400.0
     wheel_tau_max: float = 60.0
@@ -74,6 +103,9 @@ class MotorModel:
         """Return the wheel copper-loss coefficient, 1 / k_b (same motor constants)."""
         return 1.0 / self.wheel_kb
 
+
+# the driven wheels' PI speed loop on: k_i by the loop's poles (module docstring)
+CLIMBING_MOTOR = MotorModel(wheel_ki=280.0)
 
 # wheel control modes (per wheel, per phase of a gait)
 WHEEL_DRIVE, WHEEL_HOLD, WHEEL_FREE = 0, 1, 2
@@ -98,7 +130,8 @@ def pd_torques(
         qd: measured joint speeds (32).
         q_ref: reference angles (32; wheel slots unused).
         qd_ref: reference speeds (32).
-        integral: the limb joints' integral-term state (32), already updated.
+        integral: the integral-term state (32), already updated (:func:`integrate`):
+            the limb joints' and the driven wheels' (a held or free wheel's slot is 0).
         wheel_mode: per wheel (4) one of WHEEL_DRIVE, WHEEL_HOLD, WHEEL_FREE.
         wheel_hold: per wheel (4) the anchor angle of a held wheel.
         kd: the 32 damping gains (None: from ``motor``; the stepping loop passes them
@@ -110,7 +143,9 @@ def pd_torques(
     wq, wqd = q[WHEEL_SLOTS], qd[WHEEL_SLOTS]
     w_ref = qd_ref[WHEEL_SLOTS]
     drive = np.clip(
-        motor.wheel_kb * (w_ref - wqd) + motor.wheel_tau_ff * np.sign(w_ref),
+        motor.wheel_kb * (w_ref - wqd)
+        + integral[WHEEL_SLOTS]
+        + motor.wheel_tau_ff * np.sign(w_ref),
         -motor.wheel_tau_max,
         motor.wheel_tau_max,
     )
@@ -137,9 +172,10 @@ def law_gains(
     is :func:`pd_torques`, operation for operation, when ``q_ref'`` carries the held
     wheels' anchors in their slots (``wheel_hold + q_ref``), ``bias`` is
     ``wheel_tau_ff * sign(qd_ref)`` in the driven wheels' slots and zero elsewhere, and
-    the integral's wheel slots are zero: a driven wheel has no stiffness and the motor's
-    damping, a held one the brake's stiffness and the motor's damping, a free one
-    nothing. (The zero terms add exact zeros; only the sign of a zero torque can differ.)
+    the integral's held and free wheels' slots are zero: a driven wheel has no stiffness,
+    the motor's damping and its speed loop's integral, a held one the brake's stiffness
+    and the motor's damping, a free one nothing. (The zero terms add exact zeros; only
+    the sign of a zero torque can differ.)
     """
     kp = np.full(N_JOINTS, motor.kp)
     kd = kd_vector(motor)
@@ -218,6 +254,52 @@ def kd_vector(motor: MotorModel) -> np.ndarray:
 def ki_vector(motor: MotorModel) -> np.ndarray:
     """Return the 32 integral gains (wheel slots 0)."""
     return np.array([*motor.ki, 0.0] * 4)
+
+
+def integral_gains(motor: MotorModel, wheel_mode: np.ndarray, ki: np.ndarray) -> np.ndarray:
+    """Return the (2, 32) integral gains for fixed wheel modes, on the stacked errors.
+
+    Row 0 multiplies the angle errors (the limb joints' ``ki``, wheel slots 0), row 1 the
+    rate errors (the driven wheels' speed loop ``wheel_ki``, every other slot 0):
+    :func:`integrate` adds both rows to the integral state.
+
+    Args:
+        motor: gains and limits.
+        wheel_mode: per wheel (4) its law.
+        ki: the 32 angle-error gains of this run (:func:`ki_vector` or a motion's own).
+    """
+    gains = np.zeros((2, N_JOINTS))
+    gains[0] = ki
+    gains[0, WHEEL_SLOTS] = 0.0
+    gains[1, WHEEL_SLOTS] = np.where(wheel_mode == WHEEL_DRIVE, motor.wheel_ki, 0.0)
+    return gains
+
+
+def integral_limits(motor: MotorModel) -> np.ndarray:
+    """Return the 32 caps of the integral state (limbs ``i_limit``, wheels the stall torque)."""
+    hi = np.full(N_JOINTS, motor.i_limit)
+    hi[WHEEL_SLOTS] = motor.wheel_tau_max
+    return hi
+
+
+def integrate(
+    integral: np.ndarray, gains_dt: np.ndarray, err: np.ndarray, limit: np.ndarray
+) -> None:
+    """Advance the integral state in place by one step, then clamp it (anti-windup).
+
+    ``integral + gains_dt[0] err[0] + gains_dt[1] err[1]``, clipped to ``+-limit``: the
+    stepping loop does the same operations in the same order.
+
+    Args:
+        integral: the 32 integral terms, N m (updated).
+        gains_dt: :func:`integral_gains` times the time step.
+        err: (2, 32) the angle errors and the rate errors, reference minus measured.
+        limit: :func:`integral_limits`.
+    """
+    integral += gains_dt[0] * err[0]
+    integral += gains_dt[1] * err[1]
+    np.minimum(integral, limit, out=integral)
+    np.maximum(integral, -limit, out=integral)
 
 
 def copper_coefficients(motor: MotorModel) -> np.ndarray:

@@ -19,7 +19,7 @@ from rstar_exec.sim.plant import Outcome
 from rstar_exec.sim.pybullet import gaits
 from rstar_exec.sim.pybullet.footing import PerceivedGround, ProbingReference, stride_footing
 from rstar_exec.sim.pybullet.model import WHEEL_RADIUS
-from rstar_exec.sim.pybullet.motor import LIMB_SLOTS, WHEEL_HOLD, EnergyMeter
+from rstar_exec.sim.pybullet.motor import LIMB_SLOTS, WHEEL_HOLD, EnergyMeter, MotorModel
 from rstar_exec.sim.pybullet.senses import Senses, stance_height
 from rstar_exec.sim.pybullet.world import PhysicsWorld, WorldConfig
 from rstar_exec.sim.scenario import PatchSlip, PullSlip
@@ -86,6 +86,8 @@ class PybulletPlant:
         gui: open the PyBullet viewer (a fresh world; never cached).
         dt: physics time step in seconds.
         posture: the starting posture (None: the graph's safe posture).
+        motor: the gains and motor constants (``MotorModel()``: the shipped set;
+            ``motor.CLIMBING_MOTOR`` turns on the driven wheels' speed-loop integral).
     """
 
     def __init__(
@@ -98,6 +100,7 @@ class PybulletPlant:
         dt: float = 0.002,
         posture: str | None = None,
         solver_iterations: int = 30,
+        motor: MotorModel | None = None,
     ) -> None:
         if not (0.0002 <= dt <= 0.004):
             raise PlantError(f"dt {dt} s is outside [0.0002, 0.004] (PD stability, notes)")
@@ -110,7 +113,9 @@ class PybulletPlant:
         if self.posture not in graph.postures:
             raise PlantError(f"unknown start posture {self.posture!r}")
         self._rng = np.random.default_rng(seed)
-        self.config = WorldConfig(dt=dt, solver_iterations=solver_iterations, gui=gui)
+        self.config = WorldConfig(
+            dt=dt, solver_iterations=solver_iterations, gui=gui, motor=motor or MotorModel()
+        )
         q0 = np.array(graph.postures[self.posture].joints)
         friction = scenario.surface_at(0.0).friction
         self.world, state = _world(self.config, friction, q0)

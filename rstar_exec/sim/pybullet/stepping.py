@@ -34,6 +34,8 @@ from rstar_exec.sim.pybullet.motor import (
     WHEEL_HOLD,
     WHEEL_SLOTS,
     EnergyMeter,
+    integral_gains,
+    integral_limits,
     ki_vector,
     law_gains,
 )
@@ -90,8 +92,9 @@ def run(
     state[0] = world.joint_state()
     tau_run = np.empty((n, N_JOINTS))  # row i: the torques of step i
     bases = [world.base_pose()[0].tolist()]
-    loop = _Loop(world, (ki_vector(motor) if ki is None else ki) * dt, monitor, force_n)
-    world.integral[WHEEL_SLOTS] = 0.0  # and they stay 0: the integral gain is 0 there
+    ki = ki_vector(motor) if ki is None else ki
+    loop = _Loop(world, monitor, force_n)
+    world.integral[WHEEL_SLOTS] = 0.0  # each run's driven wheels start their speed loops
     # a wheel held from the first step holds where it is now, not where an earlier
     # primitive last held it (it may have rolled since)
     prev_mode = np.full(4, WHEEL_FREE)
@@ -104,6 +107,7 @@ def run(
             here = state[first, 0, WHEEL_SLOTS] - table.q[first, WHEEL_SLOTS]
             wheel_hold[switched] = here[switched]
         prev_mode = modes
+        world.integral[WHEEL_SLOTS[modes != WHEEL_DRIVE]] = 0.0  # (and stay 0: no gain)
         ref = np.empty((end - first, 2, N_JOINTS))  # (q_ref', qd_ref): see law_gains
         ref[:, 0] = table.q[first:end]
         held = modes == WHEEL_HOLD
@@ -113,7 +117,8 @@ def run(
         bias = None
         if drive.any():
             bias = motor.wheel_tau_ff * np.sign(table.qd[first:end, WHEEL_SLOTS]) * drive
-        loop.steps(first, ref, bias, law_gains(motor, modes), state, tau_run, bases)
+        ki_dt = integral_gains(motor, modes, ki) * dt
+        loop.steps(first, ref, bias, law_gains(motor, modes), ki_dt, state, tau_run, bases)
     world.integral[WHEEL_SLOTS] = 0.0
     meter.add_run(tau_run, state[1:, 1], table.charged, world.k_cu, dt)
     jumps = (np.diff(np.array(bases), axis=0) ** 2).sum(axis=1)
@@ -127,19 +132,17 @@ class _Loop:
     def __init__(
         self,
         world: PhysicsWorld,
-        ki_dt: np.ndarray,
         monitor: Monitor | None,
         force_n: Callable[[float], float] | None,
     ) -> None:
         self.world = world
-        self.ki_dt = ki_dt
         self.monitor = monitor
         self.force_n = force_n
         self.due = 0.0 if monitor is not None else math.inf
-        self.i_hi = np.full(N_JOINTS, world.config.motor.i_limit)  # arrays: scalars are slower
+        self.i_hi = integral_limits(world.config.motor)  # arrays: scalars are slower
         self.i_lo = -self.i_hi
         self.err = np.empty((2, N_JOINTS))  # the angle and rate errors, then the PD terms
-        self.tmp = np.empty(N_JOINTS)
+        self.tmp = np.empty((2, N_JOINTS))
 
     def steps(
         self,
@@ -147,6 +150,7 @@ class _Loop:
         ref: np.ndarray,
         bias: np.ndarray | None,
         gains: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray],
+        ki_dt: np.ndarray,
         state: np.ndarray,
         tau_run: np.ndarray,
         bases: list,
@@ -154,7 +158,9 @@ class _Loop:
         """Step one segment (constant wheel laws) from tick ``first`` (``len(ref)`` steps).
 
         ``pd_torques`` written out for the stacked errors: ``err = ref - (q, qd)``; the
-        integral takes ``ki dt err_q`` and its clip; then ``err *= (kp, kd)`` and
+        integral takes ``ki_dt[0] err_q + ki_dt[1] err_qd`` (``motor.integrate``: the
+        limbs' angle errors, the driven wheels' speed errors) and its clip; then
+        ``err *= (kp, kd)`` and
         ``tau = clip(err_q + err_qd + integral [+ bias], lo, hi)``.
         """
         w = self.world
@@ -165,16 +171,18 @@ class _Loop:
         sub, mul, add, cap_lo, cap_hi = np.subtract, np.multiply, np.add, np.maximum, np.minimum
         kp, kd, lo, hi = gains
         pd_gains = np.stack((kp, kd))
-        ki_dt, i_lo, i_hi, integral = self.ki_dt, self.i_lo, self.i_hi, w.integral
+        i_lo, i_hi, integral = self.i_lo, self.i_hi, w.integral
         err, tmp = self.err, self.tmp
+        tmp_q, tmp_qd = tmp[0], tmp[1]
         err_q, err_qd = err[0], err[1]
         force_n, monitor, due = self.force_n, self.monitor, self.due
         inside, t_world = w.physics_wall_s, w.t
         for j in range(len(ref)):
             i = first + j
             sub(ref[j], state[i], out=err)
-            mul(ki_dt, err_q, out=tmp)
-            add(integral, tmp, out=integral)
+            mul(ki_dt, err, out=tmp)
+            add(integral, tmp_q, out=integral)
+            add(integral, tmp_qd, out=integral)
             cap_hi(integral, i_hi, out=integral)
             cap_lo(integral, i_lo, out=integral)
             mul(pd_gains, err, out=err)

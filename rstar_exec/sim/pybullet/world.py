@@ -25,10 +25,15 @@ from rstar_exec.errors import PlantError
 from rstar_exec.sim.pybullet import stepping
 from rstar_exec.sim.pybullet.model import N_JOINTS, WHEEL_RADIUS, joint_names, write_urdf
 from rstar_exec.sim.pybullet.motor import (
+    WHEEL_DRIVE,
     WHEEL_FREE,
+    WHEEL_SLOTS,
     EnergyMeter,
     MotorModel,
     copper_coefficients,
+    integral_gains,
+    integral_limits,
+    integrate,
     kd_vector,
     ki_vector,
     pd_torques,
@@ -400,8 +405,10 @@ class PhysicsWorld:
         prev_mode = np.full(4, WHEEL_FREE)
         tau = np.zeros(N_JOINTS)
         charged = np.zeros(N_JOINTS, bool)
-        ki_dt = (ki_vector(motor) if ki is None else ki) * dt
+        ki = ki_vector(motor) if ki is None else ki
         kd = kd_vector(motor)
+        limit = integral_limits(motor)
+        self.integral[WHEEL_SLOTS] = 0.0  # each run's driven wheels start their speed loops
         base = p.getBasePositionAndOrientation(self.robot, physicsClientId=c)[0]
         jump2 = 0.0
         for i in range(n):
@@ -413,9 +420,9 @@ class PhysicsWorld:
                 # (q_ref's wheel slots): anchor it so the target is where it is now
                 wheel_hold[switched] = q[7::8][switched] - q_ref[7::8][switched]
             prev_mode = wheel_mode
-            self.integral += ki_dt * (q_ref - q)
-            np.clip(self.integral, -motor.i_limit, motor.i_limit, out=self.integral)
-            self.integral[7::8] = 0.0
+            self.integral[WHEEL_SLOTS[wheel_mode != WHEEL_DRIVE]] = 0.0
+            err = np.stack((q_ref - q, qd_ref - qd))
+            integrate(self.integral, integral_gains(motor, wheel_mode, ki) * dt, err, limit)
             tau = pd_torques(motor, q, qd, q_ref, qd_ref, self.integral, wheel_mode, wheel_hold, kd)
             p.setJointMotorControlArray(
                 self.robot, self.joints, p.TORQUE_CONTROL, forces=tau.tolist(), physicsClientId=c
@@ -443,5 +450,6 @@ class PhysicsWorld:
             jump2, base = max(jump2, d2), now
             if monitor is not None:
                 monitor((i + 1) * dt, tau)
+        self.integral[WHEEL_SLOTS] = 0.0
         self.max_tick_jump_m = math.sqrt(jump2)
         return q, qd
