@@ -13,14 +13,17 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import numpy as np
 import pytest
 from test_pybullet_terrain import terrain
 
 from rstar_exec.executive.traverse import traverse
 from rstar_exec.feasibility_graph import load_graph
 from rstar_exec.sim.capability import TRAVERSE_RULE, footprint, obstacles
-from rstar_exec.sim.pybullet.motor import CLIMBING_MOTOR
+from rstar_exec.sim.pybullet import gaits
+from rstar_exec.sim.pybullet.motor import CLIMBING_MOTOR, EnergyMeter
 from rstar_exec.sim.pybullet.plant import PybulletPlant
+from rstar_exec.sim.scenario import load_scenario
 
 GRAPH = load_graph()
 DRIVE = GRAPH.mobility_primitive("DRIVE")
@@ -67,3 +70,68 @@ def test_energy_converges_in_dt_over_a_riser(tmp_path: Path) -> None:
     coarse, fine, finer = (sum(r) for r in runs)
     assert abs(fine - finer) <= 0.02 * finer, (coarse, fine, finer)
     assert abs(runs[0][3] - runs[1][3]) <= 0.05 * runs[1][3]  # the front pair's climb
+
+
+class _Live:
+    """A motion's reference as a live one (the per-tick loop, ``world._run_live``)."""
+
+    live = True
+
+    def __init__(self, motion) -> None:  # noqa: ANN001 - a gaits.Motion
+        self.motion = motion
+
+    def __call__(self, t: float):  # noqa: ANN204 - the reference's tuple
+        return self.motion.reference(t)
+
+
+@pytest.mark.parametrize("mode", ["DRIVE", "INCHWORM"])
+def test_the_stepping_loop_and_the_per_tick_loop_agree_with_the_speed_loop_on(mode: str) -> None:
+    # the same operations in both loops (motor.integrate, then pd_torques' order): the
+    # same end state bit for bit, the energy to rounding; the inch-worm switches its
+    # wheels between driven and held inside the run (the integral's resets)
+    prim = GRAPH.mobility_primitive(mode)
+    plant = PybulletPlant(
+        load_scenario("flat"), GRAPH, 0, posture=prim.from_posture, motor=CLIMBING_MOTOR
+    )
+    world = plant.world
+    q0 = np.array(GRAPH.postures[prim.from_posture].joints)
+    motion = {"DRIVE": gaits.drive, "INCHWORM": gaits.inchworm}[mode](
+        q0, prim.distance_m, prim.duration_s
+    )
+    start = world.save()
+    ends, meters = [], []
+    for reference in (motion.reference_table(world.config.dt, world.ticks(1.5)), _Live(motion)):
+        world.restore(start)
+        meter = EnergyMeter()
+        world.run(reference, 1.5, meter, np.zeros(4), ki=motion.ki)
+        ends.append(world.full_state())
+        meters.append(meter)
+    assert ends[0] == ends[1]
+    assert meters[0].energy_j == pytest.approx(meters[1].energy_j, rel=1e-12)
+    assert meters[0].energy_j > 0.0
+
+
+def _sloped(slope_deg: float):  # noqa: ANN202 - a Scenario
+    # built in a program on purpose: a scenario file is refused beyond 10 deg
+    flat = load_scenario("flat")
+    segs = tuple(s.model_copy(update={"slope_deg": slope_deg}) for s in flat.segments)
+    return flat.model_copy(update={"segments": segs})
+
+
+def test_the_inchworm_holds_a_slope_the_shipped_drive_slides_on() -> None:
+    # 15 deg uphill, friction 0.8, three unit steps from each stance. Measured with the
+    # voltage drive (as shipped): drive -0.037 / -0.011 / -0.012 m (net -0.060), inch-worm
+    # +0.109 / +0.102 / +0.102 (net +0.314): its anchored pair holds and the rolling pair's
+    # reference is set by the limbs; the drive's wheels give under the weight's pull
+    # (W sin 15 deg = 314 N against the voltage drive's 4 x 7.1 N m / 0.12 m = 237 N at
+    # stall). With the speed loop on the drive climbs it too (docs/robot.md)
+    net = {}
+    for mode in ("DRIVE", "INCHWORM"):
+        prim = GRAPH.mobility_primitive(mode)
+        plant = PybulletPlant(_sloped(15.0), GRAPH, 0, posture=prim.from_posture)
+        x0 = plant.world.base_pose()[0][0]
+        for _ in range(3):
+            assert plant.execute(prim).fault is None
+        net[mode] = plant.world.base_pose()[0][0] - x0
+    assert net["DRIVE"] < -0.03, net
+    assert net["INCHWORM"] > 0.5 * 3 * GRAPH.mobility_primitive("INCHWORM").distance_m, net
