@@ -9,7 +9,7 @@ import pytest
 
 from rstar_exec.feasibility_graph import load_graph
 from rstar_exec.sim import dem as demlib
-from rstar_exec.sim.pybullet import gaits
+from rstar_exec.sim.pybullet import footing, gaits
 from rstar_exec.sim.pybullet.footing import PerceivedGround, ProbingReference, stride_footing
 from rstar_exec.sim.pybullet.kinematics import wheel_centres
 
@@ -29,17 +29,66 @@ def _memory_with_a_step(edge_m: float, rise_m: float) -> PerceivedGround:
 
 def test_memory_holds_world_heights_of_seen_cells_only() -> None:
     mem = _memory_with_a_step(1.05, 0.2)
-    assert len(mem) == 20 * 17
+    # 2 cm memory cells over the 2.0 x 1.7 m seen (one 0.1 m column of 18 never seen)
+    assert len(mem) * 0.02**2 == pytest.approx(2.0 * 1.7, rel=0.08)
     assert mem.height_at(0.42, 0.0) == pytest.approx(0.05)  # DEM 0 on a plane at 0.05
     assert mem.height_at(1.51, 0.3) == pytest.approx(0.25)
     assert math.isnan(mem.height_at(0.42, -0.85))  # the unseen column
     assert math.isnan(mem.height_at(0.1, 0.0))  # behind the DEM
-    # a wheel whose sample 0.06 m ahead falls in the top's first cell (centre 1.1 m) rests
-    # on the edge, 0.2 - 0.12 + sqrt(0.12^2 - 0.06^2) = 0.184 above the plane
+    # the top's memory cells start at 1.06 (the first DEM cell above the edge spans
+    # [1.05, 1.15]): a wheel at 1.05 rests on the one 2 cm ahead, at
+    # 0.2 - 0.12 + sqrt(0.12^2 - 0.02^2) above the plane
     assert mem.foothold_at(1.05, 0.0, 0.0) == pytest.approx(
-        0.05 + 0.2 - 0.12 + math.sqrt(0.12**2 - 0.06**2)
+        0.05 + 0.2 - 0.12 + math.sqrt(0.12**2 - 0.02**2)
     )
     assert mem.foothold_at(0.62, 0.0, 0.0) == pytest.approx(0.05)  # far from it: the floor
+
+
+def test_memory_keeps_the_lowest_sighting_so_an_edge_sharpens() -> None:
+    # A DEM cell holds the highest point in it. A riser at 1.08: seen from x = 0 the
+    # cell [1.05, 1.15] reads high, so the top seems to start at the memory cell of
+    # 1.06; seen again from x = 0.02 the cell [0.97, 1.07] reads low, and the memory
+    # cell [1.06, 1.08) takes the lower value: the top now starts at 1.08.
+    g = demlib.GRID
+    mem = PerceivedGround()
+    lx, _ = g.centres()
+    for x0 in (0.0, 0.02):
+        high = lx + x0 + g.cell_m / 2 > 1.08  # the cell holds some of the top
+        mem.add(np.where(high, 0.2, 0.0), demlib.Pose2(x0, 0.0, 0.0), np.zeros(3))
+        if x0 == 0.0:
+            assert mem.height_at(1.07, 0.0) == pytest.approx(0.2)
+    assert mem.height_at(1.05, 0.0) == pytest.approx(0.0)
+    assert mem.height_at(1.07, 0.0) == pytest.approx(0.0)
+    assert mem.height_at(1.09, 0.0) == pytest.approx(0.2)
+
+
+def test_footholds_keep_off_an_edge() -> None:
+    # a 0.2 m riser at 1.05 seen on every line: a wheel stands a radius + margin short of
+    # it, or past it by the top margin; nominal 0.1 m steps that would land between are
+    # shortened, or, with no room left, lengthened over the zone in one step
+    mem = _memory_with_a_step(1.05, 0.2)
+    foot = np.array([0.70, 0.0, 0.05])
+    safe = footing.safe_steps(mem, foot, 0.0, 0.4)
+    xs = foot[0] + np.arange(len(safe)) * 0.01
+    low_limit = 1.06 - footing.WHEEL_RADIUS - footing.EDGE_MARGIN_M  # the memory's edge
+    assert safe[xs < low_limit - 0.021].all()
+    assert not safe[(xs > low_limit + 0.021) & (xs < 1.06 + footing.TOP_MARGIN_M)].any()
+    assert safe[xs > 1.06 + mem.cell_m + footing.TOP_MARGIN_M + 0.011].all()
+    assert footing.choose_step(safe, 0.1) == pytest.approx(0.1)
+    near = np.array([0.895, 0.0, 0.05])
+    step = footing.choose_step(footing.safe_steps(mem, near, 0.0, 0.4), 0.1)
+    assert 0.895 + step > 1.06 + footing.TOP_MARGIN_M  # over the zone in one step
+    stride = stride_footing(np.array([near] * 4), 0.0, 0.1, mem)
+    assert stride.step == pytest.approx((step,) * 4)
+    assert stride.swing == pytest.approx((0.2,) * 4)  # the swing clears the top
+
+
+def test_choose_step_rules() -> None:
+    safe = np.array([True] * 5 + [False] * 20 + [True] * 6)  # 0..4 cm, then 25..30 cm
+    assert footing.choose_step(safe, 0.1) == pytest.approx(0.04)  # shortened
+    safe[3:5] = False
+    assert footing.choose_step(safe, 0.1) == pytest.approx(0.25)  # too short: lengthened
+    assert footing.choose_step(np.zeros(31, bool), 0.1) == pytest.approx(0.1)
 
 
 def test_stride_footing_is_relative_to_the_ground_under_the_body() -> None:

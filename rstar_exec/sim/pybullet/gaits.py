@@ -408,7 +408,12 @@ class Footing:
     now: tuple[float, float, float, float]
     next: tuple[float, float, float, float]
     felt: tuple[bool, bool, bool, bool] = (False, False, False, False)
-    crouch_m: float = 0.2  # body lowered so the feet reach up and down (below)
+    crouch_m: float = 0.15  # body lowered so the feet reach up and down (below)
+    # each leg's advance along the heading (None: the stride's distance for all four):
+    # the plant shortens or lengthens a step so that no wheel rests on an edge
+    step: tuple[float, float, float, float] | None = None
+    # the highest ground each swinging wheel passes over (None: its footholds only)
+    swing: tuple[float, float, float, float] | None = None
 
 
 # The walking stance stands near full extension: a foot reaches from 0.05 m below its
@@ -450,6 +455,7 @@ def _walk_keyframes(
     z = feet[:, 2].copy()
     now = np.array(footing.now, float)
     ahead = np.array(footing.next, float)
+    swing = None if footing.swing is None else np.array(footing.swing, float)
     gz = now.copy()  # the height under each foot as the stride goes
     body_z = 0.0
     frames: list[tuple[np.ndarray, float]] = []
@@ -461,31 +467,66 @@ def _walk_keyframes(
     def pose(lift: int | None, weight: float, lift_z: float = 0.0) -> None:
         nonlocal q
         out = q.copy()
+        solved = list(last)
         for i, limb in enumerate(LIMBS):
             dz = lift_z if i == lift else gz[i]
             target = np.array([*(ground[i] - body), z[i] + dz - body_z])
             if rough and np.array_equal(target, last[i]):
                 continue  # unchanged: the same solution (the flat gait re-solves, as always)
-            last[i] = target
-            out[8 * i : 8 * i + 7] = limb_ik(
-                limb, target, q[8 * i : 8 * i + 7], orientation=goal[i], iterations=iterations
-            )
+            solved[i] = target
+            seed = q[8 * i : 8 * i + 7]
+            try:
+                out[8 * i : 8 * i + 7] = limb_ik(
+                    limb, target, seed, orientation=goal[i], iterations=iterations
+                )
+            except ValueError:
+                if not rough:
+                    raise
+                # a long step or a high one moves a foot far from its last solution:
+                # give the IK the flat gait's iterations, then the stance as a seed,
+                # before calling it out of reach
+                try:
+                    out[8 * i : 8 * i + 7] = limb_ik(limb, target, seed, orientation=goal[i])
+                except ValueError:
+                    out[8 * i : 8 * i + 7] = limb_ik(
+                        limb,
+                        target,
+                        q_stance[8 * i : 8 * i + 7],
+                        orientation=goal[i],
+                        iterations=200,
+                    )
         q = out
+        last[:] = solved  # only once every limb solved (a refused pose changes nothing)
         frames.append((out, weight))
 
     for side, legs in ((1.0, (1, 0)), (-1.0, (2, 3))):  # right legs, then left legs
         # sway away from the side about to step, and over the footholds' mean in x
         body = np.array([ground[:, 0].mean(), side * WALK_SWAY_M])
-        body_z = float(gz.mean()) - footing.crouch_m
+        # over the mean of the footholds with this side's feet already set down where
+        # they are going: half-way between, so a rear foot stepping up a riser (or a
+        # front one down) keeps within the limbs' reach (the mean of the feet as they
+        # stand left a rear foot stepping 0.2 m up 0.36 m above its stance: out of reach)
+        after = gz.copy()
+        for leg in legs:
+            if np.isfinite(ahead[leg]):
+                after[leg] = ahead[leg]
+        body_z = float(after.mean()) - footing.crouch_m
+        if rough and footing.step is not None:
+            # and, along the heading, half-way too: a long step over an edge zone
+            # reaches from a body already moved toward it
+            body[0] += 0.5 * sum(footing.step[leg] for leg in legs) / 4.0
         pose(None, 2.0)
         for leg in legs:
             seen = bool(np.isfinite(ahead[leg]))
+            # the swing clears the highest ground it passes over (a riser's top), not
+            # only its two footholds: lifted to the foothold it swung into the riser
+            over = gz[leg] if swing is None or not np.isfinite(swing[leg]) else swing[leg]
             if seen:
-                lift_z = max(gz[leg], ahead[leg]) + WALK_LIFT_M
+                lift_z = max(gz[leg], ahead[leg], over) + WALK_LIFT_M
             else:
-                lift_z = gz[leg] + WALK_PROBE_LIFT_M
+                lift_z = max(gz[leg] + WALK_PROBE_LIFT_M, over + WALK_LIFT_M)
             pose(leg, 1.0, lift_z)
-            ground[leg, 0] += distance_m
+            ground[leg, 0] += distance_m if footing.step is None else footing.step[leg]
             pose(leg, 1.0, lift_z)
             if not rough or footing.felt[leg]:
                 gz[leg] = ahead[leg]
@@ -495,7 +536,17 @@ def _walk_keyframes(
                 gz[leg] = now[leg] - WALK_PROBE_DEPTH_M
             if rough:
                 guarded.append((len(frames), leg))
-            pose(None, WALK_SETDOWN_WEIGHT if rough else 1.0)
+            while True:
+                try:
+                    pose(None, WALK_SETDOWN_WEIGHT if rough else 1.0)
+                    break
+                except ValueError:
+                    # a guarded set-down sought deeper than the limb reaches: seek only
+                    # as deep as it does (never above the foothold it expects)
+                    top = ahead[leg] if np.isfinite(ahead[leg]) else now[leg]
+                    if not rough or footing.felt[leg] or gz[leg] + 0.02 > top:
+                        raise
+                    gz[leg] += 0.02
     body = ground.mean(axis=0)
     body_z = float(gz.mean()) - footing.crouch_m
     pose(None, 2.0)
