@@ -62,9 +62,12 @@ def test_the_front_feet_climb_a_step_the_drive_stalls_at(tmp_path: Path) -> None
     drive = GRAPH.mobility_primitive("DRIVE")
     wheels = PybulletPlant(sc, GRAPH, 0, posture=drive.from_posture)
     for _ in range(6):
+        before = wheels.position_m
         wheels.execute(drive)
-    # the drive's front wheels stop at the riser: its leading edge no further than it
-    assert wheels.position_m + footprint(GRAPH, "DRIVE").front_m < 0.85 + 0.02
+    # the drive stalls at the riser: the last step gains nothing, no wheel is on the top
+    assert wheels.position_m - before < 0.1 * drive.distance_m
+    assert wheels.position_m + footprint(GRAPH, "DRIVE").front_m < 0.85 + 0.06
+    assert all(wheels.world.wheel_ground_contact(leg)[1] < 0.1 for leg in (0, 3))
 
 
 @pytest.mark.slow

@@ -418,7 +418,9 @@ class Footing:
 
 # The walking stance stands near full extension: a foot reaches from 0.05 m below its
 # stance height to 0.55 m above (measured by IK over the sway positions), so on uneven
-# ground the body walks ``crouch_m`` lower, which leaves 0.25 m down and 0.35 m up.
+# ground the body walks ``crouch_m`` lower, which leaves 0.2 m down and 0.4 m up (0.2 m
+# crouched left a rear foot stepping up a 0.2 m riser out of reach at the far end of a
+# stride); a foot far forward or back reaches less (the IK decides).
 # On uneven ground every set-down is guarded: the foot is lowered past the foothold it
 # expects and stops where its wheel touches (the plant watches), so a 10 cm DEM cell's
 # highest point (which may belong to a riser's edge) never leaves a foot hanging.
