@@ -15,6 +15,7 @@ from test_pybullet_terrain import SURF  # the one firm-ground block of these tes
 
 from rstar_exec.executive.faults import PhysicsLimits, check_physics
 from rstar_exec.feasibility_graph import load_graph
+from rstar_exec.sim.pybullet import gaits
 from rstar_exec.sim.pybullet.plant import PybulletPlant
 from rstar_exec.sim.pybullet.senses import stance_height
 from rstar_exec.sim.scenario import load_scenario
@@ -72,7 +73,7 @@ def test_fall_nose_first_into_a_ditch(tmp_path: Path) -> None:
 
 
 def test_the_crouched_crawl_on_shaped_ground_is_no_fall(tmp_path: Path) -> None:
-    # The crawl walks 0.2 m below its posture's stance on shaped ground (footing.py): the
+    # The crawl walks crouch_m below its posture's stance on shaped ground (footing.py): the
     # fall rule must measure the body against the height the stride commands. Before,
     # every first stride on terrain was a "fall" (the capability sweep's WALK column).
     walk = GRAPH.mobility_primitive("WALK")
@@ -88,7 +89,8 @@ def test_the_crouched_crawl_on_shaped_ground_is_no_fall(tmp_path: Path) -> None:
     # the stance the rule measures against is the posture's, less the crawl's crouch
     posture = stance_height(np.array(GRAPH.postures[walk.from_posture].joints))
     assert out.observation is not None
-    assert out.observation.stance_height_m == pytest.approx(posture - 0.2, abs=1e-9)
+    crouch = gaits.Footing((0.0,) * 4, (0.0,) * 4).crouch_m  # 0.15 m since the climb
+    assert out.observation.stance_height_m == pytest.approx(posture - crouch, abs=1e-9)
 
 
 def test_stuck_against_a_wall(tmp_path: Path) -> None:
