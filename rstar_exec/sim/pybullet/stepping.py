@@ -4,22 +4,27 @@ This is the plant's hot path: a run of thousands of steps, each one command, one
 ``stepSimulation`` and one joint-state query. Everything that does not need the physics
 in between is taken out of the loop (docs/robot.md, Speed):
 
-- the reference comes as a :class:`ReferenceTable` (one vectorised pass per primitive);
+- the reference comes as a :class:`ReferenceTable` (one vectorised pass per primitive),
+  or, for a *live* reference (one that reads the world as it runs: the walk's guarded
+  set-down, ``footing.ProbingReference``), is asked tick by tick between the steps;
 - the run is cut into segments of constant wheel laws, inside which ``pd_torques`` is
   one 32-wide law (``motor.law_gains``) evaluated in preallocated arrays with the
   angle and rate errors stacked, so each operation covers both: the same operations
-  in the same order as ``pd_torques`` (the same torques, bit for bit; tests);
+  in the same order as ``pd_torques`` (the same torques, bit for bit; tests). A table
+  is cut before the run (``reference.segments``); a live reference's segment ends at
+  the tick its wheel modes change;
 - the torques and joint speeds of each step are written into the run's arrays and
   metered once at the end (``EnergyMeter.add_run``); the body positions are kept and
   the largest tick-to-tick move taken at the end;
 - the senses' monitor is called only at the steps it asked for (its 10 Hz samples).
 
-The joint-state query (~8 us for 32 joints), the torque command (~3 us) and the body
-position (~1.5 us) are what remains of PyBullet's API around each step.
+The joint-state query (~9 us for 32 joints), the torque command (~3 us) and the body
+position (~2 us) are what remains of PyBullet's API around each step.
 """
 
 from __future__ import annotations
 
+import itertools
 import math
 from collections.abc import Callable
 from time import perf_counter
@@ -47,6 +52,11 @@ Monitor = Callable[[float, np.ndarray], float]
 MONITOR_SLACK_S = 1e-9  # a monitor due at t is called at the first step with t_step + this >= t
 
 
+def is_live(reference: object) -> bool:
+    """Return whether ``reference`` must be asked tick by tick (its ``live`` flag)."""
+    return not isinstance(reference, ReferenceTable) and bool(getattr(reference, "live", False))
+
+
 def run(
     world: PhysicsWorld,
     reference: Reference | ReferenceTable,
@@ -64,7 +74,9 @@ def run(
             and ``max_tick_jump_m`` are updated).
         reference: the reference at each tick: a table of ``world.ticks(duration_s)``
             rows, or a function t (since the start of this run) -> q_ref, qd_ref, wheel
-            modes, charged (sampled at every tick before the first step).
+            modes, charged: sampled at every tick before the first step, or, when it
+            is ``live`` (:func:`is_live`), called at each tick just before its step
+            (after the step before it and its monitor call), so it may read the world.
         duration_s: how long to run.
         meter: accumulates positive work, net work and copper loss.
         wheel_hold: per wheel, the angle a held wheel keeps (updated in place when a
@@ -81,81 +93,156 @@ def run(
     """
     dt = world.config.dt
     n = world.ticks(duration_s)
-    table = sample(reference, dt, n) if callable(reference) else reference
-    if len(table) != n:
-        raise ValueError(f"reference table of {len(table)} ticks for a run of {n}")
-    motor = world.config.motor
-    # row i: the joint angles and speeds before step i (row n: at the end)
-    state = np.empty((n + 1, 2, N_JOINTS))
-    state[0] = world.joint_state()
-    tau_run = np.empty((n, N_JOINTS))  # row i: the torques of step i
-    bases = [world.base_pose()[0].tolist()]
-    loop = _Loop(world, (ki_vector(motor) if ki is None else ki) * dt, monitor, force_n)
-    world.integral[WHEEL_SLOTS] = 0.0  # and they stay 0: the integral gain is 0 there
-    # a wheel held from the first step holds where it is now, not where an earlier
-    # primitive last held it (it may have rolled since)
-    prev_mode = np.full(4, WHEEL_FREE)
-    for first, end in segments(table):
-        modes = table.wheel_mode[first]
-        switched = (modes != prev_mode) & (modes != WHEEL_FREE)
-        if switched.any():
-            # a held wheel's target is its anchor plus the gait's counter-rotation
-            # (q_ref's wheel slots): anchor it so the target is where it is now
-            here = state[first, 0, WHEEL_SLOTS] - table.q[first, WHEEL_SLOTS]
-            wheel_hold[switched] = here[switched]
-        prev_mode = modes
-        ref = np.empty((end - first, 2, N_JOINTS))  # (q_ref', qd_ref): see law_gains
-        ref[:, 0] = table.q[first:end]
-        held = modes == WHEEL_HOLD
-        ref[:, 0, WHEEL_SLOTS[held]] += wheel_hold[held]
-        ref[:, 1] = table.qd[first:end]
-        drive = modes == WHEEL_DRIVE
-        bias = None
-        if drive.any():
-            bias = motor.wheel_tau_ff * np.sign(table.qd[first:end, WHEEL_SLOTS]) * drive
-        loop.steps(first, ref, bias, law_gains(motor, modes), state, tau_run, bases)
+    ki_dt = (ki_vector(world.config.motor) if ki is None else ki) * dt
+    if callable(reference) and is_live(reference):
+        loop = _Loop(world, n, ki_dt, monitor, force_n)
+        charged = _Live(loop, reference, wheel_hold).run()
+    else:
+        table = sample(reference, dt, n) if callable(reference) else reference
+        if len(table) != n:
+            raise ValueError(f"reference table of {len(table)} ticks for a run of {n}")
+        loop = _Loop(world, n, ki_dt, monitor, force_n)
+        _run_table(loop, table, wheel_hold)
+        charged = table.charged
     world.integral[WHEEL_SLOTS] = 0.0
-    meter.add_run(tau_run, state[1:, 1], table.charged, world.k_cu, dt)
-    jumps = (np.diff(np.array(bases), axis=0) ** 2).sum(axis=1)
-    world.max_tick_jump_m = math.sqrt(float(jumps.max()))
+    state = loop.state
+    meter.add_run(loop.tau, state[1:, 1], charged, world.k_cu, dt)
+    world.max_tick_jump_m = loop.max_tick_jump()
     return state[n, 0].copy(), state[n, 1].copy()
 
 
+def _run_table(loop: _Loop, table: ReferenceTable, wheel_hold: np.ndarray) -> None:
+    """Step a tabled run: its segments' laws and reference rows set up before each."""
+    prev_mode = np.full(4, WHEEL_FREE)
+    for first, end in segments(table):
+        modes = table.wheel_mode[first]
+        loop.begin_segment(first, modes, prev_mode, table.q[first], wheel_hold)
+        loop.write_rows(first, end, table.q[first:end], table.qd[first:end])
+        loop.steps(first, end)
+        prev_mode = modes
+
+
+class _Live:
+    """A live reference stepped tick by tick: a segment ends where its wheel modes change."""
+
+    def __init__(self, loop: _Loop, reference: Reference, wheel_hold: np.ndarray) -> None:
+        self.loop = loop
+        self.reference = reference
+        self.wheel_hold = wheel_hold
+        self.dt = loop.world.config.dt
+        self.charged = np.empty((loop.n, N_JOINTS), bool)
+        self.modes: list[int] = []  # the wheel modes of the segment being stepped
+        self.pending: tuple = ()  # the reference at the tick that ends a segment
+
+    def run(self) -> np.ndarray:
+        """Step the whole run; return the (n, 32) charged joints, tick by tick."""
+        loop, i, prev_mode = self.loop, 0, np.full(4, WHEEL_FREE)
+        q, qd, modes, charged = self.reference(0.0)
+        while i < loop.n:
+            modes = np.asarray(modes)
+            loop.begin_segment(i, modes, prev_mode, q, self.wheel_hold)
+            self.modes, prev_mode = modes.tolist(), modes
+            loop.write_rows(i, i + 1, q, qd)
+            self.charged[i] = charged
+            i = loop.steps(i, loop.n, self.tick)
+            if i < loop.n:
+                q, qd, modes, charged = self.pending
+        return self.charged
+
+    def tick(self, i: int) -> bool:
+        """Ask the reference at tick ``i`` (> a segment's first); True: a new law begins."""
+        q, qd, modes, charged = self.reference(i * self.dt)
+        if np.asarray(modes).tolist() != self.modes:
+            self.pending = (q, qd, modes, charged)
+            return True
+        self.loop.write_rows(i, i + 1, q, qd)
+        self.charged[i] = charged
+        return False
+
+
 class _Loop:
-    """The per-step loop of one run, its buffers and the world's handles bound once."""
+    """One run's per-step loop: its arrays, the world's handles, the law of the segment."""
 
     def __init__(
         self,
         world: PhysicsWorld,
+        n: int,
         ki_dt: np.ndarray,
         monitor: Monitor | None,
         force_n: Callable[[float], float] | None,
     ) -> None:
         self.world = world
+        self.n = n
+        self.motor = world.config.motor
         self.ki_dt = ki_dt
         self.monitor = monitor
         self.force_n = force_n
         self.due = 0.0 if monitor is not None else math.inf
-        self.i_hi = np.full(N_JOINTS, world.config.motor.i_limit)  # arrays: scalars are slower
+        self.i_hi = np.full(N_JOINTS, self.motor.i_limit)  # arrays: scalars are slower
         self.i_lo = -self.i_hi
         self.err = np.empty((2, N_JOINTS))  # the angle and rate errors, then the PD terms
         self.tmp = np.empty(N_JOINTS)
+        # row i: the joint angles and speeds before step i (row n: at the end)
+        self.state = np.empty((n + 1, 2, N_JOINTS))
+        self.state[0] = world.joint_state()
+        self.tau = np.empty((n, N_JOINTS))  # row i: the torques of step i
+        self.ref = np.empty((n, 2, N_JOINTS))  # row i: (q_ref', qd_ref) of step i: law_gains
+        self.bias = np.zeros((n, N_JOINTS))  # row i: the driven wheels' feed-forward
+        self.bases = [world.base_pose()[0].tolist()]  # the body's position before each step
+        self.anchor = np.zeros(N_JOINTS)  # the held wheels' anchors in their slots
+        self.drive = np.zeros(N_JOINTS)  # 1.0 in the driven wheels' slots
+        self.gains = law_gains(self.motor, np.full(4, WHEEL_FREE))
+        world.integral[WHEEL_SLOTS] = 0.0  # and they stay 0: the integral gain is 0 there
 
-    def steps(
+    def begin_segment(
         self,
         first: int,
-        ref: np.ndarray,
-        bias: np.ndarray | None,
-        gains: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray],
-        state: np.ndarray,
-        tau_run: np.ndarray,
-        bases: list,
+        modes: np.ndarray,
+        prev_mode: np.ndarray,
+        q_ref: np.ndarray,
+        wheel_hold: np.ndarray,
     ) -> None:
-        """Step one segment (constant wheel laws) from tick ``first`` (``len(ref)`` steps).
+        """Set the law of the wheel ``modes`` from tick ``first`` on (``q_ref``: its row)."""
+        switched = (modes != prev_mode) & (modes != WHEEL_FREE)
+        if switched.any():
+            # a held wheel's target is its anchor plus the gait's counter-rotation
+            # (q_ref's wheel slots): anchor it so the target is where it is now; a wheel
+            # held from the first step holds where it is now, not where an earlier
+            # primitive last held it (it may have rolled since)
+            here = self.state[first, 0, WHEEL_SLOTS] - q_ref[WHEEL_SLOTS]
+            wheel_hold[switched] = here[switched]
+        self.anchor[:] = 0.0
+        held = modes == WHEEL_HOLD
+        self.anchor[WHEEL_SLOTS[held]] = wheel_hold[held]
+        self.drive[:] = 0.0
+        self.drive[WHEEL_SLOTS[modes == WHEEL_DRIVE]] = 1.0
+        self.gains = law_gains(self.motor, modes)
+
+    def write_rows(self, first: int, end: int, q_ref: np.ndarray, qd_ref: np.ndarray) -> None:
+        """Write the law's reference rows of ticks ``first .. end-1`` (``law_gains``).
+
+        ``q_ref'`` carries the held wheels' anchors (``q_ref + anchor``: adding 0 keeps
+        the other slots), and the bias is ``wheel_tau_ff * sign(qd_ref)`` in the driven
+        wheels' slots (times 0 elsewhere).
+        """
+        np.add(q_ref, self.anchor, out=self.ref[first:end, 0])
+        self.ref[first:end, 1] = qd_ref
+        np.multiply(self.motor.wheel_tau_ff * np.sign(qd_ref), self.drive, out=self.bias[first:end])
+
+    def max_tick_jump(self) -> float:
+        """Return the largest distance the body moved between two ticks of the run."""
+        pos = np.fromiter(itertools.chain.from_iterable(self.bases), float).reshape(-1, 3)
+        return math.sqrt(float((np.diff(pos, axis=0) ** 2).sum(axis=1).max()))
+
+    def steps(self, first: int, end: int, live: Callable[[int], bool] | None = None) -> int:
+        """Step ticks ``first .. end-1`` under the segment's law; return the tick reached.
+
+        ``live``: asked at every tick after the first (it writes the tick's reference
+        rows); True ends the segment before that tick's step (it is returned).
 
         ``pd_torques`` written out for the stacked errors: ``err = ref - (q, qd)``; the
         integral takes ``ki dt err_q`` and its clip; then ``err *= (kp, kd)`` and
-        ``tau = clip(err_q + err_qd + integral [+ bias], lo, hi)``.
+        ``tau = clip(err_q + err_qd + integral + bias, lo, hi)``.
         """
         w = self.world
         p, c, robot, joints, dt = w._p, w.cid, w.robot, w.joints, w.config.dt
@@ -163,27 +250,37 @@ class _Loop:
         get_joints, get_base = p.getJointStates, p.getBasePositionAndOrientation
         torque_control = p.TORQUE_CONTROL
         sub, mul, add, cap_lo, cap_hi = np.subtract, np.multiply, np.add, np.maximum, np.minimum
-        kp, kd, lo, hi = gains
+        kp, kd, lo, hi = self.gains
         pd_gains = np.stack((kp, kd))
         ki_dt, i_lo, i_hi, integral = self.ki_dt, self.i_lo, self.i_hi, w.integral
-        err, tmp = self.err, self.tmp
+        err, tmp, state, ref, tau_run, bases = (
+            self.err,
+            self.tmp,
+            self.state,
+            self.ref,
+            self.tau,
+            self.bases.append,
+        )
+        bias = self.bias if self.drive.any() else None
         err_q, err_qd = err[0], err[1]
-        force_n, monitor, due = self.force_n, self.monitor, self.due
+        force_n, monitor = self.force_n, self.monitor
+        due_tick = _due_tick(self.due, dt)
         inside, t_world = w.physics_wall_s, w.t
-        for j in range(len(ref)):
-            i = first + j
-            sub(ref[j], state[i], out=err)
-            mul(ki_dt, err_q, out=tmp)
-            add(integral, tmp, out=integral)
+        for i in range(first, end):
+            if live is not None and i > first and live(i):
+                end = i
+                break
+            sub(ref[i], state[i], err)
+            mul(ki_dt, err_q, tmp)
+            add(integral, tmp, integral)
             cap_hi(integral, i_hi, out=integral)
             cap_lo(integral, i_lo, out=integral)
-            mul(pd_gains, err, out=err)
+            mul(pd_gains, err, err)
             tau = tau_run[i]
-            add(err_q, err_qd, out=tau)
-            add(tau, integral, out=tau)
+            add(err_q, err_qd, tau)
+            add(tau, integral, tau)
             if bias is not None:
-                wheels = tau[7::8]
-                add(wheels, bias[j], out=wheels)
+                add(tau, bias[i], tau)
             cap_lo(tau, lo, out=tau)
             cap_hi(tau, hi, out=tau)
             set_motors(robot, joints, torque_control, forces=tau.tolist(), physicsClientId=c)
@@ -194,19 +291,31 @@ class _Loop:
                         robot, -1, (-f, 0.0, 0.0), (0.0, 0.0, 0.0), p.LINK_FRAME, physicsClientId=c
                     )
                 w.external_force_n = f
-            s0 = perf_counter()
+            inside -= perf_counter()
             step(c)  # (positional client ids: keyword parsing costs more than the call)
-            inside += perf_counter() - s0
+            inside += perf_counter()
             t_world += dt
             # (position, speed, reaction, torque) per joint: zip is lazy, so only the
             # positions and speeds are gathered
             by_field = zip(*get_joints(robot, joints, c))  # noqa: B905 - 4 fields each
-            after = state[i + 1]
-            after[0] = next(by_field)
-            after[1] = next(by_field)
-            bases.append(get_base(robot, c)[0])
-            if monitor is not None:
-                t = (i + 1) * dt
-                if t + MONITOR_SLACK_S >= due:
-                    due = monitor(t, tau)
-        w.physics_wall_s, w.t, self.due = inside, t_world, due
+            state[i + 1] = (next(by_field), next(by_field))
+            bases(get_base(robot, c)[0])
+            if i >= due_tick:
+                self.due = monitor((i + 1) * dt, tau)  # type: ignore[misc]
+                due_tick = _due_tick(self.due, dt)
+        w.physics_wall_s, w.t = inside, t_world
+        return end
+
+
+def _due_tick(due: float, dt: float) -> float:
+    """Return the step index after which a monitor due at ``due`` is called.
+
+    The first ``i`` whose time after the step, ``(i + 1) * dt``, plus ``MONITOR_SLACK_S``
+    reaches ``due`` (the same float comparison as asking at every step); inf: never.
+    """
+    if math.isinf(due):
+        return math.inf
+    i = max(math.ceil((due - MONITOR_SLACK_S) / dt) - 3, 0)  # (float noise: from below)
+    while (i + 1) * dt + MONITOR_SLACK_S < due:
+        i += 1
+    return i

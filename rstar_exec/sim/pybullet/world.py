@@ -17,7 +17,6 @@ import os
 import sys
 from collections.abc import Callable
 from dataclasses import dataclass
-from time import perf_counter
 
 import numpy as np
 
@@ -25,13 +24,9 @@ from rstar_exec.errors import PlantError
 from rstar_exec.sim.pybullet import stepping
 from rstar_exec.sim.pybullet.model import N_JOINTS, WHEEL_RADIUS, joint_names, write_urdf
 from rstar_exec.sim.pybullet.motor import (
-    WHEEL_FREE,
     EnergyMeter,
     MotorModel,
     copper_coefficients,
-    kd_vector,
-    ki_vector,
-    pd_torques,
 )
 from rstar_exec.sim.pybullet.reference import Reference, ReferenceTable
 from rstar_exec.sim.pybullet.stepping import Monitor
@@ -348,100 +343,13 @@ class PhysicsWorld:
     ) -> tuple[np.ndarray, np.ndarray]:
         """Step for ``duration_s`` tracking ``reference``; meter the energy; return (q, qd).
 
-        The loop itself is ``stepping.run`` (the arguments are described there). Also sets
+        The loop itself is ``stepping.run`` (the arguments are described there; a
+        ``live`` reference, which reads the world as it runs, is asked tick by tick
+        there). Also sets
         ``max_tick_jump_m``: the largest distance the torso's centre of mass moved
         between two ticks of this run (the plausibility rule's per-tick evidence).
 
         Raises:
             ValueError: a reference table whose length is not the run's ticks.
         """
-        if not isinstance(reference, ReferenceTable) and getattr(reference, "live", False):
-            return self._run_live(reference, duration_s, meter, wheel_hold, force_n, ki, monitor)
         return stepping.run(self, reference, duration_s, meter, wheel_hold, force_n, ki, monitor)
-
-    def _run_live(
-        self,
-        reference: Reference,
-        duration_s: float,
-        meter: EnergyMeter,
-        wheel_hold: np.ndarray,
-        force_n: Callable[[float], float] | None = None,
-        ki: np.ndarray | None = None,
-        monitor: Monitor | None = None,
-    ) -> tuple[np.ndarray, np.ndarray]:
-        """The per-tick loop for a reference that reads the world as it runs (``live``).
-
-        A guarded set-down of the crawl (``footing.ProbingReference``) changes its
-        reference when a wheel feels the ground, so it cannot be tabled before the first
-        step as :func:`stepping.run` does; it is stepped here, one reference call, one PD
-        and one meter update a tick (the loop as it was before ``stepping.py``).
-
-        Args:
-            reference: t (since the start of this run) -> q_ref, qd_ref, wheel modes, charged.
-            duration_s: how long to run.
-            meter: accumulates positive work, net work and copper loss.
-            wheel_hold: per wheel, the angle a held wheel keeps (updated in place when a
-                wheel switches to held, so it holds where it stopped).
-            force_n: t -> backward pull on the torso in newtons (re-applied every step:
-                PyBullet clears external forces after each step).
-            ki: the 32 integral gains for this run (None: the motor model's).
-            monitor: called after every physics step with (t since the start of this
-                run, the torques applied); it only reads the world (the senses).
-
-        Also sets ``max_tick_jump_m``: the largest distance the torso's centre of mass
-        moved between two ticks of this run (the plausibility rule's per-tick evidence).
-        """
-        p, c, dt = self._p, self.cid, self.config.dt
-        motor = self.config.motor
-        n = max(int(round(duration_s / dt)), 1)
-        q, qd = self.joint_state()
-        # a wheel held from the first step holds where it is now, not where an earlier
-        # primitive last held it (it may have rolled since)
-        prev_mode = np.full(4, WHEEL_FREE)
-        tau = np.zeros(N_JOINTS)
-        charged = np.zeros(N_JOINTS, bool)
-        ki_dt = (ki_vector(motor) if ki is None else ki) * dt
-        kd = kd_vector(motor)
-        base = p.getBasePositionAndOrientation(self.robot, physicsClientId=c)[0]
-        jump2 = 0.0
-        for i in range(n):
-            t = i * dt
-            q_ref, qd_ref, wheel_mode, charged = reference(t)
-            switched = (wheel_mode != prev_mode) & (wheel_mode != WHEEL_FREE)
-            if switched.any():
-                # a held wheel's target is its anchor plus the gait's counter-rotation
-                # (q_ref's wheel slots): anchor it so the target is where it is now
-                wheel_hold[switched] = q[7::8][switched] - q_ref[7::8][switched]
-            prev_mode = wheel_mode
-            self.integral += ki_dt * (q_ref - q)
-            np.clip(self.integral, -motor.i_limit, motor.i_limit, out=self.integral)
-            self.integral[7::8] = 0.0
-            tau = pd_torques(motor, q, qd, q_ref, qd_ref, self.integral, wheel_mode, wheel_hold, kd)
-            p.setJointMotorControlArray(
-                self.robot, self.joints, p.TORQUE_CONTROL, forces=tau.tolist(), physicsClientId=c
-            )
-            if force_n is not None:
-                f = force_n(self.t)
-                if f:
-                    p.applyExternalForce(
-                        self.robot,
-                        -1,
-                        (-f, 0.0, 0.0),
-                        (0.0, 0.0, 0.0),
-                        p.LINK_FRAME,
-                        physicsClientId=c,
-                    )
-                self.external_force_n = f
-            s0 = perf_counter()
-            p.stepSimulation(physicsClientId=c)
-            self.physics_wall_s += perf_counter() - s0
-            self.t += dt
-            q, qd = self.joint_state()
-            meter.add(tau, qd, charged, self.k_cu, dt)
-            now = p.getBasePositionAndOrientation(self.robot, physicsClientId=c)[0]
-            d2 = (now[0] - base[0]) ** 2 + (now[1] - base[1]) ** 2 + (now[2] - base[2]) ** 2
-            jump2, base = max(jump2, d2), now
-            if monitor is not None:
-                monitor((i + 1) * dt, tau)
-        self.max_tick_jump_m = math.sqrt(jump2)
-        return q, qd
