@@ -7,6 +7,8 @@ the run; a separate bare loop would not be the same motion, since a robot withou
 falls and touches the ground more). Every case runs the senses as an uplink does: the
 10 Hz proprioception always, and on the terrain scenarios the scanner too (its scans and
 DEMs are in the plant's wall time). Ratios only; absolute times depend on the machine.
+Each line ends with the ratio this script measured before the stepping loop took live
+references too (same machine, 2026-12-15), for comparison.
 
     python benchmarks/bench_pybullet_speed.py [--quick]
 """
@@ -18,16 +20,16 @@ import time
 
 import numpy as np
 
-# (label, scenario, mode, distance in metres)
+# (label, scenario, mode, distance in metres, plant / bare stepSimulation measured before)
 CASES = (
-    ("drive 3 m", "flat", "DRIVE", 3.0),
-    ("walk 1 m", "flat", "WALK", 1.0),
-    ("drive 3 m", "train-pallet", "DRIVE", 3.0),
-    ("walk 1 m", "test-rock-field", "WALK", 1.0),
+    ("drive 3 m", "flat", "DRIVE", 3.0, 1.30),
+    ("walk 1 m", "flat", "WALK", 1.0, 1.33),
+    ("drive 3 m", "train-pallet", "DRIVE", 3.0, 1.15),
+    ("walk 1 m", "test-rock-field", "WALK", 1.0, 2.17),
 )
 
 
-def _case(name: str, scenario: str, mode: str, distance_m: float) -> None:
+def _case(name: str, scenario: str, mode: str, distance_m: float, before: float) -> None:
     from rstar_exec.feasibility_graph import load_graph
     from rstar_exec.sim.pybullet.plant import PybulletPlant
     from rstar_exec.sim.scenario import load_scenario
@@ -50,7 +52,7 @@ def _case(name: str, scenario: str, mode: str, distance_m: float) -> None:
         f"{name:9s} {scenario:15s} {n:3d} steps of {prim.name}: {dist:6.3f} m, "
         f"{energy:9.1f} J, sim {plant.time_s:6.1f} s, wall {wall:6.2f} s, "
         f"RTF {plant.time_s / wall:5.1f}, {plant.steps / wall:6.0f} steps/s; "
-        f"plant / bare stepSimulation = {wall / inside:4.2f}"
+        f"plant / bare stepSimulation = {wall / inside:4.2f} (before: {before:4.2f})"
     )
 
 
@@ -60,8 +62,8 @@ def main() -> None:
     ap.add_argument("--quick", action="store_true", help="a tenth of the distance")
     scale = 0.1 if ap.parse_args().quick else 1.0
     np.seterr(all="raise")
-    for name, scenario, mode, distance_m in CASES:
-        _case(name, scenario, mode, distance_m * scale)
+    for name, scenario, mode, distance_m, before in CASES:
+        _case(name, scenario, mode, distance_m * scale, before)
 
 
 if __name__ == "__main__":
