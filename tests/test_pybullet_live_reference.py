@@ -16,7 +16,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from rstar_exec.feasibility_graph import load_graph
-from rstar_exec.sim.pybullet import gaits, stepping
+from rstar_exec.sim.pybullet import gaits, kinematics, stepping
 from rstar_exec.sim.pybullet.motor import EnergyMeter
 from rstar_exec.sim.pybullet.world import PhysicsWorld, WorldConfig
 
@@ -88,3 +88,12 @@ def test_the_due_tick_is_the_first_step_the_time_comparison_picks(due: float, dt
     assert (i + 1) * dt + stepping.MONITOR_SLACK_S >= due
     assert i == 0 or i * dt + stepping.MONITOR_SLACK_S < due
     assert stepping._due_tick(math.inf, dt) == math.inf
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.integers(0, 2**32 - 1))
+def test_the_ik_rotation_error_written_out_is_np_cross_bit_for_bit(seed: int) -> None:
+    rng = np.random.default_rng(seed)
+    a, b = rng.normal(size=(3, 3)), rng.normal(size=(3, 3))
+    want = sum(np.cross(a[:, k], b[:, k]) for k in range(3))
+    assert np.array_equal(kinematics._columns_cross_sum(a, b), want)

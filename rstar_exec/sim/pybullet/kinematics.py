@@ -23,13 +23,24 @@ from rstar_exec.sim.pybullet.model import (
 _ROLL = np.array([0.0, 0.0, -1.0])
 _PITCH = np.array([0.0, -1.0, 0.0])
 _HIP = np.array([0.0, 0.0, 1.0])
+_EYE3 = np.eye(3)  # (np.eye and np.cross cost more than the arithmetic on 3-vectors: the
+# walk's inverse kinematics calls them ~10^5 times a stride; the same values either way)
 
 
 def _rot(axis: np.ndarray, angle: float) -> np.ndarray:
     """Return the rotation matrix of ``angle`` about the unit vector ``axis`` (Rodrigues)."""
     x, y, z = axis
     k = np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
-    return np.eye(3) + math.sin(angle) * k + (1.0 - math.cos(angle)) * (k @ k)
+    return _EYE3 + math.sin(angle) * k + (1.0 - math.cos(angle)) * (k @ k)
+
+
+def _columns_cross_sum(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Return ``sum(np.cross(a[:, k], b[:, k]) for k in range(3))``, columns in order."""
+    c = np.empty((3, 3))  # row i: component i of the three columns' cross products
+    c[0] = a[1] * b[2] - a[2] * b[1]
+    c[1] = a[2] * b[0] - a[0] * b[2]
+    c[2] = a[0] * b[1] - a[1] * b[0]
+    return (c[:, 0] + c[:, 1]) + c[:, 2]
 
 
 def limb_fk(limb: str, q7: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -107,7 +118,7 @@ def limb_ik(
 
     def error(qq: np.ndarray) -> np.ndarray:
         p, r = limb_pose(limb, qq)
-        rot = 0.5 * sum(np.cross(r[:, k], r_goal[:, k]) for k in range(3))
+        rot = 0.5 * _columns_cross_sum(r, r_goal)
         return np.concatenate([target - p, 0.3 * rot])
 
     for _ in range(iterations):
