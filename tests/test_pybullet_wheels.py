@@ -73,7 +73,7 @@ def test_energy_converges_in_dt_over_a_riser(tmp_path: Path) -> None:
 
 
 class _Live:
-    """A motion's reference as a live one (the per-tick loop, ``world._run_live``)."""
+    """A motion's reference as a live one (``stepping.run``'s tick-by-tick path)."""
 
     live = True
 
