@@ -13,6 +13,7 @@ import sys
 from pathlib import Path
 
 import numpy as np
+from loopback_cluster import loopback_cluster
 
 from rstar_exec.learn.dataset import episode_files, load_episodes
 
@@ -36,8 +37,6 @@ def _cells(report: Path) -> list:
 
 
 def test_a_cluster_collects_and_evaluates_what_one_process_does(tmp_path: Path) -> None:
-    from distributed import LocalCluster
-
     local, remote = tmp_path / "local", tmp_path / "remote"
     assert rstar("learn", "collect", "--out", str(local), *TINY).returncode == 0
     model = tmp_path / "model.json"
@@ -45,14 +44,7 @@ def test_a_cluster_collects_and_evaluates_what_one_process_does(tmp_path: Path) 
     assert fit.returncode == 0, fit.stderr
     here = rstar("learn", "evaluate", str(model), "--out", str(tmp_path / "ev-local"), *EVAL)
     assert here.returncode == 0, here.stderr
-    with LocalCluster(
-        n_workers=1,
-        threads_per_worker=1,
-        processes=True,
-        protocol="tcp",
-        host="127.0.0.1",
-        dashboard_address=None,
-    ) as cluster:
+    with loopback_cluster(1) as cluster:
         address = cluster.scheduler_address
         got = rstar("learn", "collect", "--out", str(remote), *TINY, "--scheduler", address)
         ev = rstar(

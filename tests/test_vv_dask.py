@@ -11,6 +11,7 @@ import time
 from pathlib import Path
 
 import pytest
+from loopback_cluster import loopback_cluster
 
 from vv.campaign import load_campaign
 from vv.report import build_report
@@ -30,17 +31,8 @@ def _without_versions(report: dict) -> dict:
 
 
 def test_a_two_process_cluster_gives_the_local_results_bit_for_bit(tmp_path: Path) -> None:
-    from distributed import LocalCluster
-
     local = build_report(run_campaign(SMOKE, runs=24, workers=1))
-    with LocalCluster(
-        n_workers=2,
-        threads_per_worker=1,
-        processes=True,
-        protocol="tcp",
-        host="127.0.0.1",
-        dashboard_address=None,
-    ) as cluster:
+    with loopback_cluster(2) as cluster:
         address = cluster.scheduler_address
         assert address.startswith("tcp://127.0.0.1:")
         result = run_campaign(SMOKE, runs=24, scheduler=address)
