@@ -146,6 +146,27 @@ def test_a_traverse_after_sensing_is_gated_before_its_first_step(tmp_path: Path)
     assert "DRIVE" not in {row["mode"] for row in second}
 
 
+@pytest.mark.slow
+def test_learned_decides_before_walking_into_the_reference_posture(tmp_path: Path) -> None:
+    """A second LEARNED TRAVERSE in DRIVE forbidden starts in INCHWORM, with no posture walk.
+
+    The model decides on what the first TRAVERSE sensed, so the robot stays in its posture
+    (no transition to DRIVE_STANCE and back) and the first step is INCHWORM.
+    """
+    pin = write_model(tmp_path / "m.json", favour="INCHWORM", forbid=("DRIVE",))
+    body = "".join(
+        f"  - cmd: TRAVERSE\n    args: {{distance_m: {d}, mode: DRIVE}}\n" for d in (0.5, 0.1)
+    )
+    out = tmp_path / "out"
+    r = fly_on_pybullet(_sequence(tmp_path, "LEARNED", pin, body), out)
+    assert r.returncode == 0, r.stderr
+    with (out / "telemetry.csv").open() as fh:
+        second = [row for row in csv.DictReader(fh) if row["command"] == "3"]
+    assert second and second[0]["kind"] == "mobility", [row["primitive"] for row in second[:3]]
+    assert second[0]["mode"] == "INCHWORM"
+    assert "DRIVE" not in {row["mode"] for row in second if row["kind"] == "mobility"}
+
+
 def test_the_operator_call_halts_downlinks_and_the_next_sol_continues(tmp_path: Path) -> None:
     """No mode permitted: exit 5, brakes on in place, products, the state; then manual."""
     pin = write_model(tmp_path / "m.json", forbid=MODES)

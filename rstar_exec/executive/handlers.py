@@ -55,6 +55,14 @@ def _move(ex: Executive, goal_m: float, mode: str, agent: Any | None) -> Fault |
             if fault is not None:
                 return fault
             start_mode = agent.action
+    entered = False  # LEARNED decided before the first step (and before any posture walk)
+    if learned and ex.last_observation is not None:
+        # something was sensed already: as under GUARDED, the model decides before the
+        # robot walks into the reference's posture (that posture may be the forbidden one)
+        seen, start_mode, fault = _learned_enter(ex, active, mode)
+        if fault is not None:
+            return fault
+        entered = True
     if ex.plant.posture != graph.mode_posture(start_mode):
         fault = ex.goto_posture(graph.mode_posture(start_mode))
         if fault is not None:
@@ -72,9 +80,10 @@ def _move(ex: Executive, goal_m: float, mode: str, agent: Any | None) -> Fault |
         # no DEM) the first step runs in the reference mode, and the decisions start from
         # what it sensed; a plant whose steps bring no DEM faults at the next decision.
         if learned and (taken > 0 or ex.last_observation is not None):
-            seen, fault = _learned_switch(ex, active, d)
-            if fault is not None:
-                return fault
+            if not (entered and taken == 0):
+                seen, fault = _learned_switch(ex, active, d)
+                if fault is not None:
+                    return fault
             current = ob.mode or mode
         else:
             current = agent.action if agent is not None else mode
@@ -210,6 +219,38 @@ def _guarded_enter(
         )
         _count_switch(ex, str(now), agent.action)
     return seen, None
+
+
+def _learned_enter(
+    ex: Executive, active: Any, reference: str
+) -> tuple[selection.Assessment | None, str, Fault | None]:
+    """LEARNED before a TRAVERSE's first step, when something was sensed already.
+
+    Returns the mode to start in; the caller walks to its posture. As for GUARDED, a mode
+    other than the reference and the one the robot is in is a ``MODE_SWITCH``.
+    """
+    ob = ex.onboard
+    seen, fault = selection.assess(active, ex.last_observation)
+    if fault is not None or seen is None:
+        return None, reference, fault
+    chosen, fault = selection.learned_mode(active, seen, ob.mode, ex.graph.modes)
+    if fault is not None:
+        return seen, reference, fault
+    if chosen is None:
+        return seen, reference, selection.operator_call(seen, ex.graph.modes, active.selector)
+    if chosen != reference and chosen != ob.mode:
+        ex.emit(
+            Event.MODE_SWITCH,
+            from_mode=ob.mode,
+            to_mode=chosen,
+            selector=active.selector,
+            product=active.product,
+            reference=reference,
+            odometer_m=ob.distance_m,
+            traverse_m=0.0,
+        )
+        _count_switch(ex, str(ob.mode), chosen)
+    return seen, chosen, None
 
 
 def _learned_switch(
