@@ -221,6 +221,37 @@ def _guarded_enter(
     return seen, None
 
 
+def _learned_choice(
+    ex: Executive, active: Any
+) -> tuple[selection.Assessment | None, str | None, Fault | None]:
+    """The model's mode on what was last sensed (None with no fault: nothing to do)."""
+    seen, fault = selection.assess(active, ex.last_observation)
+    if fault is not None or seen is None:
+        return None, None, fault
+    chosen, fault = selection.learned_mode(active, seen, ex.onboard.mode, ex.graph.modes)
+    if fault is None and chosen is None:
+        fault = selection.operator_call(seen, ex.graph.modes, active.selector)
+    return seen, chosen, fault
+
+
+def _learned_switched(
+    ex: Executive, active: Any, chosen: str, traverse_m: float, **extra: Any
+) -> None:
+    """Record a LEARNED change of mode: the ``MODE_SWITCH`` event and the switch count."""
+    ob = ex.onboard
+    ex.emit(
+        Event.MODE_SWITCH,
+        from_mode=ob.mode,
+        to_mode=chosen,
+        selector=active.selector,
+        product=active.product,
+        **extra,
+        odometer_m=ob.distance_m,
+        traverse_m=traverse_m,
+    )
+    _count_switch(ex, str(ob.mode), chosen)
+
+
 def _learned_enter(
     ex: Executive, active: Any, reference: str
 ) -> tuple[selection.Assessment | None, str, Fault | None]:
@@ -229,27 +260,11 @@ def _learned_enter(
     Returns the mode to start in; the caller walks to its posture. As for GUARDED, a mode
     other than the reference and the one the robot is in is a ``MODE_SWITCH``.
     """
-    ob = ex.onboard
-    seen, fault = selection.assess(active, ex.last_observation)
-    if fault is not None or seen is None:
-        return None, reference, fault
-    chosen, fault = selection.learned_mode(active, seen, ob.mode, ex.graph.modes)
-    if fault is not None:
+    seen, chosen, fault = _learned_choice(ex, active)
+    if fault is not None or chosen is None:
         return seen, reference, fault
-    if chosen is None:
-        return seen, reference, selection.operator_call(seen, ex.graph.modes, active.selector)
-    if chosen != reference and chosen != ob.mode:
-        ex.emit(
-            Event.MODE_SWITCH,
-            from_mode=ob.mode,
-            to_mode=chosen,
-            selector=active.selector,
-            product=active.product,
-            reference=reference,
-            odometer_m=ob.distance_m,
-            traverse_m=0.0,
-        )
-        _count_switch(ex, str(ob.mode), chosen)
+    if chosen != reference and chosen != ex.onboard.mode:
+        _learned_switched(ex, active, chosen, 0.0, reference=reference)
     return seen, chosen, None
 
 
@@ -257,27 +272,10 @@ def _learned_switch(
     ex: Executive, active: Any, traverse_m: float
 ) -> tuple[selection.Assessment | None, Fault | None]:
     """Let the learned selector pick this step's mode; walk the graph there if it changed."""
-    ob = ex.onboard
-    seen, fault = selection.assess(active, ex.last_observation)
-    if fault is not None or seen is None:
-        return None, fault
-    chosen, fault = selection.learned_mode(active, seen, ob.mode, ex.graph.modes)
-    if fault is not None:
+    seen, chosen, fault = _learned_choice(ex, active)
+    if fault is not None or chosen is None or chosen == ex.onboard.mode:
         return seen, fault
-    if chosen is None:
-        return seen, selection.operator_call(seen, ex.graph.modes, active.selector)
-    if chosen == ob.mode:
-        return seen, None
-    ex.emit(
-        Event.MODE_SWITCH,
-        from_mode=ob.mode,
-        to_mode=chosen,
-        selector=active.selector,
-        product=active.product,
-        odometer_m=ob.distance_m,
-        traverse_m=traverse_m,
-    )
-    _count_switch(ex, str(ob.mode), chosen)
+    _learned_switched(ex, active, chosen, traverse_m)
     # the same transition path R*'s switches walk (energy and time count)
     return seen, ex.goto_posture(ex.graph.mode_posture(chosen))
 
