@@ -138,3 +138,96 @@ def test_bad_input_is_refused():
         GaussianProcessQ().predict([[0.0]])
     with pytest.raises(ValueError, match="> 0"):
         GaussianProcessQ(sigma_n=0.0).fit([[0.0]], [1.0])
+
+
+def _dense_lml(theta, X, y):
+    """Log L and its gradient the textbook way: explicit inverse, slogdet, ∂K by finite sums."""
+    sf, al, sn = np.exp(theta[0]), np.exp(theta[1]), np.exp(theta[-1])
+    ell = np.exp(theta[2:-1])
+    diff = (X[:, None, :] - X[None, :, :]) / ell  # (N, N, D)
+    r2 = (diff**2).sum(-1)
+    u = 1 + r2 / (2 * al)
+    Kf = sf**2 * u**-al
+    K = Kf + sn**2 * np.eye(len(y))
+    Ki = np.linalg.inv(K)
+    a = Ki @ y
+    lml = -0.5 * y @ a - 0.5 * np.linalg.slogdet(K)[1] - 0.5 * len(y) * math.log(2 * math.pi)
+    W = np.outer(a, a) - Ki
+    dK = [2 * Kf, Kf * (r2 / (2 * u) - al * np.log(u))]
+    dK += [Kf / u * diff[:, :, k] ** 2 for k in range(X.shape[1])]
+    dK += [2 * sn**2 * np.eye(len(y))]
+    return lml, np.array([0.5 * np.sum(W * D) for D in dK])
+
+
+@settings(max_examples=20, deadline=None)
+@given(st.integers(0, 10_000), st.integers(1, 40), st.integers(1, 5))
+def test_likelihood_and_gradient_equal_the_dense_textbook_form(seed, n, d):
+    # The evaluation (dpotri inverse, in-place passes, α-derivative rewritten as
+    # α K_f ∘ (1 − 1/u − log u)) against explicit formulas, sizes across the 256 block.
+    rng = np.random.default_rng(seed)
+    X = rng.normal(size=(n, d))
+    y = rng.normal(size=n)
+    theta = rng.normal(0.0, 0.5, size=d + 3)
+    v, g = log_marginal_likelihood(theta, X, y)
+    v_ref, g_ref = _dense_lml(theta, X, y)
+    assert v == pytest.approx(v_ref, rel=1e-9, abs=1e-9)
+    np.testing.assert_allclose(g, g_ref, rtol=1e-7, atol=1e-8)
+
+
+@settings(max_examples=20, deadline=None)
+@given(st.integers(0, 10_000), st.integers(1, 30), st.integers(1, 8))
+def test_inverse_from_cholesky_fills_both_triangles(seed, n, block):
+    from rstar_exec.learn.gp import _inverse_from_cholesky
+
+    A = np.random.default_rng(seed).normal(size=(n, n))
+    K = A @ A.T + n * np.eye(n)
+    Ki = _inverse_from_cholesky(np.linalg.cholesky(K), block=block)
+    np.testing.assert_allclose(Ki, np.linalg.inv(K), rtol=1e-10, atol=1e-12)
+    np.testing.assert_array_equal(Ki, Ki.T)
+
+
+def test_prediction_equals_the_kernel_formula():
+    # predict keeps X/ℓ and |X/ℓ|² from the fit; the result is the kernel's own formula.
+    rng = np.random.default_rng(5)
+    X, Xs = rng.normal(size=(60, 4)), rng.normal(size=(9, 4))
+    ell = np.array([0.5, 1.0, 2.0, 4.0])
+    gp = GaussianProcessQ(sigma_f=1.3, alpha=0.7, lengthscales=ell, sigma_n=0.2)
+    gp.fit(X, np.sin(X[:, 0]))
+    K = rq_ard_kernel(X, X, 1.3, 0.7, ell) + 0.04 * np.eye(60)
+    Ks = rq_ard_kernel(Xs, X, 1.3, 0.7, ell)
+    mean, var = gp.predict(Xs, return_var=True)
+    np.testing.assert_allclose(mean, Ks @ np.linalg.solve(K, np.sin(X[:, 0])), atol=1e-10)
+    np.testing.assert_allclose(var, 1.69 - np.sum(Ks * np.linalg.solve(K, Ks.T).T, 1), atol=1e-10)
+
+
+def test_prediction_leaves_the_blas_thread_setting_as_it_was():
+    from threadpoolctl import threadpool_info
+
+    before = [i["num_threads"] for i in threadpool_info()]
+    gp = GaussianProcessQ().fit([[0.0], [1.0]], [0.0, 1.0])
+    gp.predict([[0.5]], return_var=True)
+    log_marginal_likelihood(np.zeros(4), np.array([[0.0], [1.0]]), np.array([0.0, 1.0]))
+    assert [i["num_threads"] for i in threadpool_info()] == before
+
+
+def test_the_stopping_rule_saves_evaluations_and_keeps_the_optimum():
+    # FTOL (relative change of log L in one iteration) against scipy's default 2.2e-9, run
+    # to convergence: fewer evaluations; log L within 1 nat (a 95 % likelihood-ratio
+    # interval of one parameter is ±1.92); held-out error within 10 %; the same relevance.
+    from rstar_exec.learn.gp import FTOL
+
+    rng = np.random.default_rng(11)
+    X = rng.normal(size=(150, 6))
+    y = np.sin(X[:, 0]) + 0.5 * X[:, 1] + 0.1 * rng.normal(size=150)
+    Xt = rng.normal(size=(500, 6))
+    ft = np.sin(Xt[:, 0]) + 0.5 * Xt[:, 1]
+    kw = {"lengthscales": 3.0, "optimize": True, "restarts": 0}
+    loose = GaussianProcessQ(**kw).fit(X, y)
+    tight = GaussianProcessQ(**kw, ftol=2.2e-9).fit(X, y)
+    assert loose.get_params()["ftol"] == FTOL
+    assert loose.optimisation_["evaluations"] < tight.optimisation_["evaluations"]
+    assert abs(tight.log_marginal_likelihood_ - loose.log_marginal_likelihood_) < 1.0
+    rmse = [np.sqrt(np.mean((g.predict(Xt) - ft) ** 2)) for g in (loose, tight)]
+    assert rmse[0] <= 1.1 * rmse[1]
+    assert set(np.argsort(loose.lengthscales_)[:2]) == {0, 1}
+    assert set(np.argsort(tight.lengthscales_)[:2]) == {0, 1}

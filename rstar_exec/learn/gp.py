@@ -24,11 +24,26 @@ import warnings
 from typing import Any, Self
 
 import numpy as np
-from scipy.linalg import cho_solve, cholesky, solve_triangular
+from scipy.linalg import cho_solve, cholesky, lapack, solve_triangular
 from scipy.optimize import minimize
+from threadpoolctl import ThreadpoolController
 
 _LOG_BOUNDS = (math.log(1e-4), math.log(1e4))
 _JITTERS = (0.0, 1e-10, 1e-8, 1e-6, 1e-4)
+FTOL = 1e-6
+"""L-BFGS-B's stop: the log likelihood's relative change in one iteration (scipy's default is
+2.2e-9). At N = 2,000, D = 100 (``benchmarks/bench_learn_gp.py``) it stops within 0.3 of the
+converged log likelihood (of ~1,700) at half the evaluations; the rest is the irrelevant
+length scales' slow walk to the bound, which moves neither the fit nor held-out error."""
+_CONTROLLER: ThreadpoolController | None = None
+
+
+def _one_blas_thread() -> Any:
+    """A context in which BLAS/LAPACK run on one thread (the controller built once)."""
+    global _CONTROLLER
+    if _CONTROLLER is None:
+        _CONTROLLER = ThreadpoolController()
+    return _CONTROLLER.limit(limits=1, user_api="blas")
 
 
 def rq_ard_kernel(X1: Any, X2: Any, sigma_f: float, alpha: float, lengthscales: Any) -> np.ndarray:
@@ -68,29 +83,86 @@ def _cholesky(K: np.ndarray) -> tuple[np.ndarray, float]:
 def log_marginal_likelihood(
     theta: np.ndarray, X: np.ndarray, y: np.ndarray
 ) -> tuple[float, np.ndarray]:
-    """Return the log marginal likelihood and its gradient in ``θ = log(σ_f, α, ℓ…, σ_n)``."""
+    """Return the log marginal likelihood and its gradient in ``θ = log(σ_f, α, ℓ…, σ_n)``.
+
+    Cost: one Cholesky factorisation and one inverse from it (LAPACK ``dpotri``, a third of
+    the floating-point work of solving against the identity), one ``N × N × D`` product
+    each way, and nine passes over ``N × N`` arrays, two of them transcendental. At most
+    four ``N × N`` arrays are alive at once. All of it runs on one BLAS thread: on the
+    project's two shared cores a second OpenBLAS thread made the factorisation and the
+    products 2–10× slower whenever another process held a core (a 300-point evaluation
+    230 ms against 20 ms; ``benchmarks/bench_learn_gp.py`` measures with ``--threads``).
+    """
+    with _one_blas_thread():
+        return _log_marginal_likelihood(theta, X, y)
+
+
+def _log_marginal_likelihood(
+    theta: np.ndarray, X: np.ndarray, y: np.ndarray
+) -> tuple[float, np.ndarray]:
     n, d = X.shape
     sf, al, sn = math.exp(theta[0]), math.exp(theta[1]), math.exp(theta[-1])
     ell = np.exp(theta[2:-1])
     Z = X / ell
-    r2 = _sqdist(Z, Z)
-    u = 1.0 + r2 / (2.0 * al)
+    half = 0.5 / al
+    sq = np.einsum("ij,ij->i", Z, Z)
+    u = Z @ Z.T  # u = 1 + r² / (2α), r² = |z|² + |z'|² − 2 z·z', built in place
+    u *= -2.0 * half
+    u += half * sq[:, None]
+    u += half * sq[None, :]
+    np.maximum(u, 0.0, out=u)
+    u += 1.0
+    u[np.diag_indices(n)] = 1.0
     log_u = np.log(u)  # once: both K_f and its α-derivative need it
-    Kf = sf**2 * np.exp(-al * log_u)
-    K = Kf.copy()
-    K[np.diag_indices(n)] += sn**2
+    Kf = np.multiply(log_u, -al)
+    np.exp(Kf, out=Kf)
+    Kf *= sf**2
+    K = Kf + np.diag(np.full(n, sn**2))
     L, _ = _cholesky(K)
+    del K
     a = cho_solve((L, True), y, check_finite=False)
     lml = -0.5 * y @ a - np.log(np.diag(L)).sum() - 0.5 * n * math.log(2 * math.pi)
-    W = np.outer(a, a)
-    W -= cho_solve((L, True), np.eye(n), check_finite=False)
+    W = _inverse_from_cholesky(L)
+    del L
+    tr_kinv = float(np.trace(W))
+    W *= -1.0  # W = a aᵀ − K⁻¹, then W ∘ K_f in place
+    W += np.outer(a, a)
+    W *= Kf
+    del Kf
     grad = np.empty(theta.size)
-    grad[0] = float(np.vdot(W, Kf))  # ½ tr(W ∂K/∂log σ_f), ∂K/∂log σ_f = 2 K_f
-    grad[1] = 0.5 * float(np.vdot(W, Kf * (r2 / (2.0 * u) - al * log_u)))
-    Bm = W * Kf / u
-    grad[2 : 2 + d] = (Z * Z * Bm.sum(1)[:, None]).sum(0) - (Z * (Bm @ Z)).sum(0)
-    grad[-1] = np.trace(W) * sn**2  # ½ tr(W ∂K/∂log σ_n), ∂K/∂log σ_n = 2 σ_n² I
+    grad[0] = float(W.sum())  # ½ tr(W ∂K/∂log σ_f), ∂K/∂log σ_f = 2 K_f
+    # ∂K/∂log α = α K_f ∘ (r²/(2αu) − log u) = α K_f ∘ (1 − 1/u − log u)
+    wk_log_u = float(np.vdot(W, log_u))
+    del log_u
+    np.reciprocal(u, out=u)
+    W *= u  # B = W ∘ K_f / u
+    b1 = W.sum(1)
+    grad[1] = 0.5 * al * (grad[0] - float(b1.sum()) - wk_log_u)
+    grad[2 : 2 + d] = (Z * Z).T @ b1 - np.einsum("ij,ij->j", Z, W @ Z)
+    grad[-1] = (float(a @ a) - tr_kinv) * sn**2  # ½ tr(W ∂K/∂log σ_n), ∂K/∂log σ_n = 2σ_n² I
     return float(lml), grad
+
+
+def _inverse_from_cholesky(L: np.ndarray, block: int = 256) -> np.ndarray:
+    """Return ``(L Lᵀ)⁻¹`` as a full symmetric C-ordered array, from the lower factor ``L``.
+
+    LAPACK ``dpotri`` writes the inverse's lower triangle only; the upper one is then
+    filled by blocks, which keeps the transposed copy cache-friendly.
+    """
+    lower, info = lapack.dpotri(L, lower=1)
+    if info:
+        raise np.linalg.LinAlgError(f"dpotri failed (info {info})")
+    upper = lower.T  # C-ordered view: its upper triangle is the inverse's
+    n = upper.shape[0]
+    out = np.empty((n, n))
+    for i in range(0, n, block):
+        diag = upper[i : i + block, i : i + block]
+        out[i : i + block, i : i + block] = np.triu(diag) + np.triu(diag, 1).T
+        for j in range(i + block, n, block):
+            blk = upper[i : i + block, j : j + block]
+            out[i : i + block, j : j + block] = blk
+            out[j : j + block, i : i + block] = blk.T
+    return out
 
 
 def stratified_subsample(y: np.ndarray, max_points: int, seed: int) -> np.ndarray:
@@ -123,6 +195,7 @@ class GaussianProcessQ:
         restarts: extra L-BFGS-B starts, perturbed from the given values (seeded).
         max_points: fit on at most this many samples (a stratified subsample).
         seed: seeds the restarts and the subsample.
+        ftol: L-BFGS-B's relative-reduction stop (:data:`FTOL`).
     """
 
     def __init__(
@@ -135,6 +208,7 @@ class GaussianProcessQ:
         restarts: int = 2,
         max_points: int = 2000,
         seed: int = 0,
+        ftol: float = FTOL,
     ) -> None:
         self.sigma_f = sigma_f
         self.alpha = alpha
@@ -144,11 +218,12 @@ class GaussianProcessQ:
         self.restarts = restarts
         self.max_points = max_points
         self.seed = seed
+        self.ftol = ftol
 
     def get_params(self, deep: bool = True) -> dict[str, Any]:
         """Return the constructor parameters (scikit-learn convention)."""
         keys = ("sigma_f", "alpha", "lengthscales", "sigma_n", "optimize", "restarts")
-        return {k: getattr(self, k) for k in (*keys, "max_points", "seed")}
+        return {k: getattr(self, k) for k in (*keys, "max_points", "seed", "ftol")}
 
     def fit(self, X: Any, y: Any) -> Self:
         """Fit on ``(X, y)``; with ``optimize`` the hyperparameters first.
@@ -176,11 +251,14 @@ class GaussianProcessQ:
         self.sigma_f_, self.alpha_ = math.exp(theta[0]), math.exp(theta[1])
         self.lengthscales_ = np.exp(theta[2:-1])
         self.sigma_n_ = math.exp(theta[-1])
-        K = rq_ard_kernel(
-            self.X_train_, self.X_train_, self.sigma_f_, self.alpha_, self.lengthscales_
-        )
-        K[np.diag_indices_from(K)] += self.sigma_n_**2
-        self.L_, self.jitter_ = _cholesky(K)
+        self._z_train = self.X_train_ / self.lengthscales_
+        self._z_sq = np.einsum("ij,ij->i", self._z_train, self._z_train)
+        with _one_blas_thread():  # as the likelihood's evaluation
+            K = rq_ard_kernel(
+                self.X_train_, self.X_train_, self.sigma_f_, self.alpha_, self.lengthscales_
+            )
+            K[np.diag_indices_from(K)] += self.sigma_n_**2
+            self.L_, self.jitter_ = _cholesky(K)
         if self.jitter_:
             warnings.warn(f"GP covariance needed jitter {self.jitter_:.1e}", stacklevel=2)
         return self.refit(ya)
@@ -193,7 +271,8 @@ class GaussianProcessQ:
         if not np.isfinite(ya).all():
             raise ValueError("y must be finite")
         self.y_train_ = ya[self.subsample_]
-        self.a_ = cho_solve((self.L_, True), self.y_train_)
+        with _one_blas_thread():
+            self.a_ = cho_solve((self.L_, True), self.y_train_)
         self.log_marginal_likelihood_ = float(
             -0.5 * self.y_train_ @ self.a_
             - np.log(np.diag(self.L_)).sum()
@@ -206,7 +285,7 @@ class GaussianProcessQ:
         starts = [theta0] + [
             theta0 + rng.normal(0.0, 1.0, theta0.size) for _ in range(self.restarts)
         ]
-        best = _search(starts, X, y)
+        best = _search(starts, X, y, self.ftol)
         self.optimisation_ = best[1]  # evaluations, converged (benchmarks read it)
         return best[0]
 
@@ -217,17 +296,27 @@ class GaussianProcessQ:
         Xa = np.atleast_2d(np.asarray(X, dtype=float))
         if Xa.shape[1] != self.n_features_in_:
             raise ValueError(f"X has {Xa.shape[1]} features, the model {self.n_features_in_}")
-        Ks = rq_ard_kernel(Xa, self.X_train_, self.sigma_f_, self.alpha_, self.lengthscales_)
-        mean = Ks @ self.a_
-        if not return_var:
-            return mean
-        V = solve_triangular(self.L_, Ks.T, lower=True)
-        var = np.maximum(self.sigma_f_**2 - (V * V).sum(0), 0.0)
+        # The training inputs scaled by ℓ and their squared norms are kept from the fit:
+        # a decision's kernel is then one (S × D)·(D × N) product and two passes. One BLAS
+        # thread: at these sizes a second one only cost (bench_learn_gibbs.py).
+        with _one_blas_thread():
+            Zs = Xa / self.lengthscales_
+            r2 = Zs @ self._z_train.T
+            r2 *= -2.0
+            r2 += np.einsum("ij,ij->i", Zs, Zs)[:, None]
+            r2 += self._z_sq[None, :]
+            np.maximum(r2, 0.0, out=r2)
+            Ks = self.sigma_f_**2 * (1.0 + r2 / (2.0 * self.alpha_)) ** (-self.alpha_)
+            mean = Ks @ self.a_
+            if not return_var:
+                return mean
+            V = solve_triangular(self.L_, Ks.T, lower=True, check_finite=False)
+        var = np.maximum(self.sigma_f_**2 - np.einsum("ij,ij->j", V, V), 0.0)
         return mean, var
 
 
 def _search(
-    starts: list[np.ndarray], X: np.ndarray, y: np.ndarray
+    starts: list[np.ndarray], X: np.ndarray, y: np.ndarray, ftol: float = FTOL
 ) -> tuple[np.ndarray, dict[str, Any]]:
     """Return the best L-BFGS-B optimum of the log likelihood over ``starts`` and a record."""
 
@@ -249,6 +338,7 @@ def _search(
             jac=True,
             method="L-BFGS-B",
             bounds=bounds,
+            options={"ftol": ftol},
         )
         evaluations += int(res.nfev)
         if np.isfinite(res.fun) and res.fun < best_val:
