@@ -9,7 +9,10 @@ under the wheels), with the front p % of the rows hidden. It measures, in one pr
 - one reconstruction (burn-in 20, 50 samples): its time, the time of one draw, and its
   mean absolute error against the true heights next to the LSq plane's;
 - one QPDF decision for 4 modes: the reconstruction plus 4 GP Q-functions (N = 2,000
-  training points each, fixed hyperparameters) on the 50 samples, and the gate.
+  training points each, fixed hyperparameters) on the 50 samples, and the gate; then its
+  two parts alone (median of 5): the reconstruction, and the GP + gate next to the
+  previous prediction (kept below as ``reference_predict``) at the process's default BLAS
+  threads and at one.
 
     python benchmarks/bench_learn_gibbs.py [--train N] [--cells K] [--occlusion P]
 """
@@ -20,8 +23,10 @@ import argparse
 import time
 
 import numpy as np
+from scipy.linalg import solve_triangular
+from threadpoolctl import threadpool_limits
 
-from rstar_exec.learn import GaussianProcessQ
+from rstar_exec.learn import GaussianProcessQ, rq_ard_kernel
 from rstar_exec.learn.forest import fit_conditional
 from rstar_exec.learn.gate import gate, qpdf_from_samples
 from rstar_exec.learn.reconstruct import gibbs_reconstruct, lsq_plane_fill
@@ -57,6 +62,23 @@ def hide_front(X: np.ndarray, fraction: float) -> np.ndarray:
     idx = (np.arange(ROWS)[:, None] * COLS + cols[None, :]).ravel()
     out[..., idx] = np.nan
     return out
+
+
+def reference_predict(gp: GaussianProcessQ, S: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``GaussianProcessQ.predict(S, return_var=True)`` as it was before 2026-12-22."""
+    Ks = rq_ard_kernel(S, gp.X_train_, gp.sigma_f_, gp.alpha_, gp.lengthscales_)
+    V = solve_triangular(gp.L_, Ks.T, lower=True)
+    return Ks @ gp.a_, np.maximum(gp.sigma_f_**2 - (V * V).sum(0), 0.0)
+
+
+def median_ms(f, repeats: int = 5) -> float:  # type: ignore[no-untyped-def]
+    """The median wall time of ``f()`` in ms."""
+    times = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        f()
+        times.append(time.perf_counter() - t0)
+    return float(np.median(times) * 1e3)
 
 
 def main() -> None:
@@ -105,9 +127,15 @@ def main() -> None:
         yq = np.tanh(1.0 - (c + 1) * np.abs(Xg[:, -2]) / 5.0)
         gps.append(GaussianProcessQ(lengthscales=3.0, sigma_n=0.1).fit(Xg, yq))
 
-    def predict(S: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        both = [g.predict(S, return_var=True) for g in gps]
-        return np.column_stack([b[0] for b in both]), np.column_stack([b[1] for b in both])
+    def modes(one):  # type: ignore[no-untyped-def]
+        def predict(S: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+            both = [one(g, S) for g in gps]
+            return np.column_stack([b[0] for b in both]), np.column_stack([b[1] for b in both])
+
+        return predict
+
+    predict = modes(lambda g, S: g.predict(S, return_var=True))
+    previous = modes(reference_predict)
 
     t0 = time.perf_counter()
     res = gibbs_reconstruct(x, models, rng=np.random.default_rng(2))
@@ -116,6 +144,21 @@ def main() -> None:
     print(
         f"  one QPDF decision, 4 modes: {t_dec * 1e3:7.1f} ms (aim: 100 ms); "
         f"chose {decision.mode}, P(Q>0) {np.round(decision.p_positive, 2).tolist()}"
+    )
+    t_gibbs = median_ms(lambda: gibbs_reconstruct(x, models, rng=np.random.default_rng(2)))
+    t_gp = median_ms(lambda: gate(qpdf_from_samples(predict, res.samples)))
+    t_ref = median_ms(lambda: gate(qpdf_from_samples(previous, res.samples)))
+    with threadpool_limits(1):
+        t_ref1 = median_ms(lambda: gate(qpdf_from_samples(previous, res.samples)))
+    same = gate(qpdf_from_samples(previous, res.samples)).mode == decision.mode
+    mu0, var0 = previous(res.samples)
+    mu1, var1 = predict(res.samples)
+    print(
+        f"    its parts (median of 5): reconstruction {t_gibbs:.1f} ms; 4 GPs + gate "
+        f"{t_gp:.1f} ms, the previous prediction {t_ref:.1f} ms (ratio {t_gp / t_ref:.2f}) "
+        f"and {t_ref1:.1f} ms on one BLAS thread (ratio {t_gp / t_ref1:.2f}); same mode "
+        f"{same}, means equal to {np.abs(mu0 - mu1).max():.0e}, variances to "
+        f"{np.abs(var0 - var1).max():.0e}"
     )
 
 
