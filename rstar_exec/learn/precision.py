@@ -1,0 +1,317 @@
+"""Seed 001 Fig. 5: precision of the mode choice against front occlusion of the DEM (pure).
+
+A test state carries the feature vector ``S`` the robot computed (``features.py``), the
+scanned DEM (NaN where no ray hit it) and the ground truth ``permitted`` (one flag per
+mode, by counterfactual rollouts: ``counterfactual.py``). At occlusion ``p`` the front
+``p`` % of the DEM's rows (farthest ahead first, ``dem.occlusion_mask("far", ...)``) are
+hidden on top of what was already missing, and each method chooses a mode:
+
+- **QPDF** (seed 001 §III-C): the missing cells are drawn by Gibbs sampling from the
+  forests (``reconstruct.gibbs_reconstruct``); the state's terrain features are
+  recomputed from every sample's DEM; the Q-function's ``(μ, σ²)`` on every sample make
+  the QPDF and the gate (``gate.gate``: ``P(Q > 0) > 0.8``) chooses, or stops.
+- **LSq** (the seed's baseline): the missing cells are filled by the least-squares plane
+  through the visible ones (what ``features.py`` does), and the mode is ``argmax_c μ_c``.
+
+**Precision** is the fraction of states where the method's choice is right: the chosen
+mode is permitted there — or the method stopped (the gate's operator call) where no mode
+is permitted. A stop where some mode was permitted is a miss, so stopping everywhere does
+not score (the stops are counted apart).
+
+**Forest input.** The forests model ``p(x_i | x_J)`` over the vector :data:`FOREST_COLUMNS`:
+the 360 DEM cells (row-major, the columns of ``features.FEATURE_NAMES``' first 360) then
+the proprioceptive features; the key of cell ``i``'s forest is ``i``. A forest trained on
+the DEM cells alone (360 columns) reads the same vector, never looking past column 359.
+
+**Coverage.** The ``cov_*`` features say how much of the DEM was seen; a reconstruction
+claims a whole DEM, so they carry no terrain. Here they are set to 1 in every vector the
+Q-functions see, training and test (so ``fit_model`` drops them as constant).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from rstar_exec.learn.features import DEM_SLICE, FEATURE_NAMES, features
+from rstar_exec.learn.forest import FeatureConditional
+from rstar_exec.learn.gate import QPDF, gate
+from rstar_exec.learn.reconstruct import gibbs_reconstruct
+from rstar_exec.sim.dem import GRID, occlusion_mask
+
+N_DEM = DEM_SLICE.stop
+N_TERRAIN = FEATURE_NAMES.index("pitch_mean_deg")
+"""Features before this index are computed from the DEM; the rest from the trace."""
+COVERAGE = tuple(i for i, n in enumerate(FEATURE_NAMES) if n.startswith("cov_"))
+FOREST_COLUMNS: tuple[str, ...] = (*FEATURE_NAMES[:N_DEM], *FEATURE_NAMES[N_TERRAIN:])
+"""The vector the forests read (module docstring)."""
+
+LEVELS = tuple(range(0, 101, 10))
+"""The occlusion levels of the figure, % of the DEM's rows hidden from the front."""
+
+
+def occlude(dem: np.ndarray, percent: float) -> np.ndarray:
+    """Return ``dem`` with the front ``percent`` % of its rows also hidden (NaN)."""
+    out = np.array(dem, dtype=float, copy=True)
+    out[occlusion_mask("far", percent / 100.0, np.random.default_rng(0))] = np.nan
+    return out
+
+
+def terrain_features(dem: np.ndarray) -> np.ndarray:
+    """Return the terrain part of the state vector (``features.py``) for a DEM (NaN missing)."""
+    from rstar_exec.sim.observation import CHANNELS, Observation
+
+    obs = Observation.build(
+        np.zeros(0),
+        np.zeros((0, len(CHANNELS))),
+        mode=None,
+        posture="",
+        time_in_mode_s=0.0,
+        dem=np.asarray(dem, float).reshape(GRID.shape),
+    )
+    return features(obs)[:N_TERRAIN]
+
+
+def neutral_coverage(X: np.ndarray) -> np.ndarray:
+    """Return a copy of state vectors ``X`` (rows) with every coverage feature set to 1."""
+    out = np.array(X, dtype=float, copy=True)
+    out[..., list(COVERAGE)] = 1.0
+    return out
+
+
+def state_with_dem(S: np.ndarray, dem: np.ndarray) -> np.ndarray:
+    """Return the state vector ``S`` with its terrain features recomputed from ``dem``."""
+    x = np.array(S, dtype=float, copy=True)
+    x[:N_TERRAIN] = terrain_features(dem)
+    return neutral_coverage(x)
+
+
+def forest_vector(S: np.ndarray, dem: np.ndarray) -> np.ndarray:
+    """Return the forests' input vector (:data:`FOREST_COLUMNS`) for a state and a DEM."""
+    return np.concatenate([np.asarray(dem, float).ravel(), np.asarray(S, float)[N_TERRAIN:]])
+
+
+class QModel:
+    """A Q-function as the methods need it: ``predict(X) -> (μ (N, M), σ² (N, M))``."""
+
+    name: str
+
+    def predict(self, X: np.ndarray) -> tuple[np.ndarray, np.ndarray]:  # pragma: no cover
+        """Return the mean and latent variance of every mode's Q on raw state rows."""
+        raise NotImplementedError
+
+
+@dataclass(frozen=True)
+class Choice:
+    """What one method chose at one state and occlusion (None: stopped, operator call)."""
+
+    mode: int | None
+    p_positive: tuple[float, ...] = ()
+
+
+def choose_lsq(q: QModel, S: np.ndarray, dem: np.ndarray) -> Choice:
+    """LSq: the plane-filled DEM's features, then ``argmax_c μ_c`` (ties: lowest index)."""
+    mu, _ = q.predict(state_with_dem(S, dem)[None, :])
+    return Choice(int(np.argmax(mu[0])))
+
+
+def choose_qpdf(
+    q: QModel,
+    S: np.ndarray,
+    dem: np.ndarray,
+    forests: Mapping[int, FeatureConditional],
+    rng: np.random.Generator,
+    *,
+    burn_in: int = 20,
+    samples: int = 50,
+) -> Choice:
+    """QPDF: Gibbs samples of the missing cells, the QPDF over them, then the gate."""
+    v = forest_vector(S, dem)
+    if np.isnan(v[:N_DEM]).any():
+        draws = gibbs_reconstruct(v, forests, burn_in=burn_in, samples=samples, rng=rng).samples
+    else:
+        draws = v[None, :]
+    X = np.array([state_with_dem(S, d[:N_DEM].reshape(GRID.shape)) for d in draws])
+    mu, var = q.predict(X)
+    g = gate(QPDF(np.asarray(mu, float), np.asarray(var, float)))
+    return Choice(g.mode, g.p_positive)
+
+
+def correct(choice: int | None, permitted: Sequence[bool]) -> bool:
+    """A choice is right when its mode is permitted, or it stopped where none is."""
+    allowed = np.asarray(permitted, bool)
+    if choice is None:
+        return not bool(allowed.any())
+    return bool(allowed[choice])
+
+
+def precision(choices: Sequence[int | None], permitted: np.ndarray) -> float:
+    """The fraction of states whose choice is right (:func:`correct`)."""
+    P = np.asarray(permitted, bool)
+    if len(choices) != P.shape[0] or P.shape[0] == 0:
+        raise ValueError(f"{len(choices)} choices for {P.shape[0]} states")
+    return float(np.mean([correct(c, P[i]) for i, c in enumerate(choices)]))
+
+
+Method = Callable[[np.ndarray, np.ndarray, np.random.Generator], Choice]
+
+
+def curve(
+    method: Method,
+    S: np.ndarray,
+    dems: np.ndarray,
+    permitted: np.ndarray,
+    *,
+    levels: Sequence[int] = LEVELS,
+    seed: int = 0,
+) -> dict[str, Any]:
+    """Return one method's precision at every occlusion level, with its choices and stops."""
+    out: dict[str, Any] = {"levels": list(levels), "precision": [], "stops": [], "choices": []}
+    for p in levels:
+        rng = np.random.default_rng([seed, int(p)])
+        ch = [method(S[i], occlude(dems[i], p), rng).mode for i in range(S.shape[0])]
+        out["precision"].append(precision(ch, permitted))
+        out["stops"].append(sum(c is None for c in ch))
+        out["choices"].append([-1 if c is None else int(c) for c in ch])
+    return out
+
+
+# -- the Q-functions of the figure ----------------------------------------------------------
+
+GP_FEATURES: tuple[str, ...] = tuple(
+    n
+    for n in FEATURE_NAMES
+    if n.startswith(("haar_", "plane_"))
+    or (n.startswith("box_") and not n.endswith("_cov"))
+    or n in ("pitch_mean_deg", "roll_mean_deg")
+    or n.startswith("mode_")
+)
+"""The GP's inputs: seed 000's terrain summaries (Haar differences, the plane, Azayev's
+boxes) and the body's tilt and mode — a fixed choice (a GP on all 480 features is too slow
+to fit here, and the selection of seed 000 keeps one feature on the small dataset)."""
+
+
+class PwcQ(QModel):
+    """Seed 000's piecewise-constant Q (``model.LearnedQ``): zero variance."""
+
+    name = "PWC"
+
+    def __init__(self, learned: Any) -> None:
+        self.learned = learned
+
+    def predict(self, X: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """μ = the model's Q (−∞ for a mode it never saw), σ² = 0."""
+        mu = np.asarray(self.learned.q(np.atleast_2d(X)), float)
+        return mu, np.zeros_like(mu)
+
+
+class GpQ(QModel):
+    """Seed 001's GP Q: one ``GaussianProcessQ`` per mode on standardised columns."""
+
+    name = "GP"
+
+    def __init__(
+        self, columns: Sequence[int], mean: np.ndarray, std: np.ndarray, regs: Sequence[Any]
+    ) -> None:
+        self.columns, self.mean, self.std, self.regs = list(columns), mean, std, list(regs)
+
+    def predict(self, X: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Every mode's latent mean and variance (a mode the data never took: −∞, 0)."""
+        Z = (np.atleast_2d(X)[:, self.columns] - self.mean) / self.std
+        mus, vs = [], []
+        for r in self.regs:
+            if r is None:
+                mus.append(np.full(Z.shape[0], -np.inf))
+                vs.append(np.zeros(Z.shape[0]))
+            else:
+                m, v = r.predict(Z, return_var=True)
+                mus.append(m)
+                vs.append(v)
+        return np.column_stack(mus), np.column_stack(vs)
+
+
+def neutral_transitions(ts: Any) -> Any:
+    """Return a ``TransitionSet`` with the coverage features of ``S`` and ``S_next`` set to 1."""
+    from dataclasses import replace
+
+    return replace(ts, S=neutral_coverage(ts.S), S_next=neutral_coverage(ts.S_next))
+
+
+class _FlooredGP:
+    """A GP whose hyperparameters are fitted by maximum likelihood, then σ_n floored.
+
+    On the small training set the likelihood drives σ_n to 1e-4 for some modes (the GP
+    interpolates every sample), and fitted Q-iteration through such a GP diverged
+    (Q ~ 10⁴, measured): ``sigma_n_floor`` keeps the noise at a sane level.
+    """
+
+    def __init__(self, seed: int, sigma_n_floor: float) -> None:
+        self.seed, self.floor = seed, sigma_n_floor
+
+    def fit(self, X: np.ndarray, y: np.ndarray) -> _FlooredGP:
+        from rstar_exec.learn.gp import GaussianProcessQ
+
+        d = X.shape[1]
+        ml = GaussianProcessQ(
+            lengthscales=np.sqrt(d), sigma_n=0.3, optimize=True, restarts=1, seed=self.seed
+        ).fit(X, y)
+        self.gp = GaussianProcessQ(
+            sigma_f=ml.sigma_f_,
+            alpha=ml.alpha_,
+            lengthscales=ml.lengthscales_,
+            sigma_n=max(ml.sigma_n_, self.floor),
+            optimize=False,
+            seed=self.seed,
+        ).fit(X, y)
+        return self
+
+    def refit(self, y: np.ndarray) -> _FlooredGP:
+        self.gp.refit(y)
+        return self
+
+    def predict(self, X: np.ndarray, return_var: bool = False) -> Any:
+        return self.gp.predict(X, return_var=return_var)
+
+
+def fit_gp_q(
+    ts: Any,
+    *,
+    gamma: float = 0.8,
+    iterations: int = 30,
+    seed: int = 0,
+    sigma_n_floor: float = 0.1,
+) -> GpQ:
+    """Fit the GP Q by fitted Q-iteration on :data:`GP_FEATURES` (seed 001 §III-B).
+
+    Hyperparameters by maximum likelihood on the first iteration's targets (σ_n floored
+    at ``sigma_n_floor``, :class:`_FlooredGP`), then held (``refit``); a mode no row took
+    gets no Q (−∞, as ``model.py``).
+    """
+    from rstar_exec.learn.fqi import fitted_q_iteration
+
+    names = list(ts.feature_names)
+    cols = [names.index(n) for n in GP_FEATURES]
+    cols = [c for c in cols if np.ptp(ts.S[:, c]) > 0]
+    mean, std = ts.S[:, cols].mean(axis=0), ts.S[:, cols].std(axis=0)
+    Z, Zn = (ts.S[:, cols] - mean) / std, (ts.S_next[:, cols] - mean) / std
+    seen = np.unique(ts.C)
+    compact = np.searchsorted(seen, ts.C)
+    fq = fitted_q_iteration(
+        Z,
+        compact,
+        ts.R,
+        Zn,
+        ts.done,
+        int(seen.size),
+        regressor=lambda: _FlooredGP(seed, sigma_n_floor),
+        gamma=gamma,
+        iterations=iterations,
+        tol=1e-6,
+    )
+    regs: list[Any] = [None] * len(ts.modes)
+    for j, c in enumerate(seen.tolist()):
+        regs[c] = fq.regressors[j]
+    return GpQ(cols, mean, std, regs)
