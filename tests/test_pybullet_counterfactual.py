@@ -45,35 +45,26 @@ def _walked(scenario: str = "test-ditch", steps: int = 2) -> PybulletPlant:
     return pl
 
 
-def test_restore_puts_back_both_the_world_and_the_python_side() -> None:
-    pl = _walked()
-    cp = cf.checkpoint(pl)
-    before = _fingerprint(pl)
-    cf.restore(pl, cp)
-    cf.decide(pl, GRAPH, "SCULL", CFG)  # a transition and a step: every part moves
-    assert _fingerprint(pl) != before
-    cf.restore(pl, cp)
-    assert _fingerprint(pl) == before
-    cf.release(pl, cp)
-
-
-def test_two_rollouts_from_one_state_agree_bit_for_bit_with_another_between() -> None:
+def test_restore_gives_back_every_part_and_rollouts_repeat_bit_for_bit() -> None:
     sc = load_scenario("test-ditch", plant="pybullet")
     plan = plan_course(sc, GRAPH)
     pl = _walked()
     cp = cf.checkpoint(pl)
+    before = _fingerprint(pl)
     runs = []
-    for mode in ("DRIVE", "SCULL", "DRIVE"):
+    for horizon in (1, 2, 1):  # the middle rollout moves every part further
         cf.restore(pl, cp)
-        r = cf.rollout(pl, GRAPH, mode, plan, CFG, horizon=1)
-        runs.append((r, pl.position_m, tuple(pl.world.full_state()["base"])))
+        r = cf.rollout(pl, GRAPH, "DRIVE", plan, CFG, horizon=horizon)
+        runs.append((r, pl.position_m, tuple(pl.world.full_state()["base"]), _fingerprint(pl)))
+    cf.restore(pl, cp)
+    assert _fingerprint(pl) == before
     cf.release(pl, cp)
-    (a, xa, ba), (b, _, _), (c, xc, bc) = runs
-    assert a.steps and c.steps
+    (a, xa, ba, fa), (b, _, _, fb), (c, xc, bc, fc) = runs
+    assert len(a.steps) == 1 and len(b.steps) == 2
+    assert fb != fa and fa == fc != before
     assert [s.components for s in a.steps] == [s.components for s in c.steps]
     assert (xa, ba) == (xc, bc)
     assert a.discounted_reward == c.discounted_reward
-    assert b.steps[0].components != a.steps[0].components  # the other mode did differ
     assert a.permitted == (not a.fault and a.discounted_reward > 0)
 
 
@@ -83,6 +74,8 @@ def test_every_mode_rolls_out_twice_identically_on_rough_ground() -> None:
     plan = plan_course(sc, GRAPH)
     pl = _walked("test-rock-field", steps=8)
     cp = cf.checkpoint(pl)
+    before = _fingerprint(pl)
+    cf.restore(pl, cp)
     for mode in GRAPH.modes:
         seen = []
         for _ in range(2):
@@ -90,5 +83,7 @@ def test_every_mode_rolls_out_twice_identically_on_rough_ground() -> None:
             r = cf.rollout(pl, GRAPH, mode, plan, CFG, horizon=2)
             seen.append(([s.components for s in r.steps], r.fault, pl.position_m))
         assert seen[0] == seen[1], mode
+    cf.restore(pl, cp)
+    assert _fingerprint(pl) == before  # the posture too, after every mode
     cf.release(pl, cp)
     assert np.isfinite(pl.position_m)
