@@ -50,8 +50,18 @@ def load_states(directory: Path) -> dict[str, np.ndarray]:
         parts.append(d)
     if not parts:
         raise SystemExit(f"no labelled states in {directory}")
-    keys = ("S", "dem", "dem_truth", "position_m", "mode_now", "permitted", "fault",
-            "discounted_reward", "scenario", "horizon")
+    keys = (
+        "S",
+        "dem",
+        "dem_truth",
+        "position_m",
+        "mode_now",
+        "permitted",
+        "fault",
+        "discounted_reward",
+        "scenario",
+        "horizon",
+    )
     return {k: np.concatenate([p[k] for p in parts]) for k in keys}
 
 
@@ -136,9 +146,13 @@ def main(argv: list[str] | None = None) -> int:
             lambda s, d, rng, q=q: pr.choose_qpdf(
                 q, s, d, forests, rng, burn_in=a.burn_in, samples=a.samples
             ),
-            S, dems, P,
+            S,
+            dems,
+            P,
         )
-        curves[f"LSq-{q.name}"] = pr.curve(lambda s, d, rng, q=q: pr.choose_lsq(q, s, d), S, dems, P)
+        curves[f"LSq-{q.name}"] = pr.curve(
+            lambda s, d, rng, q=q: pr.choose_lsq(q, s, d), S, dems, P
+        )
         print(q.name, "done", round(time.perf_counter() - t0, 1), "s", flush=True)
     modes = ["DRIVE", "INCHWORM", "SCULL", "WALK"]
     safe = st["fault"] == ""  # the weaker rule: no fault in the H decisions, any reward
@@ -152,7 +166,9 @@ def main(argv: list[str] | None = None) -> int:
         + (f" --forests {a.forests}" if a.forests else ""),
         "forests": forest_source,
         "states": int(len(S)),
-        "states_by_scenario": {s: int((st["scenario"] == s).sum()) for s in np.unique(st["scenario"])},
+        "states_by_scenario": {
+            s: int((st["scenario"] == s).sum()) for s in np.unique(st["scenario"])
+        },
         "horizon": int(st["horizon"][0]),
         "permitted_by_mode": {m: int(P[:, i].sum()) for i, m in enumerate(modes)},
         "states_with_no_mode_permitted": int((~P.any(axis=1)).sum()),
@@ -163,7 +179,9 @@ def main(argv: list[str] | None = None) -> int:
                 "position_m": round(float(st["position_m"][i]), 3),
                 "mode_now": str(st["mode_now"][i]),
                 "permitted": [m for j, m in enumerate(modes) if P[i, j]],
-                "faults": {m: str(st["fault"][i, j]) for j, m in enumerate(modes) if st["fault"][i, j]},
+                "faults": {
+                    m: str(st["fault"][i, j]) for j, m in enumerate(modes) if st["fault"][i, j]
+                },
                 "discounted_reward": [round(float(v), 3) for v in st["discounted_reward"][i]],
             }
             for i in range(len(S))
@@ -180,8 +198,14 @@ def main(argv: list[str] | None = None) -> int:
     a.json.write_text(json.dumps(report, indent=1) + "\n")
     plot(report, a.png)
     for k, c in curves.items():
-        print(k, [round(v, 2) for v in c["precision"]], "stops", c["stops"],
-              "no-fault rule", [round(v, 2) for v in c["precision_no_fault"]])
+        print(
+            k,
+            [round(v, 2) for v in c["precision"]],
+            "stops",
+            c["stops"],
+            "no-fault rule",
+            [round(v, 2) for v in c["precision_no_fault"]],
+        )
     return 0
 
 
@@ -193,20 +217,26 @@ def plot(report: dict, png: Path) -> None:
     import matplotlib.pyplot as plt
 
     fig, ax = plt.subplots(figsize=(6.4, 4.2), dpi=110)
-    style = {"QPDF-GP": ("C0", "-", "o"), "QPDF-PWC": ("C0", "--", "s"),
-             "LSq-GP": ("C3", "-", "o"), "LSq-PWC": ("C3", "--", "s")}
+    style = {
+        "QPDF-GP": ("C0", "-", "o"),
+        "QPDF-PWC": ("C0", "--", "s"),
+        "LSq-GP": ("C3", "-", "o"),
+        "LSq-PWC": ("C3", "--", "s"),
+    }
     for k, c in report["curves"].items():
         col, ls, mk = style[k]
         ax.plot(c["levels"], c["precision"], color=col, ls=ls, marker=mk, ms=4, label=k)
-    ax.axhline(report["always_drive_precision"], color="0.5", lw=0.8, ls=":",
-               label="always DRIVE")
+    ax.axhline(report["always_drive_precision"], color="0.5", lw=0.8, ls=":", label="always DRIVE")
     ax.set_xlabel("DEM occluded from the front (% of rows)")
     ax.set_ylabel("precision (chosen mode permitted)")
     ax.set_ylim(-0.02, 1.02)
     ax.set_xlim(-2, 102)
     ax.grid(alpha=0.3)
-    ax.set_title(f"Seed 001 Fig. 5 on {report['states']} test states "
-                 f"(H = {report['horizon']}; {report['date']})", fontsize=9)
+    ax.set_title(
+        f"Seed 001 Fig. 5 on {report['states']} test states "
+        f"(H = {report['horizon']}; {report['date']})",
+        fontsize=9,
+    )
     ax.legend(fontsize=8, loc="lower left")
     fig.tight_layout()
     png.parent.mkdir(parents=True, exist_ok=True)

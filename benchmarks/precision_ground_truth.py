@@ -29,7 +29,13 @@ from pathlib import Path
 import numpy as np
 
 OUT = Path(__file__).resolve().parents[1] / "rstar_exec" / "learn" / "data" / "precision-states"
-TESTS = ("test-ditch", "test-logs", "test-mound-side-slope", "test-parallel-logs", "test-rock-field")
+TESTS = (
+    "test-ditch",
+    "test-logs",
+    "test-mound-side-slope",
+    "test-parallel-logs",
+    "test-rock-field",
+)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -81,7 +87,13 @@ def main(argv: list[str] | None = None) -> int:
                 for m in modes:
                     cf.restore(plant, cp)
                     r = cf.rollout(
-                        plant, graph, m, plan, cfg, horizon=a.horizon, expert_tail=a.tail,
+                        plant,
+                        graph,
+                        m,
+                        plan,
+                        cfg,
+                        horizon=a.horizon,
+                        expert_tail=a.tail,
                         goal_m=sc.length_m,
                     )
                     c = np.zeros((n_steps, len(COMPONENTS)))
@@ -91,8 +103,11 @@ def main(argv: list[str] | None = None) -> int:
                     row_p.append(r.permitted)
                     row_c.append(c)
                     row_n.append(len(r.steps))
-                    print(f"{name} x={here:.2f} {m}: fault={r.fault or '-'} "
-                          f"R={r.discounted_reward:+.3f} permitted={r.permitted}", flush=True)
+                    print(
+                        f"{name} x={here:.2f} {m}: fault={r.fault or '-'} "
+                        f"R={r.discounted_reward:+.3f} permitted={r.permitted}",
+                        flush=True,
+                    )
                 cf.restore(plant, cp)
                 cf.release(plant, cp)
                 rec["S"].append(features(obs))
@@ -134,11 +149,15 @@ def main(argv: list[str] | None = None) -> int:
             fault=np.array(faults, dtype="U32").reshape(-1, len(modes)),
             discounted_reward=np.array(rewards, np.float64).reshape(-1, len(modes)),
             permitted=np.array(permitted, bool).reshape(-1, len(modes)),
-            components=np.array(comps, np.float64).reshape(-1, len(modes), n_steps, len(COMPONENTS)),
+            components=np.array(comps, np.float64).reshape(
+                -1, len(modes), n_steps, len(COMPONENTS)
+            ),
             n_steps=np.array(nst, np.int64).reshape(-1, len(modes)),
         )
-        print(f"{name}: {len(rec['S'])} states, walk {walk_fault or 'no fault'}, "
-              f"{meta['wall_s']} s", flush=True)
+        print(
+            f"{name}: {len(rec['S'])} states, walk {walk_fault or 'no fault'}, {meta['wall_s']} s",
+            flush=True,
+        )
         if not math.isfinite(meta["wall_s"]):
             return 1
     return 0

@@ -31,12 +31,20 @@ def test_precision_counts_permitted_choices_and_right_stops_by_hand() -> None:
         pr.precision([0], permitted)
 
 
-@given(st.lists(st.tuples(st.integers(-1, 3), st.lists(st.booleans(), min_size=4, max_size=4)),
-                min_size=1, max_size=30))
+@given(
+    st.lists(
+        st.tuples(st.integers(-1, 3), st.lists(st.booleans(), min_size=4, max_size=4)),
+        min_size=1,
+        max_size=30,
+    )
+)
 def test_precision_is_the_share_of_right_choices(rows) -> None:
     choices = [None if c < 0 else c for c, _ in rows]
     P = np.array([p for _, p in rows])
-    right = sum((c is None and not any(p)) or (c is not None and p[c]) for c, p in zip(choices, P))
+    right = sum(
+        (c is None and not any(p)) or (c is not None and p[c])
+        for c, p in zip(choices, P, strict=True)
+    )
     assert pr.precision(choices, P) == pytest.approx(right / len(rows))
 
 

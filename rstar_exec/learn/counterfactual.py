@@ -2,9 +2,10 @@
 
 A mode is *permitted* at a state when, put back in that exact simulator state and run in
 that mode for the next ``H`` decisions (then, optionally, ``E`` decisions of the expert;
-Fig. 5 uses E = 0, docs/learning.md says why), the robot ends with no fault and a positive discounted reward (γ of the FQI, the weights of
-``data/reward.yaml``). One decision is what an episode's is (``episode.run_episode``):
-the graph's transition path to the mode, then one unit mobility primitive.
+Fig. 5 uses E = 0, docs/learning.md says why), the robot ends with no fault and a
+positive discounted reward (γ of the FQI, the weights of ``data/reward.yaml``). One
+decision is what an episode's is (``episode.run_episode``): the graph's transition path
+to the mode, then one unit mobility primitive.
 
 **What a checkpoint holds.** ``saveState``/``restoreState`` put back the bodies' poses,
 velocities and contact caches — but a plant keeps a good deal in Python that PyBullet
@@ -182,9 +183,7 @@ def decide(
         cost_j_per_m=cost,
     )
     comps = reward_components(facts, reward_cfg)
-    return StepOutcome(
-        target, "mode", fault, plant.position_m, moved, comps, math.fsum(comps)
-    ), obs
+    return StepOutcome(target, "mode", fault, plant.position_m, moved, comps, math.fsum(comps)), obs
 
 
 def rollout(
