@@ -5,8 +5,12 @@ before it was vectorised (recorded on main, 2026-12-15, with ``python
 tests/test_pybullet_golden.py --record``): every later change to how the loop computes
 must give the same physics. The runs cover every wheel law (driven with the speed ramp,
 held, free, mixed), a transition, the crawl, a rope pull and a seized wheel, and the
-10 Hz proprioception. Tolerance 1e-9 relative: the torques are computed in the same
-order (bit-identical on one machine); the energy sums may be added in another order.
+10 Hz proprioception. On the machine that recorded them the runs are bit-identical; on
+another x86 CPU numpy's vector kernels (transcendentals, pairwise sums) round differently
+in the last bit, and a contact-rich run carries that to 1e-7 relative (8.3e-7 at most,
+measured on an AMD EPYC against figures recorded on another machine, 2026-12-22).
+Tolerance 1e-5 relative: above that spread, and still far below what a change to the
+physics (a gain, a wheel law, a force) would move.
 """
 
 from __future__ import annotations
@@ -85,7 +89,7 @@ def test_short_runs_give_the_recorded_physics(case: str, tmp_path: Path) -> None
         else:
             a, b = np.array(got[key], float), np.array(values, float)
             assert a.shape == b.shape, key
-            np.testing.assert_allclose(a, b, rtol=1e-9, atol=1e-12, err_msg=key)
+            np.testing.assert_allclose(a, b, rtol=1e-5, atol=1e-9, err_msg=key)
 
 
 if __name__ == "__main__" and sys.argv[1:] == ["--record"]:
