@@ -15,15 +15,24 @@ ground images, and applies explicit rules (``data/expert.yaml``, every threshold
    log, a rock, a ditch wall); **slope**, the steepest along-course incline over
    ``slope_run_m`` (the wheelbase: the pitch the footprint takes, so a riser counts as a
    rise and not as a slope); **cross**, the largest left-right incline between the wheel tracks.
-3. A mode is *permitted* on a piece when each figure is at most ``margin`` × the mode's
-   capability (the operator's margin). The operator takes the cheapest permitted mode
-   (nominal J/m of the graph's unit step: DRIVE, SCULL, INCHWORM, WALK) and merges a run
-   shorter than ``min_run_m`` into the mode before it when that one is permitted there too
-   (an operator does not switch for a few steps).
+3. A mode is *permitted* on a piece when the measured capability table
+   (``rstar_exec/sim/data/capability.yaml``, the sweep of
+   ``benchmarks/bench_mode_capability.py``; one home, nothing of it copied here) says it
+   gets over every obstacle in view, with the operator's margin (:func:`trusted`): the
+   obstacle's size is at most the largest size the mode was measured over along that axis,
+   and at most ``margin`` × the smallest size it was measured failing at. The obstacles
+   are the terrain's features in the table's axes (:func:`rstar_exec.sim.capability.obstacles`:
+   a box under one track is a ``track-box``, across both a step up and a step down, a mound
+   a ramp of its flank, ...); an obstacle is in view of a piece when its extent overlaps
+   the piece's window. Ground the axes do not describe (a ``dem`` feature) is judged by its
+   four figures on the step-up, step-down, ramp and side-slope axes. The operator takes the
+   cheapest permitted mode (nominal J/m of the graph's unit step: DRIVE, SCULL, INCHWORM,
+   WALK) and merges a run shorter than ``min_run_m`` into the mode before it when that
+   one is permitted there too (an operator does not switch for a few steps).
 4. A mode that is not permitted is *dangerous* there: a step taken in it is labelled −1
    (seed 000's annotation). A piece where no mode is permitted is **impassable**: every
-   mode is dangerous; the plan keeps the most capable mode (largest rise) for it so an
-   episode can still run, and the manual sequence stops before it.
+   mode is dangerous; the plan keeps the most capable mode (the most sizes measured over in
+   the table) for it so an episode can still run, and the manual sequence stops before it.
 """
 
 from __future__ import annotations
@@ -37,26 +46,17 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
 
 from rstar_exec.schema_errors import load_section
+from rstar_exec.sim import capability as cap_mod
 
 if TYPE_CHECKING:
     from rstar_exec.feasibility_graph import FeasibilityGraph
+    from rstar_exec.sim.capability import AxisFigure, CapabilityTable, Obstacle
     from rstar_exec.sim.heightmap import HeightMap
     from rstar_exec.sim.scenario import Scenario
 
 DEFAULT_EXPERT_FILE = Path(__file__).parent / "data" / "expert.yaml"
 
 _LEN = Field(gt=0.0, le=10.0, allow_inf_nan=False)
-
-
-class Capability(BaseModel):
-    """What one mode was seen to climb (strict, frozen)."""
-
-    model_config = ConfigDict(extra="forbid", frozen=True, strict=True)
-
-    rise_m: float = Field(ge=0.0, le=2.0, allow_inf_nan=False)
-    drop_m: float = Field(ge=0.0, le=2.0, allow_inf_nan=False)
-    slope_deg: float = Field(ge=0.0, le=90.0, allow_inf_nan=False)
-    cross_deg: float = Field(ge=0.0, le=90.0, allow_inf_nan=False)
 
 
 class ExpertConfig(BaseModel):
@@ -74,7 +74,6 @@ class ExpertConfig(BaseModel):
     slope_run_m: float = _LEN
     margin: float = Field(gt=0.0, le=1.0, allow_inf_nan=False)
     min_run_m: float = Field(ge=0.0, le=100.0, allow_inf_nan=False)
-    modes: dict[str, Capability] = Field(min_length=1)
 
 
 def load_expert_config(path: Path | str | None = None) -> ExpertConfig:
@@ -96,14 +95,51 @@ class Figures:
     slope_deg: float
     cross_deg: float
 
-    def within(self, cap: Capability, margin: float) -> bool:
-        """Return whether every figure is at most ``margin`` × the capability."""
+    def as_obstacles(self, lo: float, hi: float) -> tuple[Obstacle, ...]:
+        """Return the figures as obstacles of the table's axes over [lo, hi] (rule 3)."""
         return (
-            self.rise_m <= margin * cap.rise_m
-            and self.drop_m <= margin * cap.drop_m
-            and self.slope_deg <= margin * cap.slope_deg
-            and self.cross_deg <= margin * cap.cross_deg
+            cap_mod.Obstacle("step-up", self.rise_m, lo, hi),
+            cap_mod.Obstacle("step-down", self.drop_m, lo, hi),
+            cap_mod.Obstacle("ramp", self.slope_deg, lo, hi),
+            cap_mod.Obstacle("side-slope", self.cross_deg, lo, hi),
         )
+
+
+def trusted(fig: AxisFigure, size: float, margin: float) -> bool:
+    """Return whether the operator sends a mode over ``size`` along an axis (rule 3).
+
+    Up to the largest size the mode was measured over (below its first failure), and at
+    most ``margin`` × the smallest size measured failing above that. A size of 0 is no
+    obstacle. Not measured (no cells) or never over: not trusted.
+    """
+    if size <= 1e-9:
+        return True
+    top = fig.max_over
+    if top is None or size > top + 1e-9:
+        return False
+    fails = [c.size for c in fig.cells if c.outcome != "over" and c.size > top]
+    return not fails or size <= margin * min(fails) + 1e-9
+
+
+def permitted_modes(
+    obstacles: tuple[Obstacle, ...],
+    order: tuple[str, ...],
+    table: CapabilityTable,
+    margin: float,
+) -> tuple[str, ...]:
+    """Return the modes of ``order`` trusted over every one of ``obstacles``, in order."""
+    return tuple(
+        m for m in order if all(trusted(table.figure(m, o.axis), o.size, margin) for o in obstacles)
+    )
+
+
+def most_capable(modes: tuple[str, ...], table: CapabilityTable) -> str:
+    """Return the mode with the most sizes measured over (ties: the first of ``modes``)."""
+
+    def over(m: str) -> int:
+        return sum(c.outcome == "over" for a in cap_mod.AXES for c in table.figure(m, a).cells)
+
+    return max(modes, key=over)
 
 
 @dataclass(frozen=True, slots=True)
@@ -219,30 +255,42 @@ def _merge_short_runs(modes: list[str], permitted: list[tuple[str, ...]], n_min:
 
 
 def plan_course(
-    scenario: Scenario, graph: FeasibilityGraph, cfg: ExpertConfig | None = None
+    scenario: Scenario,
+    graph: FeasibilityGraph,
+    cfg: ExpertConfig | None = None,
+    table: CapabilityTable | None = None,
 ) -> ExpertPlan:
     """Return the expert's plan over ``scenario`` (rules 1-4 of the module docstring).
 
+    ``table`` is the capability table (None: the shipped one).
+
     Raises:
-        ValueError: the rules name a mode the graph lacks, or miss one of its modes.
+        ValueError: the graph has a mode the capability table lacks.
     """
     cfg = cfg if cfg is not None else load_expert_config()
-    if set(cfg.modes) != set(graph.modes):
-        raise ValueError(f"the expert's modes {sorted(cfg.modes)} are not the graph's")
-    hmap = scenario.terrain.height_map() if scenario.terrain is not None else None
+    table = table if table is not None else cap_mod.load_default()
+    missing = [m for m in graph.modes if not hasattr(table, m)]
+    if missing:
+        raise ValueError(f"the capability table has no figures for {missing}")
+    terrain = scenario.terrain
+    hmap = terrain.height_map() if terrain is not None else None
     res = hmap.resolution if hmap is not None else 0.04
     x = np.arange(-1.0, scenario.length_m + 2.0, res)
     profiles = track_profiles(hmap, x, cfg)
+    known = cap_mod.obstacles(terrain, cfg.track_half_m)
+    untyped = terrain is not None and any(f.kind == "dem" for f in terrain.features)
     order = _cheapest_first(graph)
-    strongest = max(graph.modes, key=lambda m: cfg.modes[m].rise_m)
+    strongest = most_capable(tuple(graph.modes), table)
     n = max(1, int(math.ceil(scenario.length_m / cfg.segment_m - 1e-9)))
     figs, permitted, modes = [], [], []
     for k in range(n):
         a, b = k * cfg.segment_m, (k + 1) * cfg.segment_m
-        f = window_figures(
-            x, profiles, a - cfg.wheelbase_half_m, b + cfg.wheelbase_half_m + cfg.lookahead_m, cfg
-        )
-        ok = tuple(m for m in order if f.within(cfg.modes[m], cfg.margin))
+        lo, hi = a - cfg.wheelbase_half_m, b + cfg.wheelbase_half_m + cfg.lookahead_m
+        f = window_figures(x, profiles, lo, hi, cfg)
+        seen = tuple(o for o in known if o.near_m <= hi and o.far_m >= lo)
+        if untyped:
+            seen += f.as_obstacles(lo, hi)
+        ok = permitted_modes(seen, order, table, cfg.margin)
         figs.append(f)
         permitted.append(ok)
         modes.append(ok[0] if ok else strongest)
