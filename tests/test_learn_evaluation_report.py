@@ -61,6 +61,14 @@ def test_report_json_holds_cells_runs_and_the_fig5_traces() -> None:
     assert f5["seed"] == 0 and sorted(f5["selectors"]) == ["AC", "MC", "RSTAR"]
     assert f5["selectors"]["MC"]["fault"] == [""] * 30  # drawn as crosses where set
     assert r["cells"][2]["metrics"]["traversal_s"]["std"] == 0.0  # one run
+    assert [(t["selector"], t["seed"]) for t in r["traces"]] == [
+        ("AC", 0),
+        ("AC", 1),
+        ("MC", 0),
+        ("MC", 1),
+        ("RSTAR", 0),
+    ]
+    assert r["traces"][4]["x_m"] == EPISODES[4].x_m.tolist()
     json.dumps(r, allow_nan=False)  # no NaN anywhere
 
 

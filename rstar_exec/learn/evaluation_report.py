@@ -101,6 +101,18 @@ def build_report(
         "cells": [_clean(asdict(c)) for c in evaluation.cells],
         "runs": [_clean(asdict(r)) for r in evaluation.runs],
         "fig5": {s: _fig5_traces(episodes, s) for s in evaluation.windows},
+        # every run's steps, so a fault can be named by scenario, selector, seed and step
+        "traces": [
+            {
+                "scenario": e.scenario,
+                "selector": e.selector,
+                "completed": bool(e.completed),
+                "time_s": e.time_s.tolist(),
+                "energy_j": e.energy_j.tolist(),
+                **_trace(e),
+            }
+            for e in episodes
+        ],
     }
 
 
