@@ -5,8 +5,10 @@
 For each scenario (default: the three training obstacles) and mode, the robot starts in
 the mode's stance and runs unit steps of that mode until a fault (the plant's or
 ``check_physics``: fall, tip-over, stuck), the course's end, or ``--steps``. Prints where
-it ended, why, and the largest |pitch| / |roll| seen. These are the figures behind the
-capabilities of ``rstar_exec/learn/data/expert.yaml`` (docs/learning.md, "The expert").
+it ended, why, and the largest |pitch| / |roll| seen. These were the figures behind the
+expert's first capabilities; he now reads the measured capability table
+(``rstar_exec/sim/data/capability.yaml``, ``benchmarks/bench_mode_capability.py``;
+docs/learning.md, "The expert"), and this script is a quick check of single modes.
 Heavy: run it under the shared CPU lock.
 """
 

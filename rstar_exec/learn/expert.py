@@ -1,9 +1,10 @@
-"""The expert operator (seed 000's "manual control"): modes chosen from the site's height map.
+"""The expert operator (seed 000's "manual control"): modes chosen from the site and the table.
 
 Seed 000 compares its learned control with an operator who drives the robot by hand and
 who, in training, annotates the states he finds dangerous (the −1 labels). Here the
-operator reads the scenario's height map, as a real one reads the site from orbital and
-ground images, and applies explicit rules (``data/expert.yaml``, every threshold there):
+operator reads the scenario's height map and obstacles, as a real one reads the site from
+orbital and ground images, and applies explicit rules (``data/expert.yaml``, his
+thresholds; what each mode can get over is the measured capability table, rule 3):
 
 1. The course is cut into ``segment_m`` pieces of body position (0.2 m: a whole number of
    every mode's unit step, so a manual sequence can command them exactly).

@@ -31,7 +31,8 @@ def manual_sequence_text(
     header = [
         f"# Manual control of {plan.scenario}, written by `rstar learn manual-sequence` from",
         "# the expert's plan (rstar_exec/learn/expert.py, thresholds in",
-        "# rstar_exec/learn/data/expert.yaml): one SET_DISTANCE_GOAL per piece.",
+        "# rstar_exec/learn/data/expert.yaml, capabilities from the measured table",
+        "# rstar_exec/sim/data/capability.yaml): one SET_DISTANCE_GOAL per piece.",
     ]
     if stop is not None:
         header.append(
