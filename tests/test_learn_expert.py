@@ -91,7 +91,10 @@ _OUTCOME = st.sampled_from(["over", "over", "stuck", "fall", "joint-tracking"])
 
 
 @given(
-    st.lists(st.tuples(st.floats(0.01, 1.0), _OUTCOME), min_size=1, max_size=6),
+    # a table's sizes along an axis are distinct (the sweep measures each once)
+    st.lists(
+        st.tuples(st.floats(0.01, 1.0), _OUTCOME), min_size=1, max_size=6, unique_by=lambda t: t[0]
+    ),
     st.floats(0.0, 1.2),
     st.floats(0.0, 1.2),
     st.floats(0.1, 1.0),
