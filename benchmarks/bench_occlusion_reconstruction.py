@@ -272,7 +272,7 @@ def main() -> None:
             json.dumps({k: v for k, v in row.items() if k != "per_obstacle_vs_truth_max"}),
             flush=True,
         )
-        if p == 0.5:
+        if p == 0.5 and not args.limit:  # the figures come from the full run only
             for j, name in enumerate(test_meta["sources"]):
                 ks = np.flatnonzero(source == j)
                 if ks.size:
