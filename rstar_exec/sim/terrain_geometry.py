@@ -211,6 +211,19 @@ class OcclusionSpec(_Strict):
     seed: Annotated[int, Field(ge=0, le=2**32 - 1)] = 0
 
 
+class DemNoiseSpec(_Strict):
+    """Sense noise on the DEM a unit step delivers, seeded (V&V of the selectors).
+
+    ``sigma_m``: Gaussian height noise (1 sigma, metres) added to every visible cell;
+    ``drop_probability``: the chance that a step's scan is lost, its DEM then arriving
+    all-missing (every cell NaN); ``seed``: the stream of both, drawn per unit step.
+    """
+
+    sigma_m: Annotated[float, Field(ge=0.0, le=0.5, allow_inf_nan=False)] = 0.0
+    drop_probability: Annotated[float, Field(ge=0.0, le=1.0, allow_inf_nan=False)] = 0.0
+    seed: Annotated[int, Field(ge=0, le=2**32 - 1)] = 0
+
+
 class TerrainSpec(_Strict):
     """The ``terrain:`` section of a scenario."""
 
@@ -224,6 +237,7 @@ class TerrainSpec(_Strict):
     scanner: ScannerSpec = ScannerSpec()
     occlusion: OcclusionSpec = OcclusionSpec()
     imu_noise_rad: Annotated[float, Field(ge=0.0, le=0.2, allow_inf_nan=False)] = 0.0
+    dem_noise: DemNoiseSpec = DemNoiseSpec()
     # the composed map, kept from validation so a dem file is read once, at the edge
     _cache: dict = PrivateAttr(default_factory=dict)
 

@@ -64,6 +64,28 @@ def ray_directions(spec: TerrainSpec) -> np.ndarray:
     return d.reshape(-1, 3)
 
 
+def apply_dem_noise(
+    dem: np.ndarray, hidden: np.ndarray, spec: TerrainSpec, step: int
+) -> tuple[np.ndarray, np.ndarray]:
+    """Return the DEM and hidden mask after ``spec.dem_noise`` for unit step ``step``.
+
+    Drawn from its own stream ``[seed, step, 1]``: first whether the scan is lost
+    (probability ``drop_probability``: every cell NaN and hidden), else N(0, sigma^2)
+    height noise on the cells that hold a height. Noise off: the arrays unchanged.
+    """
+    cfg = spec.dem_noise
+    if cfg.sigma_m == 0.0 and cfg.drop_probability == 0.0:
+        return dem, hidden
+    rng = np.random.default_rng([cfg.seed, step, 1])  # not occlusion's stream
+    out = np.array(dem, dtype=np.float64)
+    if rng.random() < cfg.drop_probability:
+        return np.full_like(out, np.nan), np.ones(out.shape, dtype=bool)
+    noise = rng.standard_normal(out.shape) * cfg.sigma_m
+    visible = np.isfinite(out)
+    out[visible] += noise[visible]
+    return out, hidden
+
+
 class Senses:
     """Samples proprioception and scans during one primitive; yields an :class:`Observation`."""
 
@@ -205,6 +227,7 @@ class Senses:
                 occ.kind, occ.fraction, np.random.default_rng([occ.seed, step])
             )
             dem[hidden] = np.nan
+            dem, hidden = apply_dem_noise(dem, hidden, self.spec, step)
             truth = demlib.dem_truth(self.world.terrain.hmap, pose, plane)
             g = demlib.GRID
             extra = {
