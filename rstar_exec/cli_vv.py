@@ -184,4 +184,70 @@ def _check_work(
         raise InputError(problems)
 
 
+@vv.command(name="selectors")
+@click.argument("campaign")
+@click.option(
+    "--out",
+    "out_dir",
+    type=click.Path(),
+    default=None,
+    help="Campaign folder, created fresh: an existing path is refused "
+    "(default: vv-out/<campaign name>, or <name>-2, ... if taken).",
+)
+@click.option(
+    "--workers",
+    type=click.IntRange(1, 64),
+    default=1,
+    show_default=True,
+    help="Executive runs at a time (each a PyBullet subprocess).",
+)
+@click.option("--yes", "allow_large", is_flag=True, help="Run above the work limit anyway.")
+def selectors(campaign: str, out_dir: str | None, workers: int, allow_large: bool) -> int:
+    """Fly the executive with each mode selector over CAMPAIGN's scenarios and noise cells.
+
+    RSTAR, LEARNED and GUARDED fly one TRAVERSE over each course (after a SELECTOR_SET
+    naming the campaign's product), MANUAL the expert's manual sequence. Writes
+    runs/<scenario>/<selector>/<noise>/seed-<n>/ (the scenario variant and sequence flown,
+    the executive's outputs, record.json), report.json, report.html and the PNGs; prints
+    the bound verdicts. Exit 0 every bound holds or is vacuous; 1 a bound is violated, the
+    campaign refused (located) or --out exists; a crashed run is recorded, not fatal.
+    """
+    from rstar_exec.errors import InputError
+    from rstar_exec.progress import LineProgress
+    from vv.report import refuse_existing
+    from vv.selector_campaign import estimate, load_selector_campaign, work_diagnostics
+
+    loaded = load_selector_campaign(campaign)
+    work = estimate(loaded)
+    click.echo(work.line(), err=True)
+    problems = work_diagnostics(work, loaded, allow_large=allow_large)
+    if problems:
+        raise InputError(problems)
+    out = refuse_existing(out_dir) if out_dir else _default_out(loaded.campaign.campaign)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.mkdir(mode=0o755)
+    from vv.selector_report import report_for, write_report
+    from vv.selector_runs import run_campaign
+
+    started = time.perf_counter()
+    with LineProgress() as shown:
+
+        def done(k: int, n: int, rec: dict) -> None:
+            took = time.perf_counter() - started
+            shown(
+                f"selectors: {k}/{n} runs done, {took:,.0f} s ({rec['selector']} "
+                f"{rec['noise']} seed {rec['seed']}: {rec.get('status')})"
+            )
+
+        records = run_campaign(loaded, out, workers=workers, progress=done)
+    report = report_for(loaded, records, time.perf_counter() - started)
+    written = write_report(out, report)
+    for b in report["bounds"]:
+        click.echo(
+            f"{b['status']:>9}  {b['name']}: {b['judged']} judged, {len(b['violations'])} violating"
+        )
+    click.echo(f"report: {written[-1]}")
+    return 1 if any(b["status"] == "violated" for b in report["bounds"]) else 0
+
+
 COMMANDS: list[click.Command] = [vv]
