@@ -232,9 +232,11 @@ def modes_png(report: dict[str, Any]) -> bytes:
 
     runs = report["runs"]
     sels = _selectors(runs)
-    fig, axes = plt.subplots(len(sels), 1, figsize=(9, 1.0 + 0.9 * len(sels) * 1.2), sharex=True)
+    tall = 1.4 + sum(0.25 * max(2, sum(r["selector"] == s for r in runs)) + 0.4 for s in sels)
+    fig, axes = plt.subplots(len(sels), 1, figsize=(10, tall), sharex=True)
     axes = list(axes) if len(sels) > 1 else [axes]
     far = max((r["course_m"] for r in runs), default=1.0)
+    reach = max([far, *(x for r in runs for x in r["trace"]["d"])])
     for ax, sel in zip(axes, sels, strict=True):
         mine = [r for r in runs if r["selector"] == sel]
         for k, r in enumerate(mine):
@@ -243,18 +245,19 @@ def modes_png(report: dict[str, Any]) -> bytes:
             for x, mode in zip(d, m, strict=True):
                 if mode is not None and x > prev:
                     ax.barh(k, x - prev, left=prev, color=MODE_COLOURS.get(mode, "k"), height=0.7)
-                prev = max(prev, x) if mode is not None else prev
-            ax.text(far * 1.01, k, r.get("fault") or r.get("status") or "", va="center", fontsize=7)
+                prev = x  # a step runs from the odometer before it to its own
+            end = r.get("fault") or r.get("status") or ""
+            ax.text(1.01, k, end, va="center", fontsize=7, transform=ax.get_yaxis_transform())
         ax.set_yticks(range(len(mine)))
         ax.set_yticklabels([f"{r['noise']} s{r['seed']}" for r in mine], fontsize=7)
         ax.set_ylabel(sel, fontsize=9)
-        ax.set_xlim(0, far * 1.25)
+        ax.set_xlim(0, reach * 1.05)
         ax.axvline(far, color="k", lw=0.8, ls="--")
-    axes[-1].set_xlabel("odometer (m); dashed: the course's end")
+    axes[-1].set_xlabel("odometer (m); dashed: the course's end; right: how the sol ended")
     handles = [mpatches.Patch(color=c, label=m) for m, c in MODE_COLOURS.items()]
-    axes[0].legend(handles=handles, fontsize=7, ncol=4, loc="lower right")
-    fig.suptitle("Mode against distance per run (unit steps)")
-    fig.tight_layout()
+    fig.legend(handles=handles, fontsize=8, ncol=4, loc="upper right")
+    fig.suptitle("Mode against distance per run", x=0.02, ha="left")
+    fig.tight_layout(rect=(0, 0, 0.9, 0.95))
     return _png(fig)
 
 
