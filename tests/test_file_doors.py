@@ -50,6 +50,7 @@ DOORS = {
     "graph check": ["graph", "check", "{bad}"],
     "dictionary show --dictionary": ["dictionary", "show", "--dictionary", "{bad}"],
     "vv run": ["vv", "run", "{bad}"],
+    "vv selectors": ["vv", "selectors", "{bad}", "--out", "o"],
     "sequence export": ["sequence", "export", "{bad}", "--format", "fprime-seq"],
     "events export": ["events", "export", "{bad}", "--format", "fprime"],
 }
