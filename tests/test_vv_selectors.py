@@ -234,6 +234,22 @@ def test_operator_calls_only_in_the_hard_case() -> None:
     assert _bounds([rec("GUARDED")], 3.0)["operator-calls"]["status"] == "vacuous"
 
 
+def test_guarded_calls_where_it_reaches_the_impassable_ground() -> None:
+    drove_in = rec("GUARDED", status="faulted", fault="implausible-motion", distance_m=1.6)
+    b = _bounds([drove_in], 1.0)["guarded-calls"]
+    assert b["status"] == "violated" and "1.60 m" in b["violations"][0]
+    called = rec("GUARDED", status="halted", fault="operator-call", distance_m=1.2,
+                 operator_calls=[{"odometer_m": 1.2, "command": 2}])  # fmt: skip
+    assert _bounds([called], 1.0)["guarded-calls"]["status"] == "holds"
+    short = rec("GUARDED", status="faulted", fault="stuck", distance_m=0.9)
+    assert _bounds([short], 1.0)["guarded-calls"]["status"] == "vacuous"  # never got there
+    assert _bounds([drove_in], None)["guarded-calls"]["status"] == "vacuous"
+    assert (
+        _bounds([rec("RSTAR", distance_m=1.6, status="faulted")], 1.0)["guarded-calls"]["judged"]
+        == 0
+    )
+
+
 def test_a_crashed_run_is_a_failed_record(tmp_path: Path) -> None:
     (tmp_path / "sequence.yaml").write_text(
         "commands:\n  - cmd: TRAVERSE\n    args: {}\n  - cmd: SET_DISTANCE_GOAL\n    args: {}\n"
@@ -257,6 +273,7 @@ def test_the_report_renders_from_records() -> None:
         "guarded-safe": "holds",
         "guarded-energy": "holds",
         "operator-calls": "vacuous",
+        "guarded-calls": "vacuous",
     }
     page = render_html(report, {"x.png": b"\x89PNG"})
     assert "guarded-energy" in page and "MANUAL" in page

@@ -35,8 +35,8 @@ NEEDS_PRODUCT = ("LEARNED", "GUARDED")
 
 # Measured on this machine (docs/vv.md, "Selector campaigns", 2026-12-22): one executive
 # run on PyBullet costs about this much wall time on one core, plus per metre of course.
-RUN_SETUP_WALL_S = 12.0
-RUN_WALL_S_PER_M = 15.0
+RUN_SETUP_WALL_S = 10.0
+RUN_WALL_S_PER_M = 8.0
 WORK_SOFT_S = 3600.0  # refused above this estimate without --yes
 WORK_HARD_S = 48 * 3600.0  # refused always
 MAX_RUNS = 5000

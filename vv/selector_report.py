@@ -13,6 +13,8 @@ Bounds (docs/vv.md, "Selector campaigns"), each with a verdict ``holds``, ``viol
 - ``guarded-energy``: every GUARDED run's total energy <= (1 + margin) x the largest total
   energy of the RSTAR runs of the same (scenario, noise) cell (R*'s envelope); cells
   without an RSTAR run that has a summary are not judged.
+- ``guarded-calls``, the converse: every GUARDED run whose odometer reached x_imp
+  called the operator (or completed the course).
 - ``operator-calls``: every operator call happens in the hard case: the expert's rules
   find an impassable piece starting at x_imp and the call's odometer is >= x_imp -
   dem_reach_m (the impassable ground is inside the DEM's reach); RSTAR and MANUAL, which
@@ -162,6 +164,21 @@ def bounds(
                 at = "-" if odo is None else f"{odo:.2f} m"
                 bad.append(f"{where}: call at {at}, impassable from {x_imp}")
     out.append(_verdict("operator-calls", judged, bad))
+    # guarded-calls: the converse, GUARDED calls where the hard case arises
+    judged, bad = 0, []
+    for r in records:
+        x_imp = impassable_from.get(r["scenario"])
+        if r["selector"] != "GUARDED" or r.get("failed") or x_imp is None:
+            continue
+        if r["distance_m"] < x_imp - 1e-9:
+            continue  # it never reached the impassable ground (stopped or called before)
+        judged += 1
+        if not r.get("operator_calls") and not completed(r, fraction):
+            bad.append(
+                f"{r['scenario']}/{r['noise']}/seed-{r['seed']}: reached {r['distance_m']:.2f} m"
+                f" (x_imp {x_imp:.2f} m) without a call ({r.get('fault') or r.get('status')})"
+            )
+    out.append(_verdict("guarded-calls", judged, bad))
     return out
 
 
@@ -209,15 +226,19 @@ def energy_png(report: dict[str, Any]) -> bytes:
             ax.plot(r["trace"]["d"], r["trace"]["e"], "-", color=c, lw=1.2, label=label)
             mark = "x" if (r.get("fault") or r.get("failed")) else "o"
             ax.plot(r["trace"]["d"][-1], r["trace"]["e"][-1], mark, color=c)
+        for x_imp in {v for v in report.get("impassable_from_m", {}).values() if v is not None}:
+            ax.axvline(x_imp, color="k", ls=":", lw=1.0)
         ax.set_title(sel)
-        ax.set_xlabel("odometer (m)")
+        ax.set_xlabel("odometer (m); dotted: x_imp")
         ax.grid(alpha=0.3)
         handles, labels = ax.get_legend_handles_labels()
         uniq = dict(zip(labels, handles, strict=True))
         if uniq:
             ax.legend(uniq.values(), uniq.keys(), fontsize=7, loc="upper left")
     axes[0].set_ylabel("energy (J)")
-    fig.suptitle("Energy against distance per selector (o: ended, x: fault or crash)")
+    fig.suptitle(
+        "Energy against distance per selector (o: ended, x: fault or crash; identical runs overlap)"
+    )
     fig.tight_layout()
     return _png(fig)
 
@@ -253,7 +274,12 @@ def modes_png(report: dict[str, Any]) -> bytes:
         ax.set_ylabel(sel, fontsize=9)
         ax.set_xlim(0, reach * 1.05)
         ax.axvline(far, color="k", lw=0.8, ls="--")
-    axes[-1].set_xlabel("odometer (m); dashed: the course's end; right: how the sol ended")
+        for x_imp in {v for v in report.get("impassable_from_m", {}).values() if v is not None}:
+            ax.axvline(x_imp, color="k", ls=":", lw=1.0)
+    axes[-1].set_xlabel(
+        "odometer (m); dashed: the course's end; right: how the sol ended\n"
+        "dotted: x_imp, where the expert's rules find no mode permitted"
+    )
     handles = [mpatches.Patch(color=c, label=m) for m, c in MODE_COLOURS.items()]
     fig.legend(handles=handles, fontsize=8, ncol=4, loc="upper right")
     fig.suptitle("Mode against distance per run", x=0.02, ha="left")
@@ -281,6 +307,8 @@ def build_report(
             "operator-calls": f"a call is justified when its odometer >= x_imp - "
             f"{cfg['dem_reach_m']:g} m, x_imp where the expert's rules find the course "
             "impassable; RSTAR and MANUAL make none",
+            "guarded-calls": "every GUARDED run whose odometer reached x_imp (the "
+            "expert's first impassable piece) either called the operator or completed",
             "guarded-safe": "no GUARDED tip-over, fall, stuck or no-progress fault in a "
             "(scenario, noise) cell some mode traverses (the expert's rules pass the "
             "course, or some run of the cell completed)",
