@@ -211,7 +211,7 @@ def test_manual_sequence_is_accepted_by_rstar_validate(tmp_path):
     assert r.returncode == 0, r.stderr
     assert "train-shoal: DRIVE 0.0-4.6 m" in r.stdout
     text = out.read_text()
-    assert text.count("cmd: SET_DISTANCE_GOAL") == 23 and "GOTO_POSTURE" in text
+    assert text.count("cmd: SET_DISTANCE_GOAL") == 1 and "distance_m: 4.6}" in text
     v = subprocess.run(
         [*RSTAR, "validate", str(out)],
         capture_output=True,
@@ -233,7 +233,8 @@ def test_manual_sequence_stops_before_impassable_ground(tmp_path):
     )
     assert r.returncode == 0, r.stderr
     assert "impassable from 0.40 m" in r.stdout
-    assert out.read_text().count("cmd: SET_DISTANCE_GOAL") == 2
+    assert out.read_text().count("cmd: SET_DISTANCE_GOAL") == 1
+    assert "distance_m: 0.4}" in out.read_text()
     v = subprocess.run([*RSTAR, "validate", str(out)], capture_output=True, timeout=120)
     assert v.returncode == 0
 
