@@ -8,15 +8,17 @@ Inputs:
   (``rstar_exec/learn/data/dataset-small``, training obstacles only) with the coverage
   features set to 1 (``learn/precision.py``): seed 000's PWC by ``model.fit_model``, seed
   001's GP by ``precision.fit_gp_q``;
-- the forests: ``--forests FILE`` (a pickle of ``{cell index: FeatureConditional}`` over
-  ``precision.FOREST_COLUMNS``, or over the 360 DEM cells alone), or, without it, a quick
-  stand-in trained here on the training dataset's own DEMs with synthetic front
-  occlusions (cached in ``--cache``).
+- the forests: ``--forests [FILE]``, the scan corpus's forests of
+  ``rstar_exec/learn/occlusion.py`` (``occlusion.load_forests``; without FILE its default
+  file, ``occlusion.cache_dir()/forests.npz``), re-pointed at ``precision.FOREST_COLUMNS``
+  by ``precision.forests_over_columns``; or, without ``--forests``, a quick stand-in
+  trained here on the training dataset's own DEMs with synthetic front occlusions
+  (cached in ``--cache``).
 
 Writes ``benchmarks/data/precision_occlusion.json`` and ``docs/img/precision_occlusion.png``::
 
     flock /tmp/rstar-numeric.lock python benchmarks/bench_learn_precision.py
-    flock /tmp/rstar-numeric.lock python benchmarks/bench_learn_precision.py --forests F.pkl
+    flock /tmp/rstar-numeric.lock python benchmarks/bench_learn_precision.py --forests
 """
 
 from __future__ import annotations
@@ -36,6 +38,7 @@ STATES = ROOT / "rstar_exec" / "learn" / "data" / "precision-states"
 DATASET = ROOT / "rstar_exec" / "learn" / "data" / "dataset-small"
 JSON_OUT = ROOT / "benchmarks" / "data" / "precision_occlusion.json"
 PNG_OUT = ROOT / "docs" / "img" / "precision_occlusion.png"
+DEFAULT_FORESTS = Path("<occlusion.cache_dir()/forests.npz>")
 
 
 def load_states(directory: Path) -> dict[str, np.ndarray]:
@@ -106,7 +109,13 @@ def quick_forests(seed: int = 0, copies: int = 6) -> dict:
 def main(argv: list[str] | None = None) -> int:
     """Fit the Qs, get the forests, compute the four curves, write the JSON and the PNG."""
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--forests", type=Path, help="a pickle of {cell: FeatureConditional}")
+    ap.add_argument(
+        "--forests",
+        type=Path,
+        nargs="?",
+        const=DEFAULT_FORESTS,
+        help="occlusion.py's forests file (no FILE: occlusion.cache_dir()/forests.npz)",
+    )
     ap.add_argument("--cache", type=Path, default=Path("/tmp/rstar-precision-forests.pkl"))
     ap.add_argument("--states", type=Path, default=STATES)
     ap.add_argument("--json", type=Path, default=JSON_OUT)
@@ -128,8 +137,16 @@ def main(argv: list[str] | None = None) -> int:
         gp = pr.fit_gp_q(ts)
     t_fit = time.perf_counter() - t0
     if a.forests is not None:
-        forests = pickle.loads(a.forests.read_bytes())
-        forest_source = str(a.forests)
+        from rstar_exec.learn.occlusion import cache_dir, load_forests
+
+        path = cache_dir() / "forests.npz" if a.forests == DEFAULT_FORESTS else a.forests
+        models, meta = load_forests(path)
+        forests = pr.forests_over_columns(models)
+        tr = meta.get("training", {})
+        forest_source = (
+            f"occlusion.py's forests ({path.name}: {len(models)} cells, "
+            f"{tr.get('states', '?')} corpus states, {tr.get('n_trees', '?')} trees)"
+        )
     elif a.cache.exists():
         forests = pickle.loads(a.cache.read_bytes())
         forest_source = f"stand-in (cached {a.cache})"
@@ -163,7 +180,13 @@ def main(argv: list[str] | None = None) -> int:
     report = {
         "date": time.strftime("%Y-%m-%d"),
         "command": "python benchmarks/bench_learn_precision.py"
-        + (f" --forests {a.forests}" if a.forests else ""),
+        + (
+            ""
+            if a.forests is None
+            else " --forests"
+            if a.forests == DEFAULT_FORESTS
+            else f" --forests {a.forests}"
+        ),
         "forests": forest_source,
         "states": int(len(S)),
         "states_by_scenario": {

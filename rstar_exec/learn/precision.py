@@ -22,6 +22,11 @@ not score (the stops are counted apart).
 the 360 DEM cells (row-major, the columns of ``features.FEATURE_NAMES``' first 360) then
 the proprioceptive features; the key of cell ``i``'s forest is ``i``. A forest trained on
 the DEM cells alone (360 columns) reads the same vector, never looking past column 359.
+The forests of :mod:`rstar_exec.learn.occlusion` (trained on the scan corpus) read another
+row — the 360 cells, then the body's pitch and roll in degrees — and
+:func:`forests_over_columns` re-points their splits on those two columns at
+``pitch_mean_deg`` and ``roll_mean_deg`` (the decision's mean attitude: the nearest the
+state vector has to the scan's instantaneous attitude the corpus recorded).
 
 **Coverage.** The ``cov_*`` features say how much of the DEM was seen; a reconstruction
 claims a whole DEM, so they carry no terrain. Here they are set to 1 in every vector the
@@ -31,7 +36,7 @@ Q-functions see, training and test (so ``fit_model`` drops them as constant).
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
@@ -92,6 +97,43 @@ def state_with_dem(S: np.ndarray, dem: np.ndarray) -> np.ndarray:
 def forest_vector(S: np.ndarray, dem: np.ndarray) -> np.ndarray:
     """Return the forests' input vector (:data:`FOREST_COLUMNS`) for a state and a DEM."""
     return np.concatenate([np.asarray(dem, float).ravel(), np.asarray(S, float)[N_TERRAIN:]])
+
+
+OCCLUSION_BODY_COLUMNS: tuple[str, ...] = ("pitch_mean_deg", "roll_mean_deg")
+"""What :mod:`rstar_exec.learn.occlusion`'s columns 360 and 361 (pitch, roll, °) read here."""
+
+
+def forests_over_columns(
+    models: Mapping[int, FeatureConditional],
+) -> dict[int, FeatureConditional]:
+    """Return :mod:`rstar_exec.learn.occlusion`'s forests reading :data:`FOREST_COLUMNS`.
+
+    Those forests split on a row of the 360 DEM cells (the same order as here) then pitch
+    and roll in degrees (``occlusion.state_rows``). The trees are kept; only their split
+    columns are renumbered: a cell stays where it is, column 360 becomes
+    ``pitch_mean_deg`` and 361 ``roll_mean_deg`` in :data:`FOREST_COLUMNS`. The result is
+    the ``{cell: FeatureConditional}`` that :func:`choose_qpdf` takes.
+
+    Raises:
+        ValueError: a forest for a column that is not a DEM cell, or a split on a column
+            past the occlusion row's 362.
+    """
+    new_index = np.array(
+        [*range(N_DEM), *(FOREST_COLUMNS.index(n) for n in OCCLUSION_BODY_COLUMNS)], np.intp
+    )
+    out: dict[int, FeatureConditional] = {}
+    for cell, m in models.items():
+        if not 0 <= m.feature < N_DEM or m.feature != cell:
+            raise ValueError(f"forest {cell} models column {m.feature}, not a DEM cell")
+        trees = []
+        for t in m.trees:
+            f = np.asarray(t.feature)
+            if f.max(initial=-1) >= new_index.size:
+                raise ValueError(f"forest {cell} splits on column {int(f.max())} (> 361)")
+            mapped = np.where(f < 0, f, new_index[np.maximum(f, 0)]).astype(f.dtype)
+            trees.append(replace(t, feature=mapped))
+        out[int(cell)] = FeatureConditional(m.feature, m.edges, tuple(trees))
+    return out
 
 
 class QModel:
