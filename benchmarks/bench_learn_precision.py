@@ -137,9 +137,9 @@ def main(argv: list[str] | None = None) -> int:
         gp = pr.fit_gp_q(ts)
     t_fit = time.perf_counter() - t0
     if a.forests is not None:
-        from rstar_exec.learn.occlusion import cache_dir, load_forests
+        from rstar_exec.learn.occlusion import FOREST_FILE, cache_dir, load_forests
 
-        path = cache_dir() / "forests.npz" if a.forests == DEFAULT_FORESTS else a.forests
+        path = cache_dir() / FOREST_FILE if a.forests == DEFAULT_FORESTS else a.forests
         models, meta = load_forests(path)
         forests = pr.forests_over_columns(models)
         tr = meta.get("training", {})
