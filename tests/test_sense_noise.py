@@ -11,23 +11,12 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from test_pybullet_terrain import SURF  # the one firm-ground block of these tests
 
 from rstar_exec.errors import InputError
 from rstar_exec.sim.pybullet.senses import apply_dem_noise
 from rstar_exec.sim.scenario import load_scenario
 from rstar_exec.sim.terrain_geometry import DemNoiseSpec, TerrainSpec
-
-SURF = """surfaces:
-  firm:
-    friction: 0.8
-    modes:
-      DRIVE: {cost_factor: 1.0, speed_factor: 1.0}
-      INCHWORM: {cost_factor: 1.0, speed_factor: 1.0}
-      SCULL: {cost_factor: 1.0, speed_factor: 1.0}
-      WALK: {cost_factor: 1.0, speed_factor: 1.0}
-segments:
-  - {from_m: 0.0, surface: firm}
-"""
 
 
 def spec(**noise: float) -> TerrainSpec:
