@@ -13,6 +13,7 @@ import sys
 from pathlib import Path
 
 import numpy as np
+import pytest
 from loopback_cluster import loopback_cluster
 
 from rstar_exec.learn.dataset import episode_files, load_episodes
@@ -36,6 +37,7 @@ def _cells(report: Path) -> list:
     return json.loads((report / "report.json").read_text())["cells"]
 
 
+@pytest.mark.slow  # ~35 s of PyBullet on two paths; the default run keeps tests/test_vv_dask.py
 def test_a_cluster_collects_and_evaluates_what_one_process_does(tmp_path: Path) -> None:
     local, remote = tmp_path / "local", tmp_path / "remote"
     assert rstar("learn", "collect", "--out", str(local), *TINY).returncode == 0

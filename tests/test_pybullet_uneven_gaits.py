@@ -49,7 +49,8 @@ def _steps_with_contacts(plant: PybulletPlant, mode: str, n: int) -> tuple[list,
 
 @pytest.mark.parametrize(
     ("mode", "feature", "n"),
-    [("INCHWORM", MOUND_IW, 6), ("SCULL", MOUND_SC, 6)],
+    # the scull's case is ~14 s: in the slow run (the default run's time budget)
+    [("INCHWORM", MOUND_IW, 6), pytest.param("SCULL", MOUND_SC, 6, marks=pytest.mark.slow)],
 )
 def test_wheels_stay_on_a_mound_under_one_track(mode: str, feature: str, n: int) -> None:
     # from the start (the scanner sees the mound before the wheels reach it), the left
@@ -67,7 +68,10 @@ def test_wheels_stay_on_a_mound_under_one_track(mode: str, feature: str, n: int)
     assert on.mean(axis=0).min() > 0.97
 
 
-@pytest.mark.parametrize("mode", ["INCHWORM", "SCULL"])
+@pytest.mark.parametrize(
+    "mode",
+    ["INCHWORM", pytest.param("SCULL", marks=pytest.mark.slow)],  # ~15 s: slow run
+)
 def test_a_wall_stops_them_without_a_silent_slide(mode: str) -> None:
     # a 0.3 m riser across both tracks: beyond what the wheels or the strokes can climb;
     # judged by the capability rule (stuck, or a fault; never over, never sliding on)
