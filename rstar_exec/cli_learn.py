@@ -24,8 +24,11 @@ if TYPE_CHECKING:  # numpy and the learners stay out of `rstar --help`
     from rstar_exec.learn.transitions import TransitionSet
 
 
-def load_transitions(dataset: Path) -> TransitionSet:
-    """Read a collected dataset (``rstar_exec.learn.dataset``).
+def load_transitions(dataset: Path, reward: Any = None) -> TransitionSet:
+    """Read a collected dataset (``rstar_exec.learn.dataset``), scored with ``reward``.
+
+    ``reward`` is a ``RewardConfig`` (None: the shipped reward file): every row's reward is
+    rebuilt from what the files keep, so a model records the reward it was fitted on.
 
     Raises:
         InputError: the loader's located diagnostics, or one saying the path is missing.
@@ -36,7 +39,7 @@ def load_transitions(dataset: Path) -> TransitionSet:
 
     if not dataset.exists():
         raise InputError([Diagnostic(str(dataset), 0, 0, "dataset", "no such dataset")])
-    return load_dataset(dataset)
+    return load_dataset(dataset, reward)
 
 
 def check_pins(ts: TransitionSet, dictionary: Any, graph: Any, where: str) -> None:
@@ -98,7 +101,7 @@ def learn() -> None:
     "reward_path",
     type=click.Path(),
     default=None,
-    help="Reward weights the dataset was collected with (default: the shipped reward.yaml).",
+    help="Reward weights to fit on: every row is re-scored with them (default: the shipped reward.yaml).",
 )
 @click.option("--bins", type=click.IntRange(1, 100), default=10, show_default=True)
 @click.option("--max-features", type=click.IntRange(1, 1000), default=10, show_default=True)
@@ -129,7 +132,7 @@ def fit(
     refuse_output(target, force)
     dictionary, graph = load_dictionary(dictionary_path), load_graph(graph_path)
     reward = load_reward_config(reward_path)
-    ts = load_transitions(Path(dataset))
+    ts = load_transitions(Path(dataset), reward)
     check_pins(ts, dictionary, graph, dataset)
     cfg = FitConfig(bins=bins, max_features=max_features, iterations=iterations, seed=seed)
     fitted = fit_dataset(ts, dataset, cfg)

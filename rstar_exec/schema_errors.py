@@ -319,7 +319,9 @@ def _tag_message(
     hint: Callable[[object, Iterable[str]], str],
 ) -> str:
     if kind == "literal_error":
-        expected = re.findall(r"'([^']*)'", str(ctx.get("expected", "")))
+        raw = str(ctx.get("expected", ""))
+        # strings come quoted ('a' or 'b'); numbers bare (2, or 1 or 2)
+        expected = re.findall(r"'([^']*)'", raw) or re.split(r",\s*|\s+or\s+", raw)
         field = str(path[-1]) if path else "value"
         owner = next((str(s) for s in reversed(path[:-1]) if isinstance(s, str)), "")
         suggestion = hint(value, expected)

@@ -3,8 +3,10 @@
 from __future__ import annotations
 
 import io
+import math
 import os
 import zipfile
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -17,11 +19,12 @@ from rstar_exec.learn.dataset import (
     load_episodes,
     raw_dems,
     read_episode,
+    rescore,
     write_episode,
 )
 from rstar_exec.learn.episode import EpisodeResult, StepRecord
 from rstar_exec.learn.features import FEATURE_NAMES, FEATURES_VERSION, features
-from rstar_exec.learn.reward import COMPONENTS
+from rstar_exec.learn.reward import COMPONENTS, load_reward_config
 from rstar_exec.learn.transitions import EpisodeSteps
 from rstar_exec.sim.observation import CHANNELS, Observation
 
@@ -118,6 +121,8 @@ def test_round_trip(tmp_path):
     assert ts.episode.tolist() == [0, 0, 0, 1, 1]
     assert set(ts.kind.tolist()) == {"expert"} and ts.dictionary_sha256 == "d" * 64
     np.testing.assert_allclose(ts.R, ts.reward_components.sum(axis=1))
+    kept = load_dataset(tmp_path, reward="as-collected")
+    np.testing.assert_array_equal(kept.R[:3], [x.R for x in r.records])
     dem, truth, hidden = raw_dems(tmp_path)
     assert dem.shape == (5, 20, 18) and np.isnan(dem[0, 15:]).all() and hidden.dtype == bool
     ep = load_episodes(tmp_path)[0]
@@ -127,6 +132,29 @@ def test_round_trip(tmp_path):
     steps = ep.steps
     assert steps.scenario == "train-shoal" and steps.fault.tolist()[-1] == "stuck"
     assert ep.meta["selector"] == "MC" and ep.meta["completed"] is False
+
+
+SHIPPED = Path(__file__).parents[1] / "rstar_exec/learn/data/dataset-small"
+
+
+def test_a_rescore_under_the_collection_reward_gives_back_the_stored_one():
+    # the shipped set was scored before the tilt clip existed: a clip at 180° is that rule
+    unclipped = load_reward_config().model_copy(update={"tilt_clip_deg": 180.0})
+    for ep in load_episodes(SHIPPED):
+        R, comps = rescore(ep, unclipped)
+        np.testing.assert_allclose(R, ep.arrays["R"], rtol=1e-6, atol=1e-8)
+        np.testing.assert_allclose(comps, ep.arrays["reward_components"], rtol=1e-6, atol=1e-8)
+
+
+def test_the_default_load_scores_with_the_shipped_reward_and_its_clip():
+    stored, now = load_dataset(SHIPPED, reward="as-collected"), load_dataset(SHIPPED)
+    tilt = COMPONENTS.index("tilt")
+    assert stored.reward_components[:, tilt].min() < -1e4  # the upside-down transition
+    cfg = load_reward_config()
+    floor = -2 * cfg.tilt * math.expm1(cfg.tilt_clip_deg / cfg.tilt_scale_deg)
+    assert now.reward_components[:, tilt].min() >= floor - 1e-12
+    changed = np.flatnonzero(~np.isclose(now.R, stored.R, rtol=1e-6, atol=1e-8))
+    assert changed.tolist() == [int(np.argmin(stored.R))]  # only that row moves
 
 
 def _diag(tmp_path) -> str:

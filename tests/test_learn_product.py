@@ -76,7 +76,7 @@ def test_the_file_holds_the_pins_tables_and_summary(model_file: Path) -> None:
     assert all(len(f["constants"]) == p["bins"] for t in p["tables"] for f in t["features"])
     assert p["training"]["episodes_by_kind"] == {"expert": 5, "perturbed": 5}
     assert p["training"]["dropped_features"] == ["flat"]
-    assert p["reward"]["version"] == 1 and p["fit"]["gamma"] == 0.8
+    assert p["reward"]["version"] == 2 and p["fit"]["gamma"] == 0.8
 
 
 def test_the_json_schema_is_valid_and_accepts_the_file(model_file: Path) -> None:

@@ -42,8 +42,8 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from rstar_exec.learn.episode import _abs_mean_deg, _fault_of
-from rstar_exec.learn.reward import StepFacts, reward_components
+from rstar_exec.learn.episode import _fault_of
+from rstar_exec.learn.reward import reward_components, step_facts
 
 if TYPE_CHECKING:
     from rstar_exec.feasibility_graph import FeasibilityGraph
@@ -52,7 +52,6 @@ if TYPE_CHECKING:
     from rstar_exec.sim.observation import Observation
     from rstar_exec.sim.pybullet.plant import PybulletPlant
 
-XI_MIN_M = 0.01  # as episode.py: the J/m of a step that hardly moved is taken over 1 cm
 
 _PLANT_SHARED = frozenset({"scenario", "graph", "world", "_senses", "config"})
 _SENSES_SHARED = frozenset({"world", "spec", "_dirs", "_local_com"})
@@ -166,21 +165,13 @@ def decide(
     assert out is not None
     obs = out.observation  # None: a stride refused before it started (unreachable foothold)
     moved = out.distance_m if math.isfinite(out.distance_m) else 0.0
-    cost = mob_j / max(abs(moved), XI_MIN_M)
-    trace = obs is not None and len(obs.trace) > 0
-
-    def mean_abs(name: str) -> float:
-        return float(np.abs(obs.channel(name)).mean()) if obs is not None and trace else 0.0
-
-    facts = StepFacts(
+    facts = step_facts(
         label=-1 if fault else 0,
-        pitch_deg=_abs_mean_deg(obs, "pitch_rad") if obs is not None else 0.0,
-        roll_deg=_abs_mean_deg(obs, "roll_rad") if obs is not None else 0.0,
+        trace=obs.trace if obs is not None else np.zeros((0, 0)),
+        names=obs.names if obs is not None else (),
         transition_j=trans_j,
         progress_m=moved,
-        lateral_speed=mean_abs("lateral_speed_mps"),
-        vertical_speed=mean_abs("vertical_speed_mps"),
-        cost_j_per_m=cost,
+        mobility_j=mob_j,
     )
     comps = reward_components(facts, reward_cfg)
     return StepOutcome(target, "mode", fault, plant.position_m, moved, comps, math.fsum(comps)), obs

@@ -25,11 +25,12 @@ from __future__ import annotations
 
 import io
 import json
+import math
 import re
 import zipfile
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, Literal
 
 import numpy as np
 
@@ -37,6 +38,14 @@ from rstar_exec.atomicfile import write_atomic
 from rstar_exec.diagnostics import Diagnostic
 from rstar_exec.errors import InputError
 from rstar_exec.filedoor import FileDoorError, read_regular
+from rstar_exec.learn.reward import (
+    COMPONENTS,
+    RewardConfig,
+    StepFacts,
+    load_reward_config,
+    reward_components,
+    step_facts,
+)
 from rstar_exec.learn.transitions import EpisodeSteps, TransitionSet
 
 FORMAT = "rstar-learn-episode"
@@ -278,8 +287,48 @@ def load_episodes(directory: Path | str) -> list[Episode]:
     return [read_episode(p) for p in episode_files(Path(directory))]
 
 
-def load_dataset(directory: Path | str) -> TransitionSet:
+def episode_facts(e: Episode) -> list[StepFacts]:
+    """Return each decision's reward facts, rebuilt from what the episode file keeps.
+
+    The same :func:`reward.step_facts` the collection scored with, on the same arrays
+    (the label, the transition and mobility energy, the progress, the float32 trace),
+    so a re-score under the collection's reward file gives back the stored ``R``
+    (to rounding: the mobility energy is ``energy_j − transition_j``).
+    """
+    a = e.arrays
+    names = tuple(str(n) for n in a["trace_names"])
+    off = a["trace_offsets"]
+    return [
+        step_facts(
+            label=int(a["label"][i]),
+            trace=a["trace"][off[i] : off[i + 1]].reshape(-1, len(names)),
+            names=names,
+            transition_j=float(a["transition_j"][i]),
+            progress_m=float(a["progress_m"][i]),
+            mobility_j=float(a["energy_j"][i] - a["transition_j"][i]),
+        )
+        for i in range(len(a["C"]))
+    ]
+
+
+def rescore(e: Episode, reward: RewardConfig) -> tuple[np.ndarray, np.ndarray]:
+    """Return the episode's ``(R, reward_components)`` under another reward file."""
+    comps = np.array([reward_components(f, reward) for f in episode_facts(e)], np.float64).reshape(
+        -1, len(COMPONENTS)
+    )
+    return np.array([math.fsum(c) for c in comps], np.float64), comps
+
+
+def load_dataset(
+    directory: Path | str, reward: RewardConfig | None | Literal["as-collected"] = None
+) -> TransitionSet:
     """Return the dataset's FQI samples, rows in episode-file order.
+
+    Args:
+        directory: the dataset directory.
+        reward: the reward every row is scored with (None: the shipped
+            ``data/reward.yaml``); ``"as-collected"`` keeps the ``R`` the files hold.
+            A model is fitted on the reward it records, whatever the collection used.
 
     Raises:
         InputError: an unreadable or foreign file (located at it), files collected
@@ -312,6 +361,19 @@ def load_dataset(directory: Path | str) -> TransitionSet:
         if e.arrays["S"].shape[1:] != (len(first["feature_names"]),):
             raise _bad(e.path, "S has another width than its feature names")
 
+    if reward != "as-collected":
+        if tuple(first["reward_names"]) != COMPONENTS:
+            raise _bad(
+                d, f"reward components {first['reward_names']}, this build scores {COMPONENTS}"
+            )
+        cfg = load_reward_config() if reward is None else reward
+        scored = [rescore(e, cfg) for e in episodes]
+        R = np.concatenate([r for r, _ in scored])
+        comps = np.concatenate([c for _, c in scored])
+    else:
+        R = np.concatenate([e.arrays["R"] for e in episodes])
+        comps = np.concatenate([e.arrays["reward_components"] for e in episodes])
+
     def cat(key: str) -> np.ndarray:
         return np.concatenate([e.arrays[key] for e in episodes])
 
@@ -325,8 +387,8 @@ def load_dataset(directory: Path | str) -> TransitionSet:
             reward_names=first["reward_names"],
             S=cat("S"),
             C=cat("C"),
-            R=cat("R"),
-            reward_components=cat("reward_components"),
+            R=R,
+            reward_components=comps,
             S_next=cat("S_next"),
             done=cat("done"),
             episode=per_row("episode"),

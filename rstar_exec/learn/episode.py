@@ -24,7 +24,7 @@ import numpy as np
 
 from rstar_exec.executive.faults import check_physics
 from rstar_exec.learn.features import features, zero_observation
-from rstar_exec.learn.reward import COMPONENTS, StepFacts, reward_components
+from rstar_exec.learn.reward import COMPONENTS, reward_components, step_facts
 from rstar_exec.learn.transitions import EpisodeSteps
 
 if TYPE_CHECKING:
@@ -35,8 +35,6 @@ if TYPE_CHECKING:
     from rstar_exec.sim.observation import Observation
     from rstar_exec.sim.plant import Outcome
     from rstar_exec.sim.scenario import Scenario
-
-XI_MIN_M = 0.01  # the J/m of a step that hardly moved is taken over 1 cm (R*'s xi_min role)
 
 
 @dataclass(frozen=True, slots=True)
@@ -224,25 +222,21 @@ def run_episode(
         step_obs = out.observation
         moved = out.distance_m if math.isfinite(out.distance_m) else 0.0
         mob_j = rows[-1].energy_j if rows[-1].mode else 0.0
-        cost = mob_j / max(abs(moved), XI_MIN_M)
         if fault or (plan is not None and plan.dangerous(here, target)):
             label = -1
         else:
             label = 1 if plan is not None else 0
-        facts = StepFacts(
+        facts = step_facts(
             label=label,
-            pitch_deg=_abs_mean_deg(step_obs, "pitch_rad"),
-            roll_deg=_abs_mean_deg(step_obs, "roll_rad"),
+            # the trace as the dataset stores it (float32), so a re-score of the file
+            # (``dataset.load_dataset(reward=...)``) gives back this reward, to rounding
+            trace=np.asarray(step_obs.trace, np.float32),
+            names=step_obs.names,
             transition_j=trans_j,
             progress_m=moved,
-            lateral_speed=float(np.abs(step_obs.channel("lateral_speed_mps")).mean())
-            if len(step_obs.trace)
-            else 0.0,
-            vertical_speed=float(np.abs(step_obs.channel("vertical_speed_mps")).mean())
-            if len(step_obs.trace)
-            else 0.0,
-            cost_j_per_m=cost,
+            mobility_j=mob_j,
         )
+        cost = facts.cost_j_per_m
         comps = reward_components(facts, reward_cfg)
         completed = not fault and plant.position_m >= goal
         done = bool(fault) or completed or t == max_decisions - 1
