@@ -21,10 +21,12 @@ import tempfile
 import time
 from pathlib import Path
 
+from rstar_exec.executive.energyplot import MODE_COLOURS
+
 HERE = Path(__file__).resolve().parent
 SEQUENCE = HERE / "data" / "pybullet-slip-rope.yaml"
 FIGURE = HERE / "bench_pybullet_slip_rope.png"
-COLOURS = {"DRIVE": "tab:blue", "INCHWORM": "tab:orange", "SCULL": "tab:green", "WALK": "tab:red"}
+COLOURS = MODE_COLOURS  # the one palette
 
 
 def _slopes() -> dict[str, float]:

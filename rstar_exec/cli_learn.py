@@ -101,7 +101,7 @@ def learn() -> None:
     "reward_path",
     type=click.Path(),
     default=None,
-    help="Reward weights to fit on: every row is re-scored with them (default: the shipped reward.yaml).",
+    help="Reward weights to fit on, every row re-scored with them (default: reward.yaml).",
 )
 @click.option("--bins", type=click.IntRange(1, 100), default=10, show_default=True)
 @click.option("--max-features", type=click.IntRange(1, 1000), default=10, show_default=True)

@@ -12,8 +12,8 @@ from hypothesis import strategies as st
 from rstar_exec.errors import InputError
 from rstar_exec.learn.reward import (
     COMPONENTS,
-    RewardConfig,
     XI_MIN_M,
+    RewardConfig,
     StepFacts,
     load_reward_config,
     reward,
@@ -93,8 +93,8 @@ def test_a_bad_reward_file_is_refused_with_its_line(tmp_path):
     bad = tmp_path / "reward.yaml"
     bad.write_text(
         "reward:\n  version: 2\n  label: 1.0\n  tilt: -2\n  tilt_scale_deg: 10.0\n"
-        "  tilt_threshold_deg: 8.0\n  tilt_clip_deg: 30.0\n  switch_per_kj: 0.2\n  progress_per_m: 2.0\n"
-        "  roughness_s_per_m: 5.0\n  energy_per_kj_per_m: 0.1\n  extra: 1\n"
+        "  tilt_threshold_deg: 8.0\n  tilt_clip_deg: 30.0\n  switch_per_kj: 0.2\n"
+        "  progress_per_m: 2.0\n  roughness_s_per_m: 5.0\n  energy_per_kj_per_m: 0.1\n  extra: 1\n"
     )
     with pytest.raises(InputError) as err:
         load_reward_config(bad)

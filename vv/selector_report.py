@@ -30,6 +30,7 @@ from collections.abc import Iterable
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from rstar_exec.executive.energyplot import MODE_COLOURS
 from rstar_exec.htmlpage import esc, figure, png_img, table
 
 if TYPE_CHECKING:
@@ -37,12 +38,6 @@ if TYPE_CHECKING:
 
 SAFETY_FAULTS = ("tip-over", "fall", "stuck", "no-progress")
 STUCK_FAULTS = ("stuck", "no-progress")
-MODE_COLOURS = {
-    "DRIVE": "tab:blue",
-    "INCHWORM": "tab:orange",
-    "SCULL": "tab:green",
-    "WALK": "tab:red",
-}
 SELECTOR_ORDER = ("RSTAR", "LEARNED", "GUARDED", "MANUAL")
 
 

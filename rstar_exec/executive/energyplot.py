@@ -16,7 +16,7 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
-MODE_COLOURS = {
+MODE_COLOURS = {  # the one palette of every figure that colours modes
     "DRIVE": "tab:green",
     "INCHWORM": "tab:orange",
     "SCULL": "tab:purple",

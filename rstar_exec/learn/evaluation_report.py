@@ -23,6 +23,7 @@ from typing import Any
 
 from rstar_exec.atomicfile import write_fresh_folder
 from rstar_exec.errors import RunRefused
+from rstar_exec.executive.energyplot import MODE_COLOURS
 from rstar_exec.htmlpage import esc, figure, page, png_img, table
 from rstar_exec.learn.evaluation import METRICS, SELECTORS, Evaluation
 from rstar_exec.learn.transitions import EpisodeSteps
@@ -39,12 +40,6 @@ WINDOW_TEXT = (
     "the seeds, (n) the runs a figure is defined for."
 )
 DECIMALS = {"mode_changes": 1, "energy_j": 0, "traversal_s": 1}
-MODE_COLOURS = {
-    "DRIVE": "tab:green",
-    "INCHWORM": "tab:orange",
-    "SCULL": "tab:purple",
-    "WALK": "tab:red",
-}
 LINE = {"AC": ("tab:blue", "-"), "MC": ("black", "-"), "RSTAR": ("0.5", "--")}
 
 
