@@ -224,7 +224,7 @@ def energy_png(report: dict[str, Any]) -> bytes:
         for x_imp in {v for v in report.get("impassable_from_m", {}).values() if v is not None}:
             ax.axvline(x_imp, color="k", ls=":", lw=1.0)
         ax.set_title(sel)
-        ax.set_xlabel("odometer (m); dotted: x_imp")
+        ax.set_xlabel("odometer (m); dotted: x_imp\n(a stance change can move the body back)")
         ax.grid(alpha=0.3)
         handles, labels = ax.get_legend_handles_labels()
         uniq = dict(zip(labels, handles, strict=True))
