@@ -148,6 +148,18 @@ def test_a_schema_error_is_located_in_plain_words(model_file: Path) -> None:
     assert '"std"' in model_file.read_text().splitlines()[line - 1]
 
 
+def test_a_model_of_the_unclipped_reward_is_refused(model_file: Path) -> None:
+    def format_1(doc: dict[str, Any]) -> None:  # what a product fitted before the clip held
+        doc["payload"]["reward"]["version"] = 1
+        del doc["payload"]["reward"]["tilt_clip_deg"]
+
+    _rewrite(model_file, format_1)
+    text = _refusal(model_file)
+    assert "payload.reward.version: 1 is not one of 2" in text
+    line = int(text.split(":")[1])
+    assert '"version": 1' in model_file.read_text().splitlines()[line - 1]
+
+
 def test_inconsistent_parts_are_refused(model_file: Path) -> None:
     def break_it(doc: dict[str, Any]) -> None:
         doc["payload"]["tables"][0]["features"][0]["feature"] = "flat"
