@@ -114,8 +114,12 @@ def executive(out_dir: Path | None) -> int:
     return ob.steps
 
 
-def learned_decisions() -> tuple[object, object]:
-    """Return (active LEARNED selector, one real PyBullet observation with a DEM)."""
+def learned_decisions(learner: str = "pwc") -> tuple[object, object]:
+    """Return (active LEARNED selector, one real PyBullet observation with a DEM).
+
+    ``learner`` "gp": seed 001's GP Q on the same data (a graded gate) instead of seed 000's
+    piecewise-constant tables.
+    """
     import warnings
 
     from rstar_exec.executive.selection import activate
@@ -132,8 +136,12 @@ def learned_decisions() -> tuple[object, object]:
         if ts.dictionary_sha256 != DICT.sha256:
             print("note: dataset-small pins another dictionary hash; re-stamped for timing")
             ts = dataclasses.replace(ts, dictionary_sha256=DICT.sha256)
-        fitted = fit_model(ts)
-    data = encode_model(fitted, load_reward_config())
+        if learner == "gp":
+            from rstar_exec.learn.gp_model import fit_gp_model
+
+            data = encode_model(fit_gp_model(ts), load_reward_config())
+        else:
+            data = encode_model(fit_model(ts), load_reward_config())
     with tempfile.TemporaryDirectory() as tmp:
         (Path(tmp) / "m.json").write_bytes(data)
         import json
@@ -156,12 +164,19 @@ def main() -> None:
     from rstar_exec.policy.guarded import GuardedRStar
 
     active, obs = learned_decisions()
+    active_gp, _ = learned_decisions("gp")
     costs = np.random.default_rng(0).normal(12.0, 0.5, 900).tolist()
 
     def learned() -> int:
         for _ in range(900):
             seen, _ = assess(active, obs)
             learned_mode(active, seen, "DRIVE", GRAPH.modes)  # type: ignore[arg-type]
+        return 900
+
+    def learned_gp() -> int:
+        for _ in range(900):
+            seen, _ = assess(active_gp, obs)
+            learned_mode(active_gp, seen, "DRIVE", GRAPH.modes)  # type: ignore[arg-type]
         return 900
 
     n = len(GRAPH.modes)
@@ -183,6 +198,7 @@ def main() -> None:
 
     p = _best(policy_only)
     ld = _best(learned)
+    lg = _best(learned_gp)
     gs = _best(guarded_step)
     gd = _best(guarded_decision)
     b = _best(bare_loop)
@@ -199,6 +215,7 @@ def main() -> None:
         f"{(files - b) / p:.1f}x with the files written"
     )
     print(f"LEARNED decision (features + gate + choose) {ld * 1e6:8.2f} us  {ld / p:5.1f}x R*")
+    print(f"LEARNED decision, GP product (graded gate)  {lg * 1e6:8.2f} us  {lg / p:5.1f}x R*")
     print(f"GUARDED step alone (R* with I ∩ P)         {gs * 1e6:8.2f} us  {gs / p:5.1f}x R*")
     print(f"GUARDED decision (features + gate + step)  {gd * 1e6:8.2f} us  {gd / p:5.1f}x R*")
 

@@ -103,6 +103,14 @@ def learn() -> None:
     default=None,
     help="Reward weights to fit on, every row re-scored with them (default: reward.yaml).",
 )
+@click.option(
+    "--learner",
+    type=click.Choice(["pwc", "gp"]),
+    default="pwc",
+    show_default=True,
+    help="pwc: seed 000's piecewise-constant Q with feature selection; gp: seed 001's GP Q "
+    "(its fixed inputs; --bins and --max-features do not apply).",
+)
 @click.option("--bins", type=click.IntRange(1, 100), default=10, show_default=True)
 @click.option("--max-features", type=click.IntRange(1, 1000), default=10, show_default=True)
 @click.option("--iterations", type=click.IntRange(1, 10_000), default=30, show_default=True)
@@ -114,6 +122,7 @@ def fit(
     out: str,
     force: bool,
     reward_path: str | None,
+    learner: str,
     bins: int,
     max_features: int,
     iterations: int,
@@ -121,7 +130,7 @@ def fit(
     dictionary_path: str | None,
     graph_path: str | None,
 ) -> int:
-    """Fit seed 000's model on DATASET and write it to --out (one checksummed JSON file)."""
+    """Fit a model on DATASET and write it to --out (one checksummed JSON file)."""
     from rstar_exec.dictionary import load_dictionary
     from rstar_exec.feasibility_graph import load_graph
     from rstar_exec.learn.model import FitConfig
@@ -134,6 +143,8 @@ def fit(
     reward = load_reward_config(reward_path)
     ts = load_transitions(Path(dataset), reward)
     check_pins(ts, dictionary, graph, dataset)
+    if learner == "gp":
+        return _fit_gp(ts, dataset, target, reward, force, iterations, seed)
     cfg = FitConfig(bins=bins, max_features=max_features, iterations=iterations, seed=seed)
     fitted = fit_dataset(ts, dataset, cfg)
     digest = save_model(target, fitted, reward, force=force)
@@ -145,6 +156,49 @@ def fit(
     )
     names = [fitted.q.feature_names[k] for k in fitted.q.selected]
     click.echo(f"selected features: {', '.join(names)}")
+    click.echo(f"wrote {target} (sha256 {digest[:16]}…)")
+    return 0
+
+
+def _fit_gp(
+    ts: TransitionSet,
+    where: str,
+    target: Path,
+    reward: Any,
+    force: bool,
+    iterations: int,
+    seed: int,
+) -> int:
+    """``rstar learn fit --learner gp``: seed 001's GP Q, written as a model product."""
+    from rstar_exec.diagnostics import Diagnostic
+    from rstar_exec.errors import InputError
+    from rstar_exec.learn.gp_model import GpFitConfig, fit_gp_model
+    from rstar_exec.learn.product import save_model
+
+    try:
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always", UserWarning)
+            fitted = fit_gp_model(ts, GpFitConfig(iterations=iterations, seed=seed))
+    except ValueError as exc:
+        raise InputError([Diagnostic(where, 0, 0, "dataset-fit", str(exc))]) from None
+    for w in caught:
+        click.echo(f"{where}: warning[dataset-fit]: {w.message}", err=True)
+    try:
+        digest = save_model(target, fitted, reward, force=force)
+    except ValueError as exc:  # larger than the model door reads
+        raise InputError([Diagnostic(where, 0, 0, "dataset-fit", str(exc))]) from None
+    s = fitted.summary
+    stop = "converged" if s.converged else "stopped at the iteration count"
+    if s.unseen_modes:
+        click.echo(
+            f"{where}: warning[dataset-fit]: no rows in mode(s) {', '.join(s.unseen_modes)}: "
+            "no Q is learned for them and the selector never chooses them",
+            err=True,
+        )
+    click.echo(
+        f"fitted a GP Q on {s.rows:,} rows, {sum(s.episodes_by_kind.values())} episodes, "
+        f"{len(fitted.q.columns)} input columns; FQI {s.iterations_run} iterations, {stop}"
+    )
     click.echo(f"wrote {target} (sha256 {digest[:16]}…)")
     return 0
 

@@ -70,6 +70,11 @@ REFUSALS = {
         "campaign-product",
         5,
     ),
+    "unknown-learner": (
+        (f"product: {{fit: {DATASET}}}", f"product: {{fit: {DATASET}, learner: forest}}"),
+        "campaign-schema",
+        5,
+    ),
     "unknown-scenario": (("test-ditch", "test-dich"), "campaign-scenario", 3),
     "course-too-long": (("length_m: 1.0", "length_m: 9.0"), "campaign-scenario", 3),
     "negative-sigma": (("{name: clean}", "{name: n, dem_sigma_m: -0.1}"), "campaign-schema", 7),
@@ -93,6 +98,24 @@ def test_a_malformed_campaign_is_refused_at_its_line(tmp_path: Path, case: str) 
         load_selector_campaign(_write(tmp_path, GOOD.replace(old, new)))
     diags = exc.value.diagnostics
     assert any(d.rule == rule and d.line == line for d in diags), diags
+
+
+def test_a_learner_goes_with_fit_not_with_a_model_file(tmp_path: Path) -> None:
+    (tmp_path / "m.json").write_text("{}")
+    text = GOOD.replace(f"product: {{fit: {DATASET}}}", "product: {path: m.json, learner: gp}")
+    with pytest.raises(InputError) as exc:
+        load_selector_campaign(_write(tmp_path, text))
+    said = [(d.rule, d.line, d.message) for d in exc.value.diagnostics]
+    assert (
+        "campaign-product",
+        5,
+        "learner is for product.fit (a model file says its own learner)",
+    ) in said
+    fit_gp = f"product: {{fit: {DATASET}, learner: gp}}"
+    gp = load_selector_campaign(
+        _write(tmp_path, GOOD.replace(f"product: {{fit: {DATASET}}}", fit_gp))
+    )
+    assert gp.campaign.product is not None and gp.campaign.product.learner == "gp"
 
 
 def test_the_good_campaign_loads(tmp_path: Path) -> None:

@@ -58,11 +58,13 @@ class ProductEntry(_Strict):
 
     ``path``: a model file (``rstar learn fit`` output), relative to the campaign file;
     ``fit``: a dataset directory; the campaign's setup runs ``rstar learn fit`` on it into
-    the output folder (``products/model.json``) before the first run.
+    the output folder (``products/model.json``) before the first run, with ``learner``
+    (``pwc``, the default: seed 000's piecewise-constant Q; ``gp``: seed 001's GP Q).
     """
 
     path: Annotated[str, Field(min_length=1, max_length=1000)] | None = None
     fit: Annotated[str, Field(min_length=1, max_length=1000)] | None = None
+    learner: Literal["pwc", "gp"] | None = None
 
 
 class Occlusion(_Strict):
@@ -230,6 +232,15 @@ def _semantic(c: SelectorCampaign, doc: object) -> list[Diagnostic]:
                 ("product",),
                 "campaign-product",
                 "product takes exactly one of path (a model file) or fit (a dataset)",
+                key=True,
+            )
+        )
+    elif c.product is not None and c.product.path is not None and c.product.learner is not None:
+        out.append(
+            doc.diagnostic(
+                ("product", "learner"),
+                "campaign-product",
+                "learner is for product.fit (a model file says its own learner)",
                 key=True,
             )
         )

@@ -61,8 +61,8 @@ def plan_runs(loaded: LoadedSelectorCampaign, out: Path) -> list[RunSpec]:
 def prepare_product(loaded: LoadedSelectorCampaign, out: Path) -> tuple[Path, str] | None:
     """Put the campaign's model product in ``out/products/model.json``; return it and its pin.
 
-    ``product.fit``: ``rstar learn fit DATASET --out out/products/model.json`` (the fit's
-    own defaults); ``product.path``: a copy of the file.
+    ``product.fit``: ``rstar learn fit DATASET --out out/products/model.json --learner L``
+    (the fit's own defaults otherwise); ``product.path``: a copy of the file.
 
     Raises:
         RuntimeError: the fit failed (its stderr's tail in the message).
@@ -76,7 +76,10 @@ def prepare_product(loaded: LoadedSelectorCampaign, out: Path) -> tuple[Path, st
     if p.fit is not None:
         cmd = [sys.executable, "-c", _RSTAR, "learn", "fit", str(loaded.product_path)]
         done = subprocess.run(
-            [*cmd, "--out", str(model)], capture_output=True, text=True, check=False
+            [*cmd, "--out", str(model), "--learner", p.learner or "pwc"],
+            capture_output=True,
+            text=True,
+            check=False,
         )
         (folder / "fit.log").write_text(done.stdout + done.stderr)
         if done.returncode != 0 or not model.is_file():

@@ -91,7 +91,9 @@ class Assessment:
 
     The PWC model of seed 000 gives a point value per mode, no variance: its QPDF is one
     zero-variance component, so ``P(Q > 0)`` is 1 where ``Q̄ > 0`` and 0 elsewhere (a
-    deterministic gate; a mode the data never took has ``Q̄ = −∞``, P = 0).
+    deterministic gate; a mode the data never took has ``Q̄ = −∞``, P = 0). The GP model
+    of seed 001 gives a mean and a variance per mode: its QPDF is the Gaussian
+    ``N(μ_c, σ_c²)`` and the gate is graded, ``P(Q_c > 0) = Φ(μ_c/σ_c)``.
     """
 
     q: tuple[float, ...]
@@ -134,18 +136,17 @@ def assess(active: ActiveSelector, observation: Any) -> tuple[Assessment | None,
             {"product": active.product},
         )
     from rstar_exec.learn.features import features
-    from rstar_exec.learn.gate import QPDF, gate
+    from rstar_exec.learn.gate import gate
 
     try:
-        q = active.learned.q_values(features(observation))
+        qpdf = active.learned.qpdf(features(observation))
     except ValueError as exc:  # a DEM of another shape
         return None, Fault(
             "selector-product",
             f"learned selector cannot evaluate: {exc}",
             {"product": active.product},
         )
-    qpdf = QPDF(q.reshape(1, -1), np.zeros((1, q.size)))
-    return Assessment(tuple(map(float, q)), gate(qpdf)), None
+    return Assessment(tuple(map(float, qpdf.mean)), gate(qpdf)), None
 
 
 def learned_mode(

@@ -1,7 +1,9 @@
 """The learned model as a product: one checksummed JSON file, and the door that reads it.
 
-:func:`encode_model` turns a :class:`~rstar_exec.learn.model.FittedModel` into the bytes of
-a model file (format in :mod:`rstar_exec.learn.product_schema`); :func:`load_model` reads
+:func:`encode_model` turns a :class:`~rstar_exec.learn.model.FittedModel` (seed 000's
+piecewise-constant Q) or a :class:`~rstar_exec.learn.gp_model.GpFittedModel` (seed 001's
+GP Q) into the bytes of a model file (format in :mod:`rstar_exec.learn.product_schema`,
+the payload's ``learner`` says which); :func:`load_model` reads
 one back through the file door (regular file, bounded read) and the YAML door (a JSON
 document is a YAML one: every value keeps its line and column), and refuses, with located
 diagnostics and nothing half-loaded:
@@ -10,7 +12,8 @@ diagnostics and nothing half-loaded:
 - a format ``version`` this code does not read (rule ``model-version``);
 - a payload whose sha256 is not the one recorded (``model-checksum``: tampered or corrupt);
 - a payload the schema refuses (``model-schema``), or whose parts disagree
-  (``model-consistency``: a table for a feature that is not selected, a wrong bin count);
+  (``model-consistency``: a table for a feature that is not selected, a wrong bin count,
+  a GP whose inputs are not one row per target);
 - a model trained against another dictionary or graph (``model-pin``) or another mode set
   or mode order (``model-modes``).
 
@@ -36,11 +39,20 @@ from rstar_exec.diagnostics import Diagnostic
 from rstar_exec.errors import InputError, OutputError, RunRefused
 from rstar_exec.executive.state import canonical_json
 from rstar_exec.filedoor import FileDoorError, read_regular
+from rstar_exec.learn.gp_model import (
+    GpFittedModel,
+    GpLearnedQ,
+    gp_consistency,
+    gp_payload,
+    rebuild_gp_q,
+)
 from rstar_exec.learn.model import FittedModel, LearnedQ
 from rstar_exec.learn.product_schema import (
     FORMAT,
+    GP_LEARNER,
     LEARNER,
     VERSION,
+    GpPayload,
     ModelPayload,
 )
 from rstar_exec.learn.pwc import Binning, PiecewiseConstantQ
@@ -49,7 +61,9 @@ from rstar_exec.schema_errors import located
 from rstar_exec.yamlio import Document, Limits, load_text
 
 MAX_MODEL_BYTES = 4 * 1024 * 1024
-"""The largest model file read (50 features × 4 modes × 10 bins is about 60 kB)."""
+"""The largest model file read or written (a PWC model of 50 features × 4 modes × 10 bins
+is about 60 kB; a GP model about 0.6 kB per training row of its 32 columns, so some
+6,000 rows in all)."""
 
 _LIMITS = Limits(max_bytes=MAX_MODEL_BYTES, max_nodes=400_000)
 
@@ -58,10 +72,10 @@ _LIMITS = Limits(max_bytes=MAX_MODEL_BYTES, max_nodes=400_000)
 class ModelProduct:
     """A model read back from its file: the Q to predict with and the checked payload."""
 
-    q: LearnedQ
+    q: LearnedQ | GpLearnedQ
     modes: tuple[str, ...]
     sha256: str
-    payload: ModelPayload
+    payload: ModelPayload | GpPayload
 
 
 def _floats(a: Any) -> list[float]:
@@ -169,27 +183,42 @@ def payload_sha256(payload: Any) -> str:
     return hashlib.sha256(canonical_json(payload)).hexdigest()
 
 
-def _encode(fitted: FittedModel, reward: RewardConfig) -> tuple[bytes, str]:
-    payload = model_payload(fitted, reward)
-    ModelPayload.model_validate(payload)  # what we write, we could read back
+def _encode(fitted: FittedModel | GpFittedModel, reward: RewardConfig) -> tuple[bytes, str]:
+    if isinstance(fitted, GpFittedModel):
+        payload = gp_payload(fitted, reward)
+        GpPayload.model_validate(payload)  # what we write, we could read back
+    else:
+        payload = model_payload(fitted, reward)
+        ModelPayload.model_validate(payload)
     digest = payload_sha256(payload)
     envelope = {"format": FORMAT, "version": VERSION, "sha256": digest, "payload": payload}
-    return (_dump(envelope) + "\n").encode("utf-8"), digest
+    data = (_dump(envelope) + "\n").encode("utf-8")
+    if len(data) > MAX_MODEL_BYTES:
+        raise ValueError(
+            f"the model file would be {len(data) / 2**20:.1f} MiB; the model door reads at most "
+            f"{MAX_MODEL_BYTES / 2**20:.0f} MiB (fit a GP on fewer rows)"
+        )
+    return data, digest
 
 
-def encode_model(fitted: FittedModel, reward: RewardConfig) -> bytes:
+def encode_model(fitted: FittedModel | GpFittedModel, reward: RewardConfig) -> bytes:
     """Return the bytes of the model file of ``fitted`` (envelope, checksum, payload)."""
     return _encode(fitted, reward)[0]
 
 
 def save_model(
-    path: str | Path, fitted: FittedModel, reward: RewardConfig, *, force: bool = False
+    path: str | Path,
+    fitted: FittedModel | GpFittedModel,
+    reward: RewardConfig,
+    *,
+    force: bool = False,
 ) -> str:
     """Write the model file atomically (whole or not at all); return its sha256.
 
     Raises:
         RunRefused: ``path`` exists and ``force`` is False, or it is not a regular file.
         OutputError: the file could not be written (its directory is missing, say).
+        ValueError: the file would be larger than the model door reads.
     """
     target = Path(path)
     if target.is_symlink() or (target.exists() and not target.is_file()):
@@ -328,7 +357,9 @@ def _consistency(doc: Document, p: ModelPayload) -> list[Diagnostic]:
     return out
 
 
-def _pins(doc: Document, p: ModelPayload, dictionary: Any, graph: Any) -> list[Diagnostic]:
+def _pins(
+    doc: Document, p: ModelPayload | GpPayload, dictionary: Any, graph: Any
+) -> list[Diagnostic]:
     out = []
     for key, want, what in (
         (
@@ -404,6 +435,8 @@ def load_model(path: str | Path, dictionary: Any, graph: Any) -> ModelProduct:
     """
     doc = _read(Path(path))
     raw = _envelope(doc)
+    if raw.get("learner") == GP_LEARNER:
+        return _load_gp(doc, raw, dictionary, graph)
     try:
         p = ModelPayload.model_validate(raw)
     except ValidationError as exc:
@@ -414,3 +447,25 @@ def load_model(path: str | Path, dictionary: Any, graph: Any) -> ModelProduct:
     if problems:
         raise InputError(problems)
     return ModelProduct(_rebuild(p), tuple(p.modes), doc.data["sha256"], p)
+
+
+def _load_gp(doc: Document, raw: dict[str, Any], dictionary: Any, graph: Any) -> ModelProduct:
+    try:
+        p = GpPayload.model_validate(raw)
+    except ValidationError as exc:
+        raise InputError(
+            located(doc, exc, "model-schema", model=GpPayload, prefix=("payload",))
+        ) from None
+    problems = [
+        doc.diagnostic(("payload", *loc), "model-consistency", message)
+        for loc, message in gp_consistency(p)
+    ] or _pins(doc, p, dictionary, graph)
+    if problems:
+        raise InputError(problems)
+    try:
+        q = rebuild_gp_q(p)
+    except (ValueError, np.linalg.LinAlgError) as exc:  # a kernel matrix that does not factor
+        raise InputError(
+            [doc.diagnostic(("payload", "gps"), "model-consistency", f"GP does not rebuild: {exc}")]
+        ) from None
+    return ModelProduct(q, tuple(p.modes), doc.data["sha256"], p)

@@ -34,8 +34,8 @@ SELECTORS = ("RSTAR", "LEARNED", "GUARDED")
 
 ACCEPTS: dict[str, tuple[str, ...]] = {
     "RSTAR": (),
-    "LEARNED": ("seed000-pwc-fqi",),
-    "GUARDED": ("seed000-pwc-fqi",),
+    "LEARNED": ("seed000-pwc-fqi", "seed001-gp-fqi"),
+    "GUARDED": ("seed000-pwc-fqi", "seed001-gp-fqi"),
 }
 """Per selector, the model learners it flies (``RSTAR`` takes no product)."""
 

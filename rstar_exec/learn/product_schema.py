@@ -1,4 +1,9 @@
-"""The model product's format: pydantic models of its payload and its JSON Schema.
+"""The model product's format: pydantic models of its payloads and its JSON Schema.
+
+Two learners write model products, told apart by the payload's ``learner``:
+``seed000-pwc-fqi`` (:class:`ModelPayload`, the piecewise-constant tables below) and
+``seed001-gp-fqi`` (:class:`GpPayload`: per mode a GP Q's hyperparameters, training
+inputs and the last FQI iteration's targets, from which the loader refactors the kernel).
 
 A model file is one JSON object, an envelope around the payload (as the on-board state
 is)::
@@ -29,6 +34,8 @@ from rstar_exec.learn.reward import RewardConfig
 FORMAT = "rstar-exec-model"
 VERSION = 1
 LEARNER = "seed000-pwc-fqi"
+GP_LEARNER = "seed001-gp-fqi"
+LEARNERS = (LEARNER, GP_LEARNER)
 SCHEMA_ID = "urn:rstar-exec:schema:model"
 
 Hex64 = Annotated[str, Field(pattern=r"^[0-9a-f]{64}$")]
@@ -135,21 +142,88 @@ class ModelPayload(_Strict):
     training: TrainingRecord
 
 
+class GpMode(_Strict):
+    """One mode's GP Q (seed 001 §III-B): RQ-ARD hyperparameters and its training set.
+
+    ``inputs`` are the standardised columns of the rows the GP was fitted on and
+    ``targets`` the last FQI iteration's targets there; the loader factors the kernel
+    matrix of ``inputs`` again, so the Q is exactly the fitted one's.
+    """
+
+    mode: ModeName = Field(description="The mode, in the dictionary's order.")
+    fitted: bool = Field(description="False: no row took this mode; its Q is -inf (never chosen).")
+    sigma_f: Positive | None = Field(description="Signal standard deviation σ_f (null: unfitted).")
+    alpha: Positive | None = Field(description="Rational-quadratic shape α (null: unfitted).")
+    sigma_n: Positive | None = Field(description="Noise standard deviation σ_n (null: unfitted).")
+    lengthscales: list[Positive] = Field(description="ℓ, one per column (empty: unfitted).")
+    inputs: list[list[Real]] = Field(description="Training inputs, one row per sample.")
+    targets: list[Real] = Field(description="The last FQI iteration's targets, one per row.")
+
+
+class GpFitRecord(_Strict):
+    """The GP fit's tunables (``gp_model.GpFitConfig``)."""
+
+    gamma: Annotated[float, Field(ge=0.0, lt=1.0)]
+    iterations: Annotated[int, Field(ge=1)]
+    sigma_n_floor: Annotated[float, Field(ge=0.0, allow_inf_nan=False)]
+    seed: Count
+
+
+class GpTrainingRecord(_Strict):
+    """How the GP model was fitted."""
+
+    rows: Count = Field(description="Dataset rows.")
+    episodes_by_kind: dict[str, Count]
+    unseen_modes: list[ModeName] = Field(description="Modes no row took (no Q learned).")
+    dropped_columns: list[FeatureName] = Field(description="GP inputs constant in the data.")
+    iterations_run: Count
+    converged: bool = Field(description="True: stopped on tol; False: on the iteration count.")
+
+
+class GpPayload(_Strict):
+    """A seed 001 GP Q-function model (hashed as a whole)."""
+
+    learner: Literal["seed001-gp-fqi"] = Field(description="Which learner wrote it.")
+    dictionary_sha256: Hex64 = Field(description="Dictionary the data was collected against.")
+    graph_sha256: Hex64 = Field(description="Feasibility graph the data was collected against.")
+    modes: list[ModeName] = Field(min_length=1, description="Modes in the dictionary's order.")
+    features: list[FeatureName] = Field(description="The input feature vector, in order.")
+    columns: list[FeatureName] = Field(min_length=1, description="The GP's inputs, in order.")
+    normalisation: Normalisation
+    gps: list[GpMode] = Field(description="One entry per mode, in mode order.")
+    reward: RewardConfig
+    fit: GpFitRecord
+    training: GpTrainingRecord
+
+
 class ModelFile(_Strict):
     """The envelope: format, version, checksum, payload."""
 
     format: Literal["rstar-exec-model"]
     version: Literal[1]
     sha256: Hex64 = Field(description="sha256 of the payload's canonical JSON.")
-    payload: ModelPayload
+    payload: Annotated[ModelPayload | GpPayload, Field(discriminator="learner")]
 
 
 def model_schema() -> dict[str, Any]:
     """Return the JSON Schema (draft 2020-12) of a model file."""
     schema = ModelFile.model_json_schema()
+    # pydantic writes the learner union as oneOf + OpenAPI's "discriminator", which JSON
+    # Schema validators ignore: a bad PWC payload would then fail "oneOf" as a whole. An
+    # if/then/else on the learner validates each payload against its own schema, with
+    # that schema's own messages.
+    schema["properties"]["payload"] = {
+        "title": "Payload",
+        "if": {
+            "properties": {"learner": {"const": GP_LEARNER}},
+            "required": ["learner"],
+        },
+        "then": {"$ref": "#/$defs/GpPayload"},
+        "else": {"$ref": "#/$defs/ModelPayload"},
+    }
     return {
         "$schema": SCHEMA_DRAFT,
         "$id": SCHEMA_ID,
-        "title": "rstar-exec learned model (seed 000 piecewise-constant fitted Q)",
+        "title": "rstar-exec learned model (seed 000 piecewise-constant or seed 001 GP fitted Q)",
         **{k: v for k, v in schema.items() if k != "title"},
     }

@@ -15,18 +15,23 @@ bench_learn_decision.py measures it against a unit step's physics time).
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import TYPE_CHECKING
 
 import numpy as np
 
+from rstar_exec.learn.gp_model import GpLearnedQ
 from rstar_exec.learn.model import LearnedQ
 from rstar_exec.learn.product import ModelProduct
+
+if TYPE_CHECKING:  # the gate imports scipy
+    from rstar_exec.learn.gate import QPDF
 
 
 class LearnedSelector:
     """Chooses the mode from the samples of the last primitive (module docstring).
 
     Args:
-        q: the learned Q of the raw feature vector.
+        q: the learned Q of the raw feature vector (seed 000's tables or seed 001's GPs).
         modes: the mode names, in the order ``q`` indexes them.
         switch_margin: how much better (in Q units) a mode must be to leave the current one.
 
@@ -34,7 +39,9 @@ class LearnedSelector:
         ValueError: a negative or non-finite margin, a mode count that disagrees with ``q``.
     """
 
-    def __init__(self, q: LearnedQ, modes: Sequence[str], switch_margin: float = 0.0) -> None:
+    def __init__(
+        self, q: LearnedQ | GpLearnedQ, modes: Sequence[str], switch_margin: float = 0.0
+    ) -> None:
         if not (np.isfinite(switch_margin) and switch_margin >= 0.0):
             raise ValueError(f"switch_margin must be finite and >= 0, got {switch_margin!r}")
         if len(modes) != q.n_modes:
@@ -67,6 +74,29 @@ class LearnedSelector:
         if X.ndim != 2 or X.shape[0] == 0:
             raise ValueError("features must be one sample (F,) or samples (T, F), T >= 1")
         return np.asarray(self.q.q(X).mean(axis=0), dtype=float)
+
+    def qpdf(self, features: np.ndarray) -> QPDF:
+        """Return the QPDF of every mode on the samples (seed 001 §III-C).
+
+        A GP Q gives one Gaussian ``N(μ_c(x), σ_c²(x))`` per sample ``x``, and the QPDF is
+        their mixture; seed 000's tables have no variance, so theirs is one point mass per
+        sample. ``(T, F)`` samples, or one ``(F,)``.
+
+        Raises:
+            ValueError: bad features (as :meth:`q_values`).
+        """
+        from rstar_exec.learn.gate import QPDF
+
+        X = np.asarray(features, dtype=float)
+        X = X.reshape(1, -1) if X.ndim == 1 else X
+        if X.ndim != 2 or X.shape[0] == 0:
+            raise ValueError("features must be one sample (F,) or samples (T, F), T >= 1")
+        if isinstance(self.q, GpLearnedQ):
+            mu, var = self.q.q_mean_var(X)
+        else:
+            mu = np.asarray(self.q.q(X), dtype=float)
+            var = np.zeros_like(mu)
+        return QPDF(mu, var)
 
     def choose(
         self,
