@@ -41,6 +41,7 @@ from typing import Any
 
 import numpy as np
 
+from rstar_exec.learn import gp_model
 from rstar_exec.learn.features import DEM_SLICE, FEATURE_NAMES, features
 from rstar_exec.learn.forest import FeatureConditional
 from rstar_exec.learn.gate import QPDF, gate
@@ -223,17 +224,8 @@ def curve(
 
 # -- the Q-functions of the figure ----------------------------------------------------------
 
-GP_FEATURES: tuple[str, ...] = tuple(
-    n
-    for n in FEATURE_NAMES
-    if n.startswith(("haar_", "plane_"))
-    or (n.startswith("box_") and not n.endswith("_cov"))
-    or n in ("pitch_mean_deg", "roll_mean_deg")
-    or n.startswith("mode_")
-)
-"""The GP's inputs: seed 000's terrain summaries (Haar differences, the plane, Azayev's
-boxes) and the body's tilt and mode — a fixed choice (a GP on all 480 features is too slow
-to fit here, and the selection of seed 000 keeps one feature on the small dataset)."""
+GP_FEATURES = gp_model.GP_FEATURES
+"""The GP's inputs (:data:`rstar_exec.learn.gp_model.GP_FEATURES`)."""
 
 
 class PwcQ(QModel):
@@ -251,28 +243,16 @@ class PwcQ(QModel):
 
 
 class GpQ(QModel):
-    """Seed 001's GP Q: one ``GaussianProcessQ`` per mode on standardised columns."""
+    """Seed 001's GP Q (``gp_model.GpLearnedQ``): one ``GaussianProcessQ`` per mode."""
 
     name = "GP"
 
-    def __init__(
-        self, columns: Sequence[int], mean: np.ndarray, std: np.ndarray, regs: Sequence[Any]
-    ) -> None:
-        self.columns, self.mean, self.std, self.regs = list(columns), mean, std, list(regs)
+    def __init__(self, learned: gp_model.GpLearnedQ) -> None:
+        self.learned = learned
 
     def predict(self, X: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Every mode's latent mean and variance (a mode the data never took: −∞, 0)."""
-        Z = (np.atleast_2d(X)[:, self.columns] - self.mean) / self.std
-        mus, vs = [], []
-        for r in self.regs:
-            if r is None:
-                mus.append(np.full(Z.shape[0], -np.inf))
-                vs.append(np.zeros(Z.shape[0]))
-            else:
-                m, v = r.predict(Z, return_var=True)
-                mus.append(m)
-                vs.append(v)
-        return np.column_stack(mus), np.column_stack(vs)
+        return self.learned.q_mean_var(np.atleast_2d(X))
 
 
 def neutral_transitions(ts: Any) -> Any:
@@ -280,42 +260,6 @@ def neutral_transitions(ts: Any) -> Any:
     from dataclasses import replace
 
     return replace(ts, S=neutral_coverage(ts.S), S_next=neutral_coverage(ts.S_next))
-
-
-class _FlooredGP:
-    """A GP whose hyperparameters are fitted by maximum likelihood, then σ_n floored.
-
-    On the small training set the likelihood drives σ_n to 1e-4 for some modes (the GP
-    interpolates every sample), and fitted Q-iteration through such a GP diverged
-    (Q ~ 10⁴, measured): ``sigma_n_floor`` keeps the noise at a sane level.
-    """
-
-    def __init__(self, seed: int, sigma_n_floor: float) -> None:
-        self.seed, self.floor = seed, sigma_n_floor
-
-    def fit(self, X: np.ndarray, y: np.ndarray) -> _FlooredGP:
-        from rstar_exec.learn.gp import GaussianProcessQ
-
-        d = X.shape[1]
-        ml = GaussianProcessQ(
-            lengthscales=np.sqrt(d), sigma_n=0.3, optimize=True, restarts=1, seed=self.seed
-        ).fit(X, y)
-        self.gp = GaussianProcessQ(
-            sigma_f=ml.sigma_f_,
-            alpha=ml.alpha_,
-            lengthscales=ml.lengthscales_,
-            sigma_n=max(ml.sigma_n_, self.floor),
-            optimize=False,
-            seed=self.seed,
-        ).fit(X, y)
-        return self
-
-    def refit(self, y: np.ndarray) -> _FlooredGP:
-        self.gp.refit(y)
-        return self
-
-    def predict(self, X: np.ndarray, return_var: bool = False) -> Any:
-        return self.gp.predict(X, return_var=return_var)
 
 
 def fit_gp_q(
@@ -326,34 +270,8 @@ def fit_gp_q(
     seed: int = 0,
     sigma_n_floor: float = 0.1,
 ) -> GpQ:
-    """Fit the GP Q by fitted Q-iteration on :data:`GP_FEATURES` (seed 001 §III-B).
-
-    Hyperparameters by maximum likelihood on the first iteration's targets (σ_n floored
-    at ``sigma_n_floor``, :class:`_FlooredGP`), then held (``refit``); a mode no row took
-    gets no Q (−∞, as ``model.py``).
-    """
-    from rstar_exec.learn.fqi import fitted_q_iteration
-
-    names = list(ts.feature_names)
-    cols = [names.index(n) for n in GP_FEATURES]
-    cols = [c for c in cols if np.ptp(ts.S[:, c]) > 0]
-    mean, std = ts.S[:, cols].mean(axis=0), ts.S[:, cols].std(axis=0)
-    Z, Zn = (ts.S[:, cols] - mean) / std, (ts.S_next[:, cols] - mean) / std
-    seen = np.unique(ts.C)
-    compact = np.searchsorted(seen, ts.C)
-    fq = fitted_q_iteration(
-        Z,
-        compact,
-        ts.R,
-        Zn,
-        ts.done,
-        int(seen.size),
-        regressor=lambda: _FlooredGP(seed, sigma_n_floor),
-        gamma=gamma,
-        iterations=iterations,
-        tol=1e-6,
+    """Fit the GP Q of seed 001 §III-B (``gp_model.fit_gp_model``: the product's fit)."""
+    cfg = gp_model.GpFitConfig(
+        gamma=gamma, iterations=iterations, sigma_n_floor=sigma_n_floor, seed=seed
     )
-    regs: list[Any] = [None] * len(ts.modes)
-    for j, c in enumerate(seen.tolist()):
-        regs[c] = fq.regressors[j]
-    return GpQ(cols, mean, std, regs)
+    return GpQ(gp_model.fit_gp_model(ts, cfg).q)
