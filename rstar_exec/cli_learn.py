@@ -111,6 +111,14 @@ def learn() -> None:
     help="pwc: seed 000's piecewise-constant Q with feature selection; gp: seed 001's GP Q "
     "(its fixed inputs; --bins and --max-features do not apply).",
 )
+@click.option(
+    "--forests",
+    "forests_path",
+    type=click.Path(),
+    default=None,
+    help="With --learner gp: the occlusion forests file (rstar_exec.learn.occlusion) the "
+    "model pins, for the QPDF over Gibbs samples on board; uplink it beside the model.",
+)
 @click.option("--bins", type=click.IntRange(1, 100), default=10, show_default=True)
 @click.option("--max-features", type=click.IntRange(1, 1000), default=10, show_default=True)
 @click.option("--iterations", type=click.IntRange(1, 10_000), default=30, show_default=True)
@@ -123,6 +131,7 @@ def fit(
     force: bool,
     reward_path: str | None,
     learner: str,
+    forests_path: str | None,
     bins: int,
     max_features: int,
     iterations: int,
@@ -143,8 +152,10 @@ def fit(
     reward = load_reward_config(reward_path)
     ts = load_transitions(Path(dataset), reward)
     check_pins(ts, dictionary, graph, dataset)
+    if forests_path is not None and learner != "gp":
+        raise click.UsageError("--forests goes with --learner gp")
     if learner == "gp":
-        return _fit_gp(ts, dataset, target, reward, force, iterations, seed)
+        return _fit_gp(ts, dataset, target, reward, force, iterations, seed, forests_path)
     cfg = FitConfig(bins=bins, max_features=max_features, iterations=iterations, seed=seed)
     fitted = fit_dataset(ts, dataset, cfg)
     digest = save_model(target, fitted, reward, force=force)
@@ -168,12 +179,19 @@ def _fit_gp(
     force: bool,
     iterations: int,
     seed: int,
+    forests_path: str | None,
 ) -> int:
     """``rstar learn fit --learner gp``: seed 001's GP Q, written as a model product."""
     from rstar_exec.diagnostics import Diagnostic
     from rstar_exec.errors import InputError
-    from rstar_exec.learn.gp_model import GpFitConfig, fit_gp_model
+    from rstar_exec.learn.gp_model import GpFitConfig, fit_gp_model, with_forests
     from rstar_exec.learn.product import save_model
+
+    if forests_path is not None and Path(forests_path).resolve().parent != target.resolve().parent:
+        raise click.UsageError(
+            f"--forests {forests_path} must sit in the --out file's folder: the model names it "
+            "there, and both are uplinked together"
+        )
 
     try:
         with warnings.catch_warnings(record=True) as caught:
@@ -183,6 +201,11 @@ def _fit_gp(
         raise InputError([Diagnostic(where, 0, 0, "dataset-fit", str(exc))]) from None
     for w in caught:
         click.echo(f"{where}: warning[dataset-fit]: {w.message}", err=True)
+    if forests_path is not None:
+        try:
+            fitted = with_forests(fitted, forests_path)
+        except ValueError as exc:
+            raise InputError([Diagnostic(forests_path, 0, 0, "model-forests", str(exc))]) from None
     try:
         digest = save_model(target, fitted, reward, force=force)
     except ValueError as exc:  # larger than the model door reads
@@ -199,6 +222,9 @@ def _fit_gp(
         f"fitted a GP Q on {s.rows:,} rows, {sum(s.episodes_by_kind.values())} episodes, "
         f"{len(fitted.q.columns)} input columns; FQI {s.iterations_run} iterations, {stop}"
     )
+    if fitted.forests is not None:
+        f = fitted.forests
+        click.echo(f"pins forests {f['file']} ({f['cells']} cells, sha256 {f['sha256'][:16]}…)")
     click.echo(f"wrote {target} (sha256 {digest[:16]}…)")
     return 0
 

@@ -216,3 +216,139 @@ def test_a_gp_product_flies_learned_on_the_pybullet_robot(model_file: Path) -> N
         permitted = [m for m in D.modes if p[m] > 0.8]
         assert row["mode"] in permitted, (row["mode"], p)
         assert q[row["mode"]] == max(q[m] for m in permitted)
+
+
+# -- a GP product that pins forests: the QPDF over Gibbs samples on board ---------------------
+
+
+@pytest.fixture(scope="module")
+def tiny_forests(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """Forests for all 360 cells, 2 shallow trees each, from the shipped DEMs (~2 s)."""
+    from rstar_exec.learn import occlusion
+    from rstar_exec.learn.dataset import raw_dems
+
+    ts = load_dataset(SHIPPED)
+    dems, _, _ = raw_dems(SHIPPED)
+    names = list(ts.feature_names)
+    rows = occlusion.state_rows(
+        dems.astype(float),
+        ts.S[:, names.index("pitch_mean_deg")],
+        ts.S[:, names.index("roll_mean_deg")],
+    )
+    train = occlusion.training_rows(rows, copies=2, rng=np.random.default_rng(0))
+    models = occlusion.train_forests(
+        train, n_trees=2, bins=8, max_depth=3, min_samples_leaf=5, max_samples=None
+    )
+    path = tmp_path_factory.mktemp("forests") / "forests.npz"
+    occlusion.save_forests(path, models, {"note": "test forests"})
+    return path
+
+
+@pytest.fixture()
+def gp_with_forests(tmp_path: Path, fitted, tiny_forests: Path) -> Path:
+    import shutil
+
+    from rstar_exec.learn.gp_model import with_forests
+
+    shutil.copyfile(tiny_forests, tmp_path / "forests.npz")
+    p = tmp_path / "gp.json"
+    p.write_bytes(
+        encode_model(with_forests(fitted, tmp_path / "forests.npz"), load_reward_config())
+    )
+    return p
+
+
+def _occluded_dem() -> np.ndarray:
+    from rstar_exec.learn.dataset import raw_dems
+
+    dem = raw_dems(SHIPPED)[0][30].astype(float)
+    dem[10:] = np.nan  # the far half unseen
+    return dem
+
+
+def test_a_pinned_forests_file_loads_with_the_model(gp_with_forests: Path, tiny_forests) -> None:
+    import hashlib
+
+    p = json.loads(gp_with_forests.read_text())["payload"]["forests"]
+    assert p["file"] == "forests.npz" and p["cells"] == 360
+    assert p["sha256"] == hashlib.sha256(tiny_forests.read_bytes()).hexdigest()
+    product = load_model(gp_with_forests, D, G)
+    assert product.forests is not None and sorted(product.forests) == list(range(360))
+
+
+def test_a_changed_or_missing_forests_file_is_refused_at_its_pin(gp_with_forests: Path) -> None:
+    forests = gp_with_forests.parent / "forests.npz"
+    data = forests.read_bytes()
+    forests.write_bytes(data[:-1] + bytes([data[-1] ^ 1]))
+    text = _refusal(gp_with_forests)
+    assert "error[model-forests]" in text and "the model pins" in text
+    line = int(text.split(":")[1])
+    assert '"sha256"' in gp_with_forests.read_text().splitlines()[line - 1]
+    forests.unlink()
+    assert "error[model-forests]" in _refusal(gp_with_forests)
+
+
+def test_forests_with_cells_missing_are_refused_by_the_fit(tmp_path: Path, fitted) -> None:
+    from rstar_exec.learn import occlusion
+    from rstar_exec.learn.gp_model import with_forests
+
+    rows = np.random.default_rng(1).normal(0, 0.05, (60, 362))
+    cells = [c for c in range(360) if c != 5]
+    models = occlusion.train_forests(
+        rows, cells, n_trees=1, bins=4, max_depth=2, min_samples_leaf=5
+    )
+    occlusion.save_forests(tmp_path / "f.npz", models, {"note": "one cell short"})
+    with pytest.raises(ValueError, match="forests for 359 cells"):
+        with_forests(fitted, tmp_path / "f.npz")
+
+
+def test_the_cli_pins_forests_only_beside_a_gp_model(
+    tmp_path: Path, tiny_forests: Path, capsys
+) -> None:
+    import shutil
+
+    from test_sequence_bad_files import run_cli
+
+    out = tmp_path / "products"
+    out.mkdir()
+    fit = ["learn", "fit", str(SHIPPED), "--out", str(out / "gp.json")]
+    code, _, err = run_cli([*fit, "--forests", str(tiny_forests)], capsys)
+    assert code == 2 and "--forests goes with --learner gp" in err
+    code, _, err = run_cli([*fit, "--learner", "gp", "--forests", str(tiny_forests)], capsys)
+    assert code == 2 and "must sit in the --out file's folder" in err
+    shutil.copyfile(tiny_forests, out / "forests.npz")
+    code, stdout, err = run_cli(
+        [*fit, "--learner", "gp", "--forests", str(out / "forests.npz")], capsys
+    )
+    assert code == 0, err
+    assert "pins forests forests.npz (360 cells" in stdout
+    assert load_model(out / "gp.json", D, G).forests is not None
+
+
+def test_on_board_the_qpdf_is_the_mixture_over_gibbs_samples(gp_with_forests: Path) -> None:
+    """The executive's assessment equals the benchmark's QPDF on the same state and seed."""
+    from rstar_exec.learn.features import features
+    from rstar_exec.learn.precision import GpQ, choose_qpdf
+    from rstar_exec.learn.selector import GIBBS_SAMPLES, GIBBS_SEED
+
+    pin = json.loads(gp_with_forests.read_text())["sha256"]
+    record = {"selector": "LEARNED", "product": gp_with_forests.name, "sha256": pin}
+    active, fault = activate(gp_with_forests.parent, record, D, G)
+    assert fault is None
+    obs = _observation(_occluded_dem())
+    seen, fault = assess(active, obs)
+    assert fault is None and seen is not None
+    again, _ = assess(active, obs)
+    assert again is not None and again.gate == seen.gate  # a decision replays exactly
+    qpdf = active.learned.qpdf(features(obs), obs.dem)
+    assert qpdf.mu.shape == (GIBBS_SAMPLES, len(D.modes))  # one Gaussian per Gibbs sample
+    bench = choose_qpdf(
+        GpQ(active.learned.q),
+        features(obs),
+        obs.dem,
+        active.learned.forests,
+        np.random.default_rng(GIBBS_SEED),
+    )
+    assert bench.mode == seen.gate.mode and bench.p_positive == seen.gate.p_positive
+    whole = active.learned.qpdf(features(obs), np.nan_to_num(obs.dem))  # nothing missing
+    assert whole.mu.shape == (1, len(D.modes))

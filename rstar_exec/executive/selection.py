@@ -93,7 +93,8 @@ class Assessment:
     zero-variance component, so ``P(Q > 0)`` is 1 where ``Q̄ > 0`` and 0 elsewhere (a
     deterministic gate; a mode the data never took has ``Q̄ = −∞``, P = 0). The GP model
     of seed 001 gives a mean and a variance per mode: its QPDF is the Gaussian
-    ``N(μ_c, σ_c²)`` and the gate is graded, ``P(Q_c > 0) = Φ(μ_c/σ_c)``.
+    ``N(μ_c, σ_c²)`` and the gate is graded, ``P(Q_c > 0) = Φ(μ_c/σ_c)``; a GP model that
+    pins forests makes it the mixture over Gibbs samples of the DEM's missing cells.
     """
 
     q: tuple[float, ...]
@@ -139,7 +140,7 @@ def assess(active: ActiveSelector, observation: Any) -> tuple[Assessment | None,
     from rstar_exec.learn.gate import gate
 
     try:
-        qpdf = active.learned.qpdf(features(observation))
+        qpdf = active.learned.qpdf(features(observation), observation.dem)
     except ValueError as exc:  # a DEM of another shape
         return None, Fault(
             "selector-product",

@@ -172,6 +172,36 @@ class GpFittedModel:
     graph_sha256: str
     config: GpFitConfig
     summary: GpSummary
+    forests: dict[str, Any] | None = None  # ``product_schema.ForestRef`` as plain data
+
+
+def with_forests(fitted: GpFittedModel, path: Any) -> GpFittedModel:
+    """Return ``fitted`` pinned to the forests file at ``path`` (its name, sha256, cells).
+
+    The file must be a complete ``occlusion.save_forests`` file: a forest for every DEM
+    cell, readable as the board will read it.
+
+    Raises:
+        ValueError: unreadable, not a forests file, or not every cell covered.
+    """
+    import hashlib
+    from dataclasses import replace
+    from pathlib import Path
+
+    from rstar_exec.learn.occlusion import forests_from_bytes
+    from rstar_exec.learn.precision import N_DEM, forests_over_columns
+
+    p = Path(path)
+    try:
+        raw = p.read_bytes()
+    except OSError as exc:
+        raise ValueError(f"{p}: cannot read the forests file: {exc.strerror or exc}") from None
+    models, _ = forests_from_bytes(raw, str(p))
+    if sorted(models) != list(range(N_DEM)):
+        raise ValueError(f"{p}: forests for {len(models)} cells, the DEM has {N_DEM}")
+    forests_over_columns(models)  # raises on a split the board could not map
+    ref = {"file": p.name, "sha256": hashlib.sha256(raw).hexdigest(), "cells": len(models)}
+    return replace(fitted, forests=ref)
 
 
 def fit_gp_model(ts: Any, config: GpFitConfig | None = None) -> GpFittedModel:
@@ -271,6 +301,7 @@ def gp_payload(fitted: GpFittedModel, reward: Any) -> dict[str, Any]:
         "columns": [q.feature_names[c] for c in q.columns],
         "normalisation": {"mean": _floats(q.mean), "std": _floats(q.std)},
         "gps": gps,
+        "forests": fitted.forests,
         "reward": reward.model_dump(mode="json"),
         "fit": asdict(fitted.config),
         "training": {
@@ -369,4 +400,5 @@ __all__ = [
     "gp_consistency",
     "gp_payload",
     "rebuild_gp_q",
+    "with_forests",
 ]

@@ -21,9 +21,11 @@ that turn a corpus of scanned DEMs into trained conditional forests and measure 
 
 from __future__ import annotations
 
+import io
 import json
 import os
 import time
+import zipfile
 from collections.abc import Callable, Iterable, Mapping
 from pathlib import Path
 from typing import Any
@@ -216,27 +218,47 @@ def load_forests(
     """
     p = cache_dir() / FOREST_FILE if path is None else Path(path)
     with np.load(p, allow_pickle=False) as z:
-        meta = json.loads(str(z["meta"]))
-        if meta.get("format") != FOREST_FORMAT or meta.get("version") != FOREST_VERSION:
-            raise ValueError(f"{p}: not a {FOREST_FORMAT} version {FOREST_VERSION} file")
-        models: dict[int, FeatureConditional] = {}
-        for i in meta["cells"]:
-            edges = z[f"c{i}_edges"]
-            nodes = z[f"c{i}_nodes"]
-            feat, thr = z[f"c{i}_feature"].astype(np.intp), z[f"c{i}_threshold"]
-            left, right = z[f"c{i}_left"].astype(np.intp), z[f"c{i}_right"].astype(np.intp)
-            leafhist = z[f"c{i}_leafhist"].astype(float)
-            trees, at, leaf_at = [], 0, 0
-            for n in nodes.tolist():
-                f = feat[at : at + n]
-                hist = np.zeros((n, edges.size - 1))
-                leaves = np.flatnonzero(f < 0)
-                hist[leaves] = leafhist[leaf_at : leaf_at + leaves.size]
-                trees.append(
-                    FlatTree(f, thr[at : at + n], left[at : at + n], right[at : at + n], hist)
-                )
-                at, leaf_at = at + n, leaf_at + leaves.size
-            models[int(i)] = FeatureConditional(int(i), edges, tuple(trees))
+        return _forests_of(z, str(p))
+
+
+def forests_from_bytes(
+    raw: bytes, where: str
+) -> tuple[dict[int, FeatureConditional], dict[str, Any]]:
+    """Read forests from the bytes of a :func:`save_forests` file (a model product's).
+
+    Raises:
+        ValueError: not such a file (another format or version, missing or bad arrays);
+            the message names ``where``.
+    """
+    try:
+        with np.load(io.BytesIO(raw), allow_pickle=False) as z:
+            return _forests_of(z, where)
+    except (OSError, KeyError, IndexError, TypeError, zipfile.BadZipFile, EOFError) as exc:
+        raise ValueError(
+            f"{where}: not a readable forests file ({type(exc).__name__}: {exc})"
+        ) from None
+
+
+def _forests_of(z: Any, where: str) -> tuple[dict[int, FeatureConditional], dict[str, Any]]:
+    meta = json.loads(str(z["meta"]))
+    if meta.get("format") != FOREST_FORMAT or meta.get("version") != FOREST_VERSION:
+        raise ValueError(f"{where}: not a {FOREST_FORMAT} version {FOREST_VERSION} file")
+    models: dict[int, FeatureConditional] = {}
+    for i in meta["cells"]:
+        edges = z[f"c{i}_edges"]
+        nodes = z[f"c{i}_nodes"]
+        feat, thr = z[f"c{i}_feature"].astype(np.intp), z[f"c{i}_threshold"]
+        left, right = z[f"c{i}_left"].astype(np.intp), z[f"c{i}_right"].astype(np.intp)
+        leafhist = z[f"c{i}_leafhist"].astype(float)
+        trees, at, leaf_at = [], 0, 0
+        for n in nodes.tolist():
+            f = feat[at : at + n]
+            hist = np.zeros((n, edges.size - 1))
+            leaves = np.flatnonzero(f < 0)
+            hist[leaves] = leafhist[leaf_at : leaf_at + leaves.size]
+            trees.append(FlatTree(f, thr[at : at + n], left[at : at + n], right[at : at + n], hist))
+            at, leaf_at = at + n, leaf_at + leaves.size
+        models[int(i)] = FeatureConditional(int(i), edges, tuple(trees))
     return models, meta
 
 

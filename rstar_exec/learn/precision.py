@@ -161,6 +161,32 @@ def choose_lsq(q: QModel, S: np.ndarray, dem: np.ndarray) -> Choice:
     return Choice(int(np.argmax(mu[0])))
 
 
+def qpdf_gibbs(
+    predict: Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]],
+    S: np.ndarray,
+    dem: np.ndarray,
+    forests: Mapping[int, FeatureConditional],
+    rng: np.random.Generator,
+    *,
+    burn_in: int = 20,
+    samples: int = 50,
+) -> QPDF:
+    """The QPDF of seed 001 §III-C: Gibbs samples of the missing cells, a Gaussian each.
+
+    ``predict(X) -> (μ (N, M), σ² (N, M))`` on raw state rows; every sample's DEM gives its
+    terrain features again (:func:`state_with_dem`). A DEM with nothing missing is one
+    sample, the state itself.
+    """
+    v = forest_vector(S, dem)
+    if np.isnan(v[:N_DEM]).any():
+        draws = gibbs_reconstruct(v, forests, burn_in=burn_in, samples=samples, rng=rng).samples
+    else:
+        draws = v[None, :]
+    X = np.array([state_with_dem(S, d[:N_DEM].reshape(GRID.shape)) for d in draws])
+    mu, var = predict(X)
+    return QPDF(np.asarray(mu, float), np.asarray(var, float))
+
+
 def choose_qpdf(
     q: QModel,
     S: np.ndarray,
@@ -172,14 +198,7 @@ def choose_qpdf(
     samples: int = 50,
 ) -> Choice:
     """QPDF: Gibbs samples of the missing cells, the QPDF over them, then the gate."""
-    v = forest_vector(S, dem)
-    if np.isnan(v[:N_DEM]).any():
-        draws = gibbs_reconstruct(v, forests, burn_in=burn_in, samples=samples, rng=rng).samples
-    else:
-        draws = v[None, :]
-    X = np.array([state_with_dem(S, d[:N_DEM].reshape(GRID.shape)) for d in draws])
-    mu, var = q.predict(X)
-    g = gate(QPDF(np.asarray(mu, float), np.asarray(var, float)))
+    g = gate(qpdf_gibbs(q.predict, S, dem, forests, rng, burn_in=burn_in, samples=samples))
     return Choice(g.mode, g.p_positive)
 
 

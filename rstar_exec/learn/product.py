@@ -60,6 +60,9 @@ from rstar_exec.learn.reward import RewardConfig
 from rstar_exec.schema_errors import located
 from rstar_exec.yamlio import Document, Limits, load_text
 
+MAX_FOREST_BYTES = 128 * 1024 * 1024
+"""The largest forests file a GP model may pin (all 360 cells' 24 trees: about 23 MB)."""
+
 MAX_MODEL_BYTES = 4 * 1024 * 1024
 """The largest model file read or written (a PWC model of 50 features × 4 modes × 10 bins
 is about 60 kB; a GP model about 0.6 kB per training row of its 32 columns, so some
@@ -76,6 +79,7 @@ class ModelProduct:
     modes: tuple[str, ...]
     sha256: str
     payload: ModelPayload | GpPayload
+    forests: Any = None  # a GP model's forests over the state vector ({cell: conditional})
 
 
 def _floats(a: Any) -> list[float]:
@@ -468,4 +472,41 @@ def _load_gp(doc: Document, raw: dict[str, Any], dictionary: Any, graph: Any) ->
         raise InputError(
             [doc.diagnostic(("payload", "gps"), "model-consistency", f"GP does not rebuild: {exc}")]
         ) from None
-    return ModelProduct(q, tuple(p.modes), doc.data["sha256"], p)
+    forests = None if p.forests is None else _companion_forests(doc, p.forests)
+    return ModelProduct(q, tuple(p.modes), doc.data["sha256"], p, forests)
+
+
+def _companion_forests(doc: Document, ref: Any) -> Any:
+    """Read and check the forests file a GP model pins, beside the model file.
+
+    Raises:
+        InputError: ``model-forests`` at the reference: missing or unreadable, another
+            sha256, not a forests file, not every DEM cell, a split the board cannot map.
+    """
+    import hashlib
+
+    from rstar_exec.learn.occlusion import forests_from_bytes
+    from rstar_exec.learn.precision import N_DEM, forests_over_columns
+
+    def refuse(key: str, message: str) -> InputError:
+        return InputError([doc.diagnostic(("payload", "forests", key), "model-forests", message)])
+
+    path = Path(doc.path).parent / ref.file
+    try:
+        raw = read_regular(path, MAX_FOREST_BYTES)
+    except FileDoorError as exc:
+        raise refuse("file", f"the model's forests {ref.file!r}: {exc.message}") from None
+    digest = hashlib.sha256(raw).hexdigest()
+    if digest != ref.sha256:
+        raise refuse(
+            "sha256",
+            f"forests {ref.file!r} have sha256 {digest[:12]}…, the model pins "
+            f"{ref.sha256[:12]}… (another file, or it changed)",
+        )
+    try:
+        models, _ = forests_from_bytes(raw, ref.file)
+        if sorted(models) != list(range(N_DEM)) or len(models) != ref.cells:
+            raise ValueError(f"forests for {len(models)} cells; the model and the DEM need {N_DEM}")
+        return forests_over_columns(models)
+    except ValueError as exc:
+        raise refuse("file", str(exc)) from None

@@ -180,6 +180,21 @@ class GpTrainingRecord(_Strict):
     converged: bool = Field(description="True: stopped on tol; False: on the iteration count.")
 
 
+class ForestRef(_Strict):
+    """The forests a GP model reconstructs occluded cells with: a file beside the model.
+
+    The file (``occlusion.save_forests``: one conditional forest per DEM cell) is uplinked
+    in the products folder with the model; its sha256 is pinned here, so the model's own
+    pin covers it.
+    """
+
+    file: Annotated[str, Field(min_length=1, max_length=255, pattern=r"^[^/\\.][^/\\]*$")] = Field(
+        description="File name in the products folder (no path)."
+    )
+    sha256: Hex64 = Field(description="sha256 of the file's bytes.")
+    cells: Annotated[int, Field(ge=1)] = Field(description="DEM cells it has a forest for.")
+
+
 class GpPayload(_Strict):
     """A seed 001 GP Q-function model (hashed as a whole)."""
 
@@ -191,6 +206,9 @@ class GpPayload(_Strict):
     columns: list[FeatureName] = Field(min_length=1, description="The GP's inputs, in order.")
     normalisation: Normalisation
     gps: list[GpMode] = Field(description="One entry per mode, in mode order.")
+    forests: ForestRef | None = Field(
+        description="Forests for the QPDF over Gibbs samples (null: the LSq plane fills)."
+    )
     reward: RewardConfig
     fit: GpFitRecord
     training: GpTrainingRecord

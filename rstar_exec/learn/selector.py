@@ -15,7 +15,7 @@ bench_learn_decision.py measures it against a unit step's physics time).
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -25,6 +25,14 @@ from rstar_exec.learn.product import ModelProduct
 
 if TYPE_CHECKING:  # the gate imports scipy
     from rstar_exec.learn.gate import QPDF
+
+
+GIBBS_BURN_IN = 20
+"""Gibbs sweeps discarded before the samples (seed 001's reference values)."""
+GIBBS_SAMPLES = 50
+"""Gibbs samples the QPDF is the mixture over."""
+GIBBS_SEED = 0
+"""Every decision's Gibbs generator starts from this seed: the same senses, the same choice."""
 
 
 class LearnedSelector:
@@ -40,20 +48,27 @@ class LearnedSelector:
     """
 
     def __init__(
-        self, q: LearnedQ | GpLearnedQ, modes: Sequence[str], switch_margin: float = 0.0
+        self,
+        q: LearnedQ | GpLearnedQ,
+        modes: Sequence[str],
+        switch_margin: float = 0.0,
+        forests: Any = None,
     ) -> None:
         if not (np.isfinite(switch_margin) and switch_margin >= 0.0):
             raise ValueError(f"switch_margin must be finite and >= 0, got {switch_margin!r}")
         if len(modes) != q.n_modes:
             raise ValueError(f"{len(modes)} mode names for a Q of {q.n_modes} modes")
+        if forests is not None and not isinstance(q, GpLearnedQ):
+            raise ValueError("forests go with a GP Q (a QPDF needs the Q's variance)")
         self.q = q
         self.modes = tuple(modes)
         self.switch_margin = float(switch_margin)
+        self.forests = forests
 
     @classmethod
     def from_product(cls, product: ModelProduct, switch_margin: float = 0.0) -> LearnedSelector:
-        """Return the selector of a loaded model file."""
-        return cls(product.q, product.modes, switch_margin)
+        """Return the selector of a loaded model file (with its forests, if it pins any)."""
+        return cls(product.q, product.modes, switch_margin, product.forests)
 
     @property
     def feature_names(self) -> tuple[str, ...]:
@@ -75,18 +90,36 @@ class LearnedSelector:
             raise ValueError("features must be one sample (F,) or samples (T, F), T >= 1")
         return np.asarray(self.q.q(X).mean(axis=0), dtype=float)
 
-    def qpdf(self, features: np.ndarray) -> QPDF:
-        """Return the QPDF of every mode on the samples (seed 001 §III-C).
+    def qpdf(self, features: np.ndarray, dem: np.ndarray | None = None) -> QPDF:
+        """Return the QPDF of every mode (seed 001 §III-C).
 
         A GP Q gives one Gaussian ``N(μ_c(x), σ_c²(x))`` per sample ``x``, and the QPDF is
         their mixture; seed 000's tables have no variance, so theirs is one point mass per
-        sample. ``(T, F)`` samples, or one ``(F,)``.
+        sample. ``(T, F)`` samples, or one ``(F,)``. With forests and one state's ``dem``
+        (NaN: missing) that has missing cells, the samples are Gibbs draws of them
+        (:data:`GIBBS_BURN_IN` sweeps, then :data:`GIBBS_SAMPLES`; generator seeded with
+        :data:`GIBBS_SEED` each decision, so a decision replays exactly); without, the
+        features as computed (the least-squares plane filled the missing cells).
 
         Raises:
-            ValueError: bad features (as :meth:`q_values`).
+            ValueError: bad features (as :meth:`q_values`), a DEM of another shape.
         """
         from rstar_exec.learn.gate import QPDF
 
+        if self.forests is not None and dem is not None and np.isnan(dem).any():
+            from rstar_exec.learn.precision import qpdf_gibbs
+
+            assert isinstance(self.q, GpLearnedQ)
+            S = np.asarray(features, dtype=float).reshape(-1)
+            return qpdf_gibbs(
+                self.q.q_mean_var,
+                S,
+                np.asarray(dem, dtype=float),
+                self.forests,
+                np.random.default_rng(GIBBS_SEED),
+                burn_in=GIBBS_BURN_IN,
+                samples=GIBBS_SAMPLES,
+            )
         X = np.asarray(features, dtype=float)
         X = X.reshape(1, -1) if X.ndim == 1 else X
         if X.ndim != 2 or X.shape[0] == 0:
