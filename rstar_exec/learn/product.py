@@ -29,7 +29,7 @@ import json
 import math
 from dataclasses import asdict, dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, TypeVar
 
 import numpy as np
 from pydantic import ValidationError
@@ -67,6 +67,8 @@ MAX_MODEL_BYTES = 4 * 1024 * 1024
 """The largest model file read or written (a PWC model of 50 features × 4 modes × 10 bins
 is about 60 kB; a GP model about 0.6 kB per training row of its 32 columns, so some
 6,000 rows in all)."""
+
+_P = TypeVar("_P", ModelPayload, GpPayload)
 
 _LIMITS = Limits(max_bytes=MAX_MODEL_BYTES, max_nodes=400_000)
 
@@ -441,25 +443,25 @@ def load_model(path: str | Path, dictionary: Any, graph: Any) -> ModelProduct:
     raw = _envelope(doc)
     if raw.get("learner") == GP_LEARNER:
         return _load_gp(doc, raw, dictionary, graph)
-    try:
-        p = ModelPayload.model_validate(raw)
-    except ValidationError as exc:
-        raise InputError(
-            located(doc, exc, "model-schema", model=ModelPayload, prefix=("payload",))
-        ) from None
+    p = _validated(doc, raw, ModelPayload)
     problems = _consistency(doc, p) or _pins(doc, p, dictionary, graph)
     if problems:
         raise InputError(problems)
     return ModelProduct(_rebuild(p), tuple(p.modes), doc.data["sha256"], p)
 
 
-def _load_gp(doc: Document, raw: dict[str, Any], dictionary: Any, graph: Any) -> ModelProduct:
+def _validated(doc: Document, raw: dict[str, Any], model: type[_P]) -> _P:
+    """Validate the payload against its learner's schema, or raise its located diagnostics."""
     try:
-        p = GpPayload.model_validate(raw)
+        return model.model_validate(raw)
     except ValidationError as exc:
         raise InputError(
-            located(doc, exc, "model-schema", model=GpPayload, prefix=("payload",))
+            located(doc, exc, "model-schema", model=model, prefix=("payload",))
         ) from None
+
+
+def _load_gp(doc: Document, raw: dict[str, Any], dictionary: Any, graph: Any) -> ModelProduct:
+    p = _validated(doc, raw, GpPayload)
     problems = [
         doc.diagnostic(("payload", *loc), "model-consistency", message)
         for loc, message in gp_consistency(p)

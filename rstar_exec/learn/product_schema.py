@@ -125,14 +125,19 @@ class FitRecord(_Strict):
     seed: Count
 
 
-class ModelPayload(_Strict):
-    """Everything a learned model is (hashed as a whole)."""
+class _Pinned(_Strict):
+    """What every payload says of what it was trained against and reads."""
 
-    learner: Literal["seed000-pwc-fqi"] = Field(description="Which learner wrote it.")
     dictionary_sha256: Hex64 = Field(description="Dictionary the data was collected against.")
     graph_sha256: Hex64 = Field(description="Feasibility graph the data was collected against.")
     modes: list[ModeName] = Field(min_length=1, description="Modes in the dictionary's order.")
     features: list[FeatureName] = Field(description="The input feature vector, in order.")
+
+
+class ModelPayload(_Pinned):
+    """Everything a learned model is (hashed as a whole)."""
+
+    learner: Literal["seed000-pwc-fqi"] = Field(description="Which learner wrote it.")
     selected: list[FeatureName] = Field(min_length=1, description="Selected, in stage order.")
     normalisation: Normalisation
     bins: Annotated[int, Field(ge=1)] = Field(description="U, bins per feature.")
@@ -195,14 +200,10 @@ class ForestRef(_Strict):
     cells: Annotated[int, Field(ge=1)] = Field(description="DEM cells it has a forest for.")
 
 
-class GpPayload(_Strict):
+class GpPayload(_Pinned):
     """A seed 001 GP Q-function model (hashed as a whole)."""
 
     learner: Literal["seed001-gp-fqi"] = Field(description="Which learner wrote it.")
-    dictionary_sha256: Hex64 = Field(description="Dictionary the data was collected against.")
-    graph_sha256: Hex64 = Field(description="Feasibility graph the data was collected against.")
-    modes: list[ModeName] = Field(min_length=1, description="Modes in the dictionary's order.")
-    features: list[FeatureName] = Field(description="The input feature vector, in order.")
     columns: list[FeatureName] = Field(min_length=1, description="The GP's inputs, in order.")
     normalisation: Normalisation
     gps: list[GpMode] = Field(description="One entry per mode, in mode order.")
