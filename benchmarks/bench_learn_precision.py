@@ -7,7 +7,10 @@ Inputs:
 - the Q-functions, fitted here on the shipped training dataset
   (``rstar_exec/learn/data/dataset-small``, training obstacles only) with the coverage
   features set to 1 (``learn/precision.py``): seed 000's PWC by ``model.fit_model``, seed
-  001's GP by ``precision.fit_gp_q``;
+  001's GP by ``precision.fit_gp_q`` — each Q twice, as seed 001 does: for LSq on the
+  features of the least-squares-filled DEMs (the dataset's own), for QPDF on the features
+  of the forests' Gibbs reconstruction of every training DEM
+  (``precision.reconstructed_transitions``);
 - the forests: ``--forests [FILE]``, the scan corpus's forests of
   ``rstar_exec/learn/occlusion.py`` (``occlusion.load_forests``; without FILE its default
   file, ``occlusion.cache_dir()/forests.npz``), re-pointed at ``precision.FOREST_COLUMNS``
@@ -155,12 +158,23 @@ def main(argv: list[str] | None = None) -> int:
         a.cache.write_bytes(pickle.dumps(forests))
         forest_source = "stand-in, trained on dataset-small's DEMs"
     t_forest = time.perf_counter() - t0 - t_fit
+    from rstar_exec.learn.dataset import raw_dems
+
+    t1 = time.perf_counter()
+    ts_own = pr.reconstructed_transitions(
+        load_dataset(DATASET), raw_dems(DATASET)[0], forests, burn_in=a.burn_in, samples=a.samples
+    )
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        own = {"PWC": pr.PwcQ(fit_model(ts_own).q), "GP": pr.fit_gp_q(ts_own)}
+    t_own = time.perf_counter() - t1
+    print("Qs on the forests' reconstruction", round(t_own, 1), "s", flush=True)
 
     S, dems, P = st["S"], st["dem"].astype(float), st["permitted"]
     curves = {}
     for q in (gp, pwc):
         curves[f"QPDF-{q.name}"] = pr.curve(
-            lambda s, d, rng, q=q: pr.choose_qpdf(
+            lambda s, d, rng, q=own[q.name]: pr.choose_qpdf(
                 q, s, d, forests, rng, burn_in=a.burn_in, samples=a.samples
             ),
             S,
@@ -211,6 +225,11 @@ def main(argv: list[str] | None = None) -> int:
         ],
         "always_drive_precision": pr.precision([0] * len(S), P),
         "pwc_selected": [ts.feature_names[i] for i in pwc.learned.selected],
+        "pwc_selected_own_reconstruction": [
+            ts.feature_names[i]
+            for i in own["PWC"].learned.selected  # type: ignore[attr-defined]
+        ],
+        "own_reconstruction_s": round(t_own, 1),
         "gp_features": len(gp.columns),
         "fit_s": round(t_fit, 1),
         "forest_s": round(t_forest, 1),

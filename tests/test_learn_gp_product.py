@@ -224,21 +224,11 @@ def test_a_gp_product_flies_learned_on_the_pybullet_robot(model_file: Path) -> N
 @pytest.fixture(scope="module")
 def tiny_forests(tmp_path_factory: pytest.TempPathFactory) -> Path:
     """Forests for all 360 cells, 2 shallow trees each, from the shipped DEMs (~2 s)."""
-    from rstar_exec.learn import occlusion
-    from rstar_exec.learn.dataset import raw_dems
+    from tiny_forests import tiny_forests as train
 
-    ts = load_dataset(SHIPPED)
-    dems, _, _ = raw_dems(SHIPPED)
-    names = list(ts.feature_names)
-    rows = occlusion.state_rows(
-        dems.astype(float),
-        ts.S[:, names.index("pitch_mean_deg")],
-        ts.S[:, names.index("roll_mean_deg")],
-    )
-    train = occlusion.training_rows(rows, copies=2, rng=np.random.default_rng(0))
-    models = occlusion.train_forests(
-        train, n_trees=2, bins=8, max_depth=3, min_samples_leaf=5, max_samples=None
-    )
+    from rstar_exec.learn import occlusion
+
+    models = train()
     path = tmp_path_factory.mktemp("forests") / "forests.npz"
     occlusion.save_forests(path, models, {"note": "test forests"})
     return path

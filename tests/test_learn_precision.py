@@ -109,3 +109,31 @@ def test_a_constructed_case_lsq_forgets_the_hidden_obstacle_and_qpdf_recalls_it(
         levels=(0, 50, 100),
     )
     assert qpdf["precision"] == [1.0, 1.0, 1.0] and qpdf["stops"] == [0, 0, 0]
+
+
+def test_the_qpdf_q_trains_on_the_forests_reconstruction_of_every_training_dem() -> None:
+    """Seed 001: each Q on its own method's reconstruction (here the forests' Gibbs mean)."""
+    from tiny_forests import SHIPPED, tiny_forests
+
+    from rstar_exec.learn.dataset import load_dataset, raw_dems
+    from rstar_exec.learn.reconstruct import gibbs_reconstruct
+
+    ts = load_dataset(SHIPPED)
+    dems = raw_dems(SHIPPED)[0].astype(float)
+    forests = pr.forests_over_columns(tiny_forests())
+    own = pr.reconstructed_transitions(ts, dems, forests, burn_in=2, samples=3)
+    same = ts.episode[1:] == ts.episode[:-1]
+    np.testing.assert_array_equal(own.S[1:][same], own.S_next[:-1][same])  # carried over
+    cov = [FEATURE_NAMES.index(n) for n in FEATURE_NAMES if n.startswith("cov_")]
+    assert (own.S[:, cov] == 1.0).all() and (own.S_next[:, cov] == 1.0).all()
+    body = slice(pr.N_TERRAIN, None)
+    np.testing.assert_array_equal(own.S_next[:, body], ts.S_next[:, body])  # only terrain moves
+    np.testing.assert_array_equal(own.R, ts.R)
+    i = int(np.flatnonzero(np.isnan(dems).any(axis=(1, 2)))[0])  # a row with missing cells
+    v = pr.forest_vector(ts.S_next[i], dems[i])
+    mean = gibbs_reconstruct(
+        v, forests, burn_in=2, samples=3, rng=np.random.default_rng([0, 2 * i])
+    ).reconstruction
+    want = pr.state_with_dem(ts.S_next[i], mean[: pr.N_DEM].reshape(dems[i].shape))
+    np.testing.assert_array_equal(own.S_next[i], want)
+    assert not np.allclose(own.S_next[i], pr.neutral_coverage(ts.S_next[i]))  # not the LSq fill

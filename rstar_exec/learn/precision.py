@@ -281,6 +281,51 @@ def neutral_transitions(ts: Any) -> Any:
     return replace(ts, S=neutral_coverage(ts.S), S_next=neutral_coverage(ts.S_next))
 
 
+def reconstructed_transitions(
+    ts: Any,
+    dems_next: np.ndarray,
+    forests: Mapping[int, FeatureConditional],
+    *,
+    burn_in: int = 20,
+    samples: int = 50,
+    seed: int = 0,
+) -> Any:
+    """Return ``ts`` with every state's terrain features from the forests' reconstruction.
+
+    Seed 001 trains each Q on data reconstructed by its own method: for QPDF, the missing
+    cells of every scanned DEM are the mean of their Gibbs samples (001: "mean of
+    generated samples"), and the terrain features are computed from that DEM instead of
+    the least-squares fill. ``dems_next[i]`` is the DEM scanned after row ``i``'s step
+    (``dataset.raw_dems``), which is ``S_next``'s; row ``i``'s ``S`` is the previous row's
+    ``S_next`` in its episode (the collection carries it over), and an episode's first
+    state, sensed before any scan, is reconstructed from a DEM with every cell missing.
+    Coverage features are set to 1 as everywhere in the figure.
+    """
+    from dataclasses import replace
+
+    S_next = np.array(ts.S_next, dtype=float, copy=True)
+    S = np.array(ts.S, dtype=float, copy=True)
+    blank = np.full(GRID.shape, np.nan)
+
+    def rebuilt(x: np.ndarray, dem: np.ndarray, k: int) -> np.ndarray:
+        rng = np.random.default_rng([seed, k])
+        v = forest_vector(x, dem)
+        if np.isnan(v[:N_DEM]).any():
+            v = gibbs_reconstruct(
+                v, forests, burn_in=burn_in, samples=samples, rng=rng
+            ).reconstruction
+        return state_with_dem(x, v[:N_DEM].reshape(GRID.shape))
+
+    for i in range(len(S_next)):
+        S_next[i] = rebuilt(S_next[i], np.asarray(dems_next[i], float), 2 * i)
+    for i in range(len(S)):
+        if i > 0 and ts.episode[i] == ts.episode[i - 1]:
+            S[i] = S_next[i - 1]
+        else:
+            S[i] = rebuilt(S[i], blank, 2 * i + 1)
+    return replace(ts, S=neutral_coverage(S), S_next=neutral_coverage(S_next))
+
+
 def fit_gp_q(
     ts: Any,
     *,
