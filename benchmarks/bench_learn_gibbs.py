@@ -10,9 +10,13 @@ under the wheels), with the front p % of the rows hidden. It measures, in one pr
   mean absolute error against the true heights next to the LSq plane's;
 - one QPDF decision for 4 modes: the reconstruction plus 4 GP Q-functions (N = 2,000
   training points each, fixed hyperparameters) on the 50 samples, and the gate; then its
-  two parts alone (median of 5): the reconstruction, and the GP + gate next to the
-  previous prediction (kept below as ``reference_predict``) at the process's default BLAS
-  threads and at one.
+  two parts alone (median of 5): the reconstruction next to the previous one (kept below
+  as ``reference_gibbs``: a closure per forest, a dense CDF row per leaf, a level-wise
+  start per cell), and the GP + gate next to the previous prediction (kept below as
+  ``reference_predict``) at the process's default BLAS threads and at one; and the whole
+  decision both ways (median of 5), with the ratio.
+
+The forests are packed into a ``ForestBank`` once, untimed, as a model is loaded.
 
     python benchmarks/bench_learn_gibbs.py [--train N] [--cells K] [--occlusion P]
 """
@@ -27,9 +31,9 @@ from scipy.linalg import solve_triangular
 from threadpoolctl import threadpool_limits
 
 from rstar_exec.learn import GaussianProcessQ, rq_ard_kernel
-from rstar_exec.learn.forest import fit_conditional
+from rstar_exec.learn.forest import FeatureConditional, ForestBank, fit_conditional
 from rstar_exec.learn.gate import gate, qpdf_from_samples
-from rstar_exec.learn.reconstruct import gibbs_reconstruct, lsq_plane_fill
+from rstar_exec.learn.reconstruct import GibbsResult, gibbs_reconstruct, lsq_plane_fill
 
 ROWS, COLS, CELL = 18, 20, 0.1  # y by x, as the scanner's DEM
 XS = 0.35 + CELL * (np.arange(COLS) + 0.5)
@@ -71,6 +75,30 @@ def reference_predict(gp: GaussianProcessQ, S: np.ndarray) -> tuple[np.ndarray, 
     return Ks @ gp.a_, np.maximum(gp.sigma_f_**2 - (V * V).sum(0), 0.0)
 
 
+def reference_gibbs(
+    x: np.ndarray, models: dict[int, FeatureConditional], rng: np.random.Generator
+) -> GibbsResult:
+    """``gibbs_reconstruct(x, models, rng=rng)`` as it was before 2026-12-22 afternoon."""
+    burn_in, samples = 20, 50
+    state = np.asarray(x, dtype=float).reshape(-1).copy()
+    missing = tuple(int(i) for i in np.flatnonzero(np.isnan(state)))
+    start = state.copy()
+    for i in missing:
+        m = models[i]
+        state[i] = m.centres[int(np.argmax(m.probability_missing(start)))]
+    row = state.tolist()
+    uniforms = rng.random((burn_in + samples, len(missing), 3)).tolist()
+    order = [(i, models[i].sampler()) for i in missing]
+    kept = []
+    for sweep, us in enumerate(uniforms):
+        for (i, draw), u in zip(order, us, strict=True):
+            row[i] = draw(row, u)
+        if sweep >= burn_in:
+            kept.append(list(row))
+    out = np.array(kept)
+    return GibbsResult(out, out.mean(axis=0), missing)
+
+
 def median_ms(f, repeats: int = 5) -> float:  # type: ignore[no-untyped-def]
     """The median wall time of ``f()`` in ms."""
     times = []
@@ -110,8 +138,13 @@ def main() -> None:
     )
     for m in models.values():
         _ = m.packed  # packing is part of loading a model, not of a decision
+        _ = m.packed.bin_sampler()  # (the reference's closures too)
     t0 = time.perf_counter()
-    one = gibbs_reconstruct(x, models, rng=np.random.default_rng(1))
+    bank = ForestBank(models)
+    t_bank = time.perf_counter() - t0
+    print(f"  packing the {len(models)} forests into one bank (at load): {t_bank:.1f} s")
+    t0 = time.perf_counter()
+    one = gibbs_reconstruct(x, bank, rng=np.random.default_rng(1))
     t_one = time.perf_counter() - t0
     err = float(np.abs(one.reconstruction[missing] - truth[missing]).mean())
     lsq = lsq_plane_fill(x[:-2].reshape(ROWS, COLS), XS, YS).ravel()
@@ -138,14 +171,21 @@ def main() -> None:
     previous = modes(reference_predict)
 
     t0 = time.perf_counter()
-    res = gibbs_reconstruct(x, models, rng=np.random.default_rng(2))
+    res = gibbs_reconstruct(x, bank, rng=np.random.default_rng(2))
     decision = gate(qpdf_from_samples(predict, res.samples))
     t_dec = time.perf_counter() - t0
     print(
         f"  one QPDF decision, 4 modes: {t_dec * 1e3:7.1f} ms (aim: 100 ms); "
         f"chose {decision.mode}, P(Q>0) {np.round(decision.p_positive, 2).tolist()}"
     )
-    t_gibbs = median_ms(lambda: gibbs_reconstruct(x, models, rng=np.random.default_rng(2)))
+    old = reference_gibbs(x, models, np.random.default_rng(2))
+    t_gibbs = median_ms(lambda: gibbs_reconstruct(x, bank, rng=np.random.default_rng(2)))
+    t_gibbs_ref = median_ms(lambda: reference_gibbs(x, models, np.random.default_rng(2)))
+    print(
+        f"    reconstruction (median of 5) {t_gibbs:.1f} ms, the previous one "
+        f"{t_gibbs_ref:.1f} ms (ratio {t_gibbs / t_gibbs_ref:.2f}); the same samples: "
+        f"{np.array_equal(old.samples, res.samples)}"
+    )
     t_gp = median_ms(lambda: gate(qpdf_from_samples(predict, res.samples)))
     t_ref = median_ms(lambda: gate(qpdf_from_samples(previous, res.samples)))
     with threadpool_limits(1):
@@ -159,6 +199,18 @@ def main() -> None:
         f"and {t_ref1:.1f} ms on one BLAS thread (ratio {t_gp / t_ref1:.2f}); same mode "
         f"{same}, means equal to {np.abs(mu0 - mu1).max():.0e}, variances to "
         f"{np.abs(var0 - var1).max():.0e}"
+    )
+
+    def whole(gibbs, predict_fn):  # type: ignore[no-untyped-def]
+        return lambda: gate(qpdf_from_samples(predict_fn, gibbs().samples))
+
+    t_new = median_ms(
+        whole(lambda: gibbs_reconstruct(x, bank, rng=np.random.default_rng(2)), predict)
+    )
+    t_old = median_ms(whole(lambda: reference_gibbs(x, models, np.random.default_rng(2)), previous))
+    print(
+        f"  one QPDF decision (median of 5): {t_new:.1f} ms, the previous code {t_old:.1f} ms "
+        f"(ratio {t_new / t_old:.2f}; aim: 100 ms)"
     )
 
 

@@ -21,7 +21,7 @@ from __future__ import annotations
 
 import array
 import bisect
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any, cast
 
@@ -356,3 +356,226 @@ def fit_conditional(
         np.divide(flat.hist, sums, out=flat.hist, where=sums > 0)
         trees.append(flat)
     return FeatureConditional(feature, edges, tuple(trees))
+
+
+class ForestBank(Mapping[int, FeatureConditional]):
+    """Every forest of a model map in one set of flat node arrays: the Gibbs sampler's form.
+
+    A mapping like the one it is built from (cell → :class:`FeatureConditional`), so it
+    stands wherever that map does. Build it once when the models are loaded and hand it to
+    :func:`~rstar_exec.learn.reconstruct.gibbs_reconstruct` (which otherwise builds one on
+    every call, ~10 ms per forest of 24 trees).
+
+    The nodes of all trees of all forests are numbered depth first (a node, its left
+    subtree, its right subtree), so a subtree is the node range ``[n, end[n])``. A leaf
+    is its own child on both sides, splitting column 0 at +inf, as in
+    :class:`PackedForest`: a sweep's descent is ``depth`` identical steps on Python lists.
+    A leaf keeps its CDF in sparse form (the cumulative sums at its non-empty bins, in one
+    flat list, with the bins' indices): ``bisect_right`` on them picks the same bin as on
+    the full CDF, because an empty bin repeats its predecessor's cumulative sum exactly.
+
+    The Gibbs start (every missing cell's conditional, the other missing cells descending
+    both ways) walks the reached nodes of all those cells' trees at once, level by level,
+    and stops at any node whose subtree splits on no known column: every leaf below it is
+    reached, and their histogram sum is a difference of the tree's prefix sums.
+    """
+
+    def __init__(self, models: Mapping[int, FeatureConditional]) -> None:
+        self._models = dict(models)
+        models_ = list(self._models.values())
+        parts: list[tuple[np.ndarray, ...]] = []
+        self.roots: dict[int, np.ndarray] = {}
+        self._cell_trees: dict[int, tuple[int, int]] = {}  # cell → (first tree id, count)
+        at = n_tree = 0
+        self.depth = 0
+        for cell, model in self._models.items():
+            roots = []
+            for tree in model.trees:
+                f, t, lc, rc, end, leaf, h, d = _preorder(tree)
+                parts.append((f, t, lc + at, rc + at, end + at, leaf, h))
+                roots.append(at)
+                at += f.size
+                self.depth = max(self.depth, d)
+            self.roots[cell] = np.asarray(roots, dtype=np.intp)
+            self._cell_trees[cell] = (n_tree, len(roots))
+            n_tree += len(roots)
+        if not parts:
+            raise ValueError("a forest bank needs at least one tree")
+        cols = list(zip(*parts, strict=True))
+        self.feature = np.concatenate(cols[0])
+        self.threshold = np.concatenate(cols[1])
+        self.left = np.concatenate(cols[2])
+        self.right = np.concatenate(cols[3])
+        self.end = np.concatenate(cols[4])
+        self.leaf = np.concatenate(cols[5])
+        sizes = np.array([f.size for f in cols[0]])
+        self.tree_of = np.repeat(np.arange(n_tree), sizes)
+        # leaf ranks: leaf_rank[n] leaves come before node n (one more entry, the total)
+        self.leaf_rank = np.concatenate([[0], np.cumsum(self.leaf)])
+        # the leaves' histograms in node order, forests with fewer bins padded with zeros
+        # (an empty bin never wins an argmax that something else can win)
+        bins = max(h.shape[1] for h in cols[6])
+        hist = np.concatenate([np.pad(h, ((0, 0), (0, bins - h.shape[1]))) for h in cols[6]])
+        # each tree's inclusive prefix sums over its leaves, after one zero row: the sum of
+        # the leaves of ranks [lo, hi) of tree t is prefix[hi + t] − prefix[lo + t]
+        leaves_per_tree = np.bincount(self.tree_of[self.leaf], minlength=n_tree)
+        prefix = np.zeros((hist.shape[0] + n_tree, bins))
+        at_leaf = 0
+        for t_id, k in enumerate(leaves_per_tree.tolist()):
+            out = prefix[at_leaf + t_id + 1 : at_leaf + t_id + 1 + k]
+            np.cumsum(hist[at_leaf : at_leaf + k], axis=0, out=out)
+            at_leaf += k
+        self.prefix = prefix
+        # the sweep's lists: each leaf's CDF in sparse form, a span of ``cum`` (the
+        # cumulative sums at its non-empty bins) ending at ``span_end[lo]``; past the
+        # span, +inf and the top bin, where bisect_right lands when u is at or above the
+        # leaf's total (PackedForest.draw_bin clips to the top bin); each entry's bin as
+        # its low edge and width, for the draw's value low + width · u. An empty leaf's
+        # span is one −inf entry with span_end −1.
+        n_leaves = hist.shape[0]
+        leaf_tree = self.tree_of[self.leaf]
+        cell_of_tree = np.repeat(np.arange(len(self._models)), [len(m.trees) for m in models_])
+        edges = np.zeros((len(self._models), bins + 1))
+        top = np.empty(len(self._models), dtype=np.intp)
+        for k, m in enumerate(models_):
+            edges[k, : m.edges.size] = m.edges
+            top[k] = m.edges.size - 2
+        leaf_cell = cell_of_tree[leaf_tree]
+        nz_leaf, nz_bin = np.nonzero(hist > 0.0)  # by leaf, bins ascending within one
+        count = np.bincount(nz_leaf, minlength=n_leaves)
+        span = count + 1  # the non-empty bins and one entry past them
+        first = np.concatenate([[0], np.cumsum(span)[:-1]])
+        size = int(span.sum())
+        rank = np.arange(nz_leaf.size) - np.concatenate([[0], np.cumsum(count)[:-1]])[nz_leaf]
+        at = first[nz_leaf] + rank
+        past = first + count
+        entry_bin = np.zeros(size, dtype=np.intp)
+        entry_bin[at] = nz_bin
+        entry_bin[past] = top[leaf_cell]
+        entry_cell = np.repeat(leaf_cell, span)
+        cum_a = np.empty(size)
+        cum_a[at] = np.cumsum(hist, axis=1)[nz_leaf, nz_bin]
+        cum_a[past] = np.where(count > 0, np.inf, -np.inf)
+        low_a = edges[entry_cell, entry_bin]
+        width_a = edges[entry_cell, entry_bin + 1] - low_a
+        empty = np.repeat(count == 0, span)
+        low_a[empty] = 0.0
+        width_a[empty] = 0.0
+        end_a = np.repeat(np.where(count > 0, past, -1), span)
+        leaf_span = np.full(self.left.size, -1, dtype=np.intp)
+        leaf_span[self.leaf] = first
+        cum, low, width, span_end = (a.tolist() for a in (cum_a, low_a, width_a, end_a))
+        # children as the sweep reads them: a leaf child as the bitwise complement of its
+        # span's start (< 0), so a descent is ``while node >= 0`` and stops at the leaf
+        leaf_code = ~leaf_span
+
+        def code(child: np.ndarray) -> np.ndarray:
+            return np.asarray(np.where(self.leaf[child], leaf_code[child], child))
+
+        self.root_code = {c: code(r) for c, r in self.roots.items()}
+        self.lists = (
+            self.feature.tolist(),
+            self.threshold.tolist(),
+            np.where(self.leaf, leaf_code, code(self.left)).tolist(),
+            np.where(self.leaf, leaf_code, code(self.right)).tolist(),
+            cum,
+            span_end,
+            low,
+            width,
+        )
+
+    def __getitem__(self, key: int) -> FeatureConditional:
+        return self._models[key]
+
+    def __iter__(self) -> Iterator[int]:
+        return iter(self._models)
+
+    def __len__(self) -> int:
+        return len(self._models)
+
+    def start_bins(self, x: np.ndarray, cells: Sequence[int]) -> np.ndarray:
+        """Return each cell's argmax bin of its conditional given ``x`` (NaN: both ways).
+
+        Equal to ``argmax(self[c].probability_missing(x))`` for every cell ``c`` but for
+        the rounding of the sums (which only an exact tie between two bins could expose).
+        """
+        x = np.asarray(x, dtype=float)
+        first = np.array([self._cell_trees[c][0] for c in cells], dtype=np.intp)
+        count = np.array([self._cell_trees[c][1] for c in cells], dtype=np.intp)
+        v_all = x[self.feature]
+        inner = ~self.leaf
+        known = np.concatenate([[0], np.cumsum(inner & ~np.isnan(v_all))])
+        node = np.concatenate([self.roots[c] for c in cells])
+        lo: list[np.ndarray] = []
+        for _ in range(self.depth + 1):
+            free = known[self.end[node]] == known[node]  # no known split below: all leaves
+            lo.append(node[free])
+            node = node[~free]
+            if node.size == 0:
+                break
+            v = v_all[node]
+            unknown = np.isnan(v)
+            right = v > self.threshold[node]
+            node = np.concatenate(
+                [self.left[node[unknown | ~right]], self.right[node[unknown | right]]]
+            )
+        start = np.concatenate(lo)
+        tree = self.tree_of[start]
+        r_lo, r_hi = self.leaf_rank[start], self.leaf_rank[self.end[start]]
+        sums = self.prefix[r_hi + tree] - self.prefix[r_lo + tree]
+        n_trees = self.tree_of[-1] + 1
+        reached = np.bincount(tree, weights=r_hi - r_lo, minlength=n_trees)
+        cell_pos = np.full(n_trees, -1, dtype=np.intp)
+        for k, (f, c) in enumerate(zip(first.tolist(), count.tolist(), strict=True)):
+            cell_pos[f : f + c] = k
+        pos = cell_pos[tree]
+        w = 1.0 / (reached[tree] * count[pos])
+        order = np.argsort(pos, kind="stable")
+        bounds = np.searchsorted(pos[order], np.arange(len(cells)))
+        p = np.add.reduceat(sums[order] * w[order, None], bounds, axis=0)
+        return np.asarray(np.argmax(p, axis=1))
+
+
+def _preorder(
+    tree: FlatTree,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, int]:
+    """One tree numbered depth first from its root (a node, its left, then right subtree).
+
+    Returns the split column (0 at a leaf), threshold (+inf at a leaf), left and right
+    children (the node itself at a leaf), each subtree's end (exclusive), the leaf mask,
+    the leaves' histograms in node order, and the depth.
+    """
+    order: list[int] = []
+    depth_of: list[int] = []
+    stack = [(0, 0)]
+    while stack:  # iterative depth first: right pushed first so left comes out next
+        n, d = stack.pop()
+        order.append(n)
+        depth_of.append(d)
+        if tree.feature[n] >= 0:
+            stack.append((int(tree.right[n]), d + 1))
+            stack.append((int(tree.left[n]), d + 1))
+    old = np.asarray(order, dtype=np.intp)
+    new_of = np.full(tree.feature.size, -1, dtype=np.intp)
+    new_of[old] = np.arange(old.size)
+    leaf = tree.feature[old] < 0
+    idx = np.arange(old.size)
+    feature = np.where(leaf, 0, tree.feature[old])
+    threshold = np.where(leaf, np.inf, tree.threshold[old])
+    left = np.where(leaf, idx, new_of[np.where(leaf, 0, tree.left[old])])
+    right = np.where(leaf, idx, new_of[np.where(leaf, 0, tree.right[old])])
+    # a subtree's end: the node after its last descendant, found from the deepest up
+    end = idx + 1
+    for n in reversed(range(old.size)):
+        if not leaf[n]:
+            end[n] = end[right[n]]
+    return (
+        feature.astype(np.intp),
+        threshold.astype(float),
+        left.astype(np.intp),
+        right.astype(np.intp),
+        end.astype(np.intp),
+        leaf,
+        tree.hist[old[leaf]],
+        max(depth_of),
+    )

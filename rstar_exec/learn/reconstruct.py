@@ -14,13 +14,14 @@ plane of the wheel contacts (zero height).
 
 from __future__ import annotations
 
+from bisect import bisect_right
 from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
-from rstar_exec.learn.forest import FeatureConditional
+from rstar_exec.learn.forest import FeatureConditional, ForestBank
 
 
 @dataclass(frozen=True)
@@ -44,11 +45,19 @@ def gibbs_reconstruct(
 
     Args:
         x: one feature vector, NaN where missing.
-        models: the conditional of every feature that may be missing.
+        models: the conditional of every feature that may be missing; best a
+            :class:`~rstar_exec.learn.forest.ForestBank` built once at load (any other
+            mapping is packed into one on every call).
         burn_in: sweeps discarded first (default 20).
         samples: sweeps kept after burn-in (default 50).
         rng: the random generator (handed in: the core owns no random state); every
-            uniform the sweeps use is drawn from it up front, three per draw.
+            uniform the sweeps use is drawn from it up front, three per draw (the tree,
+            the bin, the place in the bin), in the order of the draws.
+
+    The sweeps run in scalar Python over the bank's flat lists: each draw descends one
+    tree (picked by its first uniform; the forest's conditional is the uniform mixture of
+    its trees) and bisects that leaf's sparse CDF. Same seed, same samples, bit for bit,
+    as the per-forest closures this replaced (``tests/test_learn_gibbs_bank.py``).
 
     Raises:
         ValueError: a missing entry without a conditional model, or bad counts.
@@ -62,21 +71,53 @@ def gibbs_reconstruct(
         raise ValueError(f"no conditional model for missing feature(s) {absent[:10]}")
     if not missing:
         return GibbsResult(state[None, :].copy(), state.copy(), ())
-    start = state.copy()  # every missing one NaN: both-ways in the trees
-    for i in missing:
-        m = models[i]
-        state[i] = m.centres[int(np.argmax(m.probability_missing(start)))]
+    bank = models if isinstance(models, ForestBank) else ForestBank(models)
+    n_sweeps, n_miss = burn_in + samples, len(missing)
+    u = rng.random((n_sweeps, n_miss, 3))  # the same stream, the same order as ever
+    # the start: each missing cell's conditional argmax, the others both ways (NaN)
+    for i, b in zip(missing, bank.start_bins(state, missing).tolist(), strict=True):
+        state[i] = bank[i].centres[b]
+    # each draw's tree, picked by its first uniform, as the root of that tree's nodes
+    roots = np.zeros((n_miss, max(r.size for r in bank.roots.values()) + 1), dtype=np.intp)
+    n_trees = np.empty(n_miss)
+    for k, i in enumerate(missing):
+        r = bank.root_code[i]
+        roots[k, : r.size], roots[k, r.size :], n_trees[k] = r, r[-1], r.size
+    pick = (u[:, :, 0] * n_trees).astype(np.intp)  # int(u·T); u·T = T by rounding: the last
+    start_nodes = roots[np.arange(n_miss), pick].tolist()
+    u_bin, u_in = u[:, :, 1].tolist(), u[:, :, 2].tolist()
+    feature, threshold, left, right, cum, span_end, low, width = bank.lists
     row = state.tolist()  # scalar Python from here: one draw at a time (forest.py)
-    uniforms = rng.random((burn_in + samples, len(missing), 3)).tolist()
-    order = [(i, models[i].sampler()) for i in missing]
     kept = []
-    for sweep, us in enumerate(uniforms):
-        for (i, draw), u in zip(order, us, strict=True):
-            row[i] = draw(row, u)
+    for sweep in range(n_sweeps):
+        for i, node, ub, ui in zip(
+            missing, start_nodes[sweep], u_bin[sweep], u_in[sweep], strict=True
+        ):
+            while node >= 0:  # a leaf is coded ~(its CDF span's start) (ForestBank)
+                node = right[node] if row[feature[node]] > threshold[node] else left[node]
+            k = ~node
+            if cum[k] <= ub:  # not the first non-empty bin: search the rest of the span
+                end = span_end[k]
+                if end < 0:  # a leaf no training sample reached: the forest's mean
+                    row[i] = _empty_leaf_draw(bank[i], row, ub, ui)
+                    continue
+                k = bisect_right(cum, ub, k + 1, end)
+            row[i] = low[k] + width[k] * ui
         if sweep >= burn_in:
             kept.append(list(row))
     out = np.array(kept)
     return GibbsResult(out, out.mean(axis=0), missing)
+
+
+def _empty_leaf_draw(model: FeatureConditional, row: list[float], u_bin: float, u: float) -> float:
+    """The value :meth:`FeatureConditional.sampler` draws when its tree's leaf is empty."""
+    p = model.packed.conditional_rows(np.asarray(row, dtype=float)[None, :])[0]
+    total = float(p.sum())
+    top = p.size - 1
+    c = np.cumsum(p / total) if total > 0 else np.arange(1, top + 2) / (top + 1)
+    b = int(min(bisect_right(c, u_bin), top))
+    lo = float(model.edges[b])
+    return lo + (float(model.edges[b + 1]) - lo) * u
 
 
 def lsq_plane_fill(dem: Any, xs: Any, ys: Any) -> np.ndarray:
