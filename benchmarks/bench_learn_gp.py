@@ -1,14 +1,17 @@
 """GP hyperparameter fit at N = 2,000, D = 100 (seed 001's GP Q): time, memory, quality.
 
 One process, one data set (two relevant features of 100, N(0, 1) inputs), one L-BFGS-B
-start from the same θ, two fits:
+start each, three fits:
 
-- **today's**: ``GaussianProcessQ(optimize=True)`` — the likelihood evaluation of
-  ``rstar_exec/learn/gp.py`` (inverse by LAPACK ``dpotri``, fused in-place passes) and
-  L-BFGS-B stopped at ``gp.FTOL`` (relative change of log L in one iteration);
+- **today's**: ``GaussianProcessQ(optimize=True, start="data")`` — the likelihood
+  evaluation of ``rstar_exec/learn/gp.py`` (inverse by LAPACK ``dpotri``, fused in-place
+  passes), L-BFGS-B stopped at ``gp.FTOL`` (relative change of log L in one iteration),
+  from the start read off the data (``gp.data_start``);
+- **given start**: the same from the fixed start ``σ_f = α = 1, ℓ = 3, σ_n = 0.1`` (the
+  benchmark's fit before 2026-12-22 afternoon; ``--no-given`` skips it);
 - **the reference**: the previous evaluation, kept verbatim below (inverse by a Cholesky
   solve against the identity), with scipy's default stop (ftol 2.2e-9), i.e. run to
-  convergence.
+  convergence, from that fixed start.
 
 For each: wall time, evaluations, the log likelihood at the optimum, the relevant length
 scales, and the RMS error of the posterior mean on 2,000 held-out points against the
@@ -17,7 +20,8 @@ runs. Both run on ``--threads`` BLAS threads (default 1: on this two-core shared
 a second OpenBLAS thread made every factorisation 2-8x slower whenever another process
 held a core).
 
-    python benchmarks/bench_learn_gp.py [--n N] [--d D] [--threads T] [--no-reference]
+    python benchmarks/bench_learn_gp.py [--n N] [--d D] [--threads T] [--no-given]
+        [--no-reference]
 """
 
 from __future__ import annotations
@@ -95,6 +99,7 @@ def main() -> None:
     ap.add_argument("--n", type=int, default=2000)
     ap.add_argument("--d", type=int, default=100)
     ap.add_argument("--threads", type=int, default=1, help="BLAS threads (0: library default)")
+    ap.add_argument("--no-given", action="store_true", help="skip the fixed-start fit")
     ap.add_argument("--no-reference", action="store_true", help="skip the reference fit")
     args = ap.parse_args()
     n, d = args.n, args.d
@@ -124,11 +129,17 @@ def main() -> None:
         f"{np.abs(g_new - g_ref).max() / np.abs(g_ref).max():.1e} (relative)"
     )
     t0 = time.perf_counter()
-    gp = GaussianProcessQ(lengthscales=3.0, optimize=True, restarts=0).fit(X, y)
+    gp = GaussianProcessQ(optimize=True, restarts=0, start="data").fit(X, y)
     t_fit = time.perf_counter() - t0
     peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
     report("today", t_fit, gp.optimisation_["evaluations"], gp.theta_, X, y, Xt, ft)
     print(f"  peak resident memory after today's fit: {peak:.0f} MiB")
+    if not args.no_given:
+        t0 = time.perf_counter()
+        given = GaussianProcessQ(lengthscales=3.0, optimize=True, restarts=0).fit(X, y)
+        t_given = time.perf_counter() - t0
+        report("given", t_given, given.optimisation_["evaluations"], given.theta_, X, y, Xt, ft)
+        print(f"  time ratio today / given start: {t_fit / t_given:.3f}")
     if not args.no_reference:
         t0 = time.perf_counter()
         theta_ref, nfev = reference_fit(theta0, X, y)

@@ -231,3 +231,37 @@ def test_the_stopping_rule_saves_evaluations_and_keeps_the_optimum():
     assert rmse[0] <= 1.1 * rmse[1]
     assert set(np.argsort(loose.lengthscales_)[:2]) == {0, 1}
     assert set(np.argsort(tight.lengthscales_)[:2]) == {0, 1}
+
+
+def test_the_data_start_by_hand():
+    from rstar_exec.learn.gp import data_start
+
+    # columns of standard deviation 2 and 0 (constant: 1), targets of deviation 3, D = 2:
+    # ℓ = s·√(2D) = (4, 2), σ_f = 3, σ_n = 0.9, α as given
+    X = np.array([[-2.0, 5.0], [2.0, 5.0]])
+    y = np.array([-3.0, 3.0])
+    np.testing.assert_allclose(np.exp(data_start(X, y, alpha=0.5)), [3.0, 0.5, 4.0, 2.0, 0.9])
+    # the mean r² of two independent rows at that start is 1 (the scale it is chosen for)
+    rng = np.random.default_rng(3)
+    Z = rng.normal(0.0, [1.0, 5.0, 0.2], size=(4000, 3))
+    ell = np.exp(data_start(Z, Z[:, 0])[2:-1])
+    r2 = (((Z[:2000] - Z[2000:]) / ell) ** 2).sum(axis=1)
+    assert float(r2.mean()) == pytest.approx(1.0, abs=0.05)
+
+
+def test_the_data_start_reaches_the_given_starts_optimum():
+    # (the saving in evaluations shows at D = 100, not here: benchmarks/bench_learn_gp.py)
+    rng = np.random.default_rng(12)
+    X = rng.normal(size=(150, 6))
+    y = np.sin(X[:, 0]) + 0.5 * X[:, 1] + 0.1 * rng.normal(size=150)
+    Xt = rng.normal(size=(500, 6))
+    ft = np.sin(Xt[:, 0]) + 0.5 * Xt[:, 1]
+    given = GaussianProcessQ(lengthscales=3.0, optimize=True, restarts=0).fit(X, y)
+    data = GaussianProcessQ(optimize=True, restarts=0, start="data").fit(X, y)
+    assert data.get_params()["start"] == "data"
+    assert data.log_marginal_likelihood_ > given.log_marginal_likelihood_ - 1.0
+    rmse = [np.sqrt(np.mean((g.predict(Xt) - ft) ** 2)) for g in (data, given)]
+    assert rmse[0] <= 1.1 * rmse[1]
+    assert set(np.argsort(data.lengthscales_)[:2]) == {0, 1}
+    with pytest.raises(ValueError, match="start must be"):
+        GaussianProcessQ(optimize=True, start="median").fit(X, y)
