@@ -137,3 +137,30 @@ def test_empty_leaves_and_a_leaf_root_draw_as_the_reference():
         ref = reference_gibbs(x, models, burn_in=3, samples=400, rng=np.random.default_rng(4))
         new = gibbs_reconstruct(x, models, burn_in=3, samples=400, rng=np.random.default_rng(4))
         assert np.array_equal(ref.samples, new.samples)
+
+
+def test_a_plain_mapping_is_packed_once_and_again_when_changed(grid_models):
+    from rstar_exec.learn.reconstruct import bank_of
+
+    models = dict(grid_models)
+    first = bank_of(models)
+    assert bank_of(models) is first and bank_of(first) is first
+    models[0] = fit_conditional(_grid_rows(300, np.random.default_rng(5)), 0, n_trees=2, seed=9)
+    again = bank_of(models)
+    assert again is not first and again[0] is models[0]
+    assert bank_of(dict(models)) is not again  # another mapping: its own bank
+
+
+def test_forests_of_different_bins_and_tree_counts_share_one_bank():
+    rng = np.random.default_rng(6)
+    X = _grid_rows(500, rng)
+    X[rng.random(X.shape) < 0.25] = np.nan
+    models = {
+        i: fit_conditional(X, i, n_trees=2 + i % 3, bins=5 + 3 * (i % 2), max_depth=4, seed=i)
+        for i in range(12)
+    }
+    x = _grid_rows(1, np.random.default_rng(7))[0]
+    x[[1, 2, 3, 6, 7, 10, 11]] = np.nan
+    a = reference_gibbs(x, models, burn_in=4, samples=10, rng=np.random.default_rng(8))
+    b = gibbs_reconstruct(x, models, burn_in=4, samples=10, rng=np.random.default_rng(8))
+    assert np.array_equal(a.samples, b.samples)

@@ -415,7 +415,12 @@ class ForestBank(Mapping[int, FeatureConditional]):
         # the leaves' histograms in node order, forests with fewer bins padded with zeros
         # (an empty bin never wins an argmax that something else can win)
         bins = max(h.shape[1] for h in cols[6])
-        hist = np.concatenate([np.pad(h, ((0, 0), (0, bins - h.shape[1]))) for h in cols[6]])
+        hist = np.concatenate(
+            [
+                h if h.shape[1] == bins else np.pad(h, ((0, 0), (0, bins - h.shape[1])))
+                for h in cols[6]
+            ]
+        )
         # each tree's inclusive prefix sums over its leaves, after one zero row: the sum of
         # the leaves of ranks [lo, hi) of tree t is prefix[hi + t] − prefix[lo + t]
         leaves_per_tree = np.bincount(self.tree_of[self.leaf], minlength=n_tree)
@@ -545,6 +550,7 @@ def _preorder(
     children (the node itself at a leaf), each subtree's end (exclusive), the leaf mask,
     the leaves' histograms in node order, and the depth.
     """
+    f_list, l_list, r_list = tree.feature.tolist(), tree.left.tolist(), tree.right.tolist()
     order: list[int] = []
     depth_of: list[int] = []
     stack = [(0, 0)]
@@ -552,9 +558,9 @@ def _preorder(
         n, d = stack.pop()
         order.append(n)
         depth_of.append(d)
-        if tree.feature[n] >= 0:
-            stack.append((int(tree.right[n]), d + 1))
-            stack.append((int(tree.left[n]), d + 1))
+        if f_list[n] >= 0:
+            stack.append((r_list[n], d + 1))
+            stack.append((l_list[n], d + 1))
     old = np.asarray(order, dtype=np.intp)
     new_of = np.full(tree.feature.size, -1, dtype=np.intp)
     new_of[old] = np.arange(old.size)
@@ -565,10 +571,12 @@ def _preorder(
     left = np.where(leaf, idx, new_of[np.where(leaf, 0, tree.left[old])])
     right = np.where(leaf, idx, new_of[np.where(leaf, 0, tree.right[old])])
     # a subtree's end: the node after its last descendant, found from the deepest up
-    end = idx + 1
+    end_list = list(range(1, old.size + 1))
+    leaf_list, right_list = leaf.tolist(), right.tolist()
     for n in reversed(range(old.size)):
-        if not leaf[n]:
-            end[n] = end[right[n]]
+        if not leaf_list[n]:
+            end_list[n] = end_list[right_list[n]]
+    end = np.asarray(end_list, dtype=np.intp)
     return (
         feature.astype(np.intp),
         threshold.astype(float),

@@ -45,9 +45,9 @@ def gibbs_reconstruct(
 
     Args:
         x: one feature vector, NaN where missing.
-        models: the conditional of every feature that may be missing; best a
-            :class:`~rstar_exec.learn.forest.ForestBank` built once at load (any other
-            mapping is packed into one on every call).
+        models: the conditional of every feature that may be missing: a
+            :class:`~rstar_exec.learn.forest.ForestBank`, or any mapping (packed into a
+            bank on first use and kept, :func:`bank_of`).
         burn_in: sweeps discarded first (default 20).
         samples: sweeps kept after burn-in (default 50).
         rng: the random generator (handed in: the core owns no random state); every
@@ -71,7 +71,7 @@ def gibbs_reconstruct(
         raise ValueError(f"no conditional model for missing feature(s) {absent[:10]}")
     if not missing:
         return GibbsResult(state[None, :].copy(), state.copy(), ())
-    bank = models if isinstance(models, ForestBank) else ForestBank(models)
+    bank = bank_of(models)
     n_sweeps, n_miss = burn_in + samples, len(missing)
     u = rng.random((n_sweeps, n_miss, 3))  # the same stream, the same order as ever
     # the start: each missing cell's conditional argmax, the others both ways (NaN)
@@ -107,6 +107,32 @@ def gibbs_reconstruct(
             kept.append(list(row))
     out = np.array(kept)
     return GibbsResult(out, out.mean(axis=0), missing)
+
+
+_BANKS: list[tuple[Mapping[int, FeatureConditional], tuple[Any, ...], ForestBank]] = []
+_KEEP = 2
+
+
+def bank_of(models: Mapping[int, FeatureConditional]) -> ForestBank:
+    """Return ``models`` as a :class:`~rstar_exec.learn.forest.ForestBank`.
+
+    A bank is returned as it is. Another mapping is packed (seconds for 360 forests) and
+    the bank kept for the next call with the same mapping holding the same models (by
+    identity, checked on every call: a mapping changed in place is packed again). The
+    last :data:`_KEEP` are kept, with references to their mappings and models.
+    """
+    if isinstance(models, ForestBank):
+        return models
+    items = tuple(models.items())
+    for k, (m, held, bank) in enumerate(_BANKS):
+        if m is models and len(held) == len(items):
+            if all(a[0] == b[0] and a[1] is b[1] for a, b in zip(held, items, strict=True)):
+                _BANKS.insert(0, _BANKS.pop(k))
+                return bank
+    bank = ForestBank(models)
+    _BANKS.insert(0, (models, items, bank))
+    del _BANKS[_KEEP:]
+    return bank
 
 
 def _empty_leaf_draw(model: FeatureConditional, row: list[float], u_bin: float, u: float) -> float:
