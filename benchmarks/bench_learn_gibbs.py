@@ -181,6 +181,18 @@ def main() -> None:
     old = reference_gibbs(x, models, np.random.default_rng(2))
     t_gibbs = median_ms(lambda: gibbs_reconstruct(x, bank, rng=np.random.default_rng(2)))
     t_gibbs_ref = median_ms(lambda: reference_gibbs(x, models, np.random.default_rng(2)))
+    miss = tuple(int(i) for i in missing)
+
+    def reference_start() -> list[int]:
+        return [int(np.argmax(models[i].probability_missing(x))) for i in miss]
+
+    t_start = median_ms(lambda: bank.start_bins(x, miss))
+    t_start_ref = median_ms(reference_start)
+    print(
+        f"    the start alone (median of 5) {t_start:.1f} ms, the previous one "
+        f"{t_start_ref:.1f} ms (ratio {t_start / t_start_ref:.2f}); the same bins: "
+        f"{bank.start_bins(x, miss).tolist() == reference_start()}"
+    )
     print(
         f"    reconstruction (median of 5) {t_gibbs:.1f} ms, the previous one "
         f"{t_gibbs_ref:.1f} ms (ratio {t_gibbs / t_gibbs_ref:.2f}); the same samples: "
