@@ -24,6 +24,7 @@ The forests are packed into a ``ForestBank`` once, untimed, as a model is loaded
 from __future__ import annotations
 
 import argparse
+import os
 import time
 
 import numpy as np
@@ -99,6 +100,13 @@ def reference_gibbs(
     return GibbsResult(out, out.mean(axis=0), missing)
 
 
+def resident_mib() -> float:
+    """This process's resident memory now (Linux ``/proc/self/statm``), MiB."""
+    with open("/proc/self/statm") as f:
+        pages = int(f.read().split()[1])
+    return pages * os.sysconf("SC_PAGE_SIZE") / 2**20
+
+
 def median_ms(f, repeats: int = 5) -> float:  # type: ignore[no-untyped-def]
     """The median wall time of ``f()`` in ms."""
     times = []
@@ -139,10 +147,14 @@ def main() -> None:
     for m in models.values():
         _ = m.packed  # packing is part of loading a model, not of a decision
         _ = m.packed.bin_sampler()  # (the reference's closures too)
+    rss0 = resident_mib()
     t0 = time.perf_counter()
     bank = ForestBank(models)
     t_bank = time.perf_counter() - t0
-    print(f"  packing the {len(models)} forests into one bank (at load): {t_bank:.1f} s")
+    print(
+        f"  packing the {len(models)} forests into one bank (at load): {t_bank:.1f} s, "
+        f"{resident_mib() - rss0:.0f} MiB more resident"
+    )
     t0 = time.perf_counter()
     one = gibbs_reconstruct(x, bank, rng=np.random.default_rng(1))
     t_one = time.perf_counter() - t0

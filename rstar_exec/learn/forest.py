@@ -461,15 +461,23 @@ class ForestBank(Mapping[int, FeatureConditional]):
         cum_a = np.empty(size)
         cum_a[at] = np.cumsum(hist, axis=1)[nz_leaf, nz_bin]
         cum_a[past] = np.where(count > 0, np.inf, -np.inf)
-        low_a = edges[entry_cell, entry_bin]
-        width_a = edges[entry_cell, entry_bin + 1] - low_a
-        empty = np.repeat(count == 0, span)
-        low_a[empty] = 0.0
-        width_a[empty] = 0.0
-        end_a = np.repeat(np.where(count > 0, past, -1), span)
+        # low edges and widths as shared float objects, one per (cell, bin): a million
+        # entries cost a pointer each, not a float each
+        n_cols = bins + 1
+        pair = entry_cell * n_cols + entry_bin
+        pair[np.repeat(count == 0, span)] = edges.size  # an empty leaf's entry: 0.0
+        low_of = [*edges.ravel().tolist(), 0.0]
+        steps = np.zeros_like(edges)
+        steps[:, :-1] = edges[:, 1:] - edges[:, :-1]
+        width_of = [*steps.ravel().tolist(), 0.0]
+        ids = pair.tolist()
+        low, width = [low_of[j] for j in ids], [width_of[j] for j in ids]
+        end_a = np.zeros(size, dtype=np.intp)  # read at a span's start only
+        end_a[first] = np.where(count > 0, past, -1)
+        span_end = end_a.tolist()
+        cum = cum_a.tolist()
         leaf_span = np.full(self.left.size, -1, dtype=np.intp)
         leaf_span[self.leaf] = first
-        cum, low, width, span_end = (a.tolist() for a in (cum_a, low_a, width_a, end_a))
         # children as the sweep reads them: a leaf child as the bitwise complement of its
         # span's start (< 0), so a descent is ``while node >= 0`` and stops at the leaf
         leaf_code = ~leaf_span
