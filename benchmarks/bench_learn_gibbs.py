@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import sys
 import time
 
 import numpy as np
@@ -107,6 +108,23 @@ def resident_mib() -> float:
     return pages * os.sysconf("SC_PAGE_SIZE") / 2**20
 
 
+def held_mib(bank: ForestBank) -> float:
+    """What the bank's arrays and lists hold, MiB (an object shared by lists counted once)."""
+    seen: set[int] = set()
+    total = 0
+    for v in vars(bank).values():
+        for a in v.values() if isinstance(v, dict) else v if isinstance(v, tuple) else [v]:
+            if isinstance(a, np.ndarray):
+                total += a.nbytes
+            elif isinstance(a, list):
+                total += sys.getsizeof(a)
+                for o in a:
+                    if id(o) not in seen:
+                        seen.add(id(o))
+                        total += sys.getsizeof(o)
+    return total / 2**20
+
+
 def median_ms(f, repeats: int = 5) -> float:  # type: ignore[no-untyped-def]
     """The median wall time of ``f()`` in ms."""
     times = []
@@ -153,7 +171,8 @@ def main() -> None:
     t_bank = time.perf_counter() - t0
     print(
         f"  packing the {len(models)} forests into one bank (at load): {t_bank:.1f} s, "
-        f"{resident_mib() - rss0:.0f} MiB more resident"
+        f"{resident_mib() - rss0:.0f} MiB more resident, {held_mib(bank):.0f} MiB held by "
+        "the bank"
     )
     t0 = time.perf_counter()
     one = gibbs_reconstruct(x, bank, rng=np.random.default_rng(1))

@@ -363,15 +363,16 @@ class ForestBank(Mapping[int, FeatureConditional]):
 
     A mapping like the one it is built from (cell → :class:`FeatureConditional`), so it
     stands wherever that map does. Build it once when the models are loaded and hand it to
-    :func:`~rstar_exec.learn.reconstruct.gibbs_reconstruct` (which otherwise builds one on
-    every call, ~10 ms per forest of 24 trees).
+    :func:`~rstar_exec.learn.reconstruct.gibbs_reconstruct` (which packs any other mapping
+    on first use and keeps it, ``reconstruct.bank_of``); packing takes ~4 ms a forest of 24
+    trees, and the bank ~0.6 MB a forest (docs/learning.md).
 
     The nodes of all trees of all forests are numbered depth first (a node, its left
-    subtree, its right subtree), so a subtree is the node range ``[n, end[n])``. A leaf
-    is its own child on both sides, splitting column 0 at +inf, as in
-    :class:`PackedForest`: a sweep's descent is ``depth`` identical steps on Python lists.
-    A leaf keeps its CDF in sparse form (the cumulative sums at its non-empty bins, in one
-    flat list, with the bins' indices): ``bisect_right`` on them picks the same bin as on
+    subtree, its right subtree), so a subtree is the node range ``[n, end[n])``. The sweep
+    reads Python lists (:attr:`lists`): a leaf child is coded as the bitwise complement of
+    the start of its CDF's span, so a descent is ``while node >= 0`` and stops at the
+    leaf. A leaf's CDF is sparse, the cumulative sums at its non-empty bins only, each
+    with its bin's low edge and width: ``bisect_right`` on them picks the same bin as on
     the full CDF, because an empty bin repeats its predecessor's cumulative sum exactly.
 
     The Gibbs start (every missing cell's conditional, the other missing cells descending
