@@ -26,6 +26,8 @@ FaultKind = Literal[
     "tip-over",
     "stuck",
     "fall",
+    "transition-drift",  # the plant's in-primitive guards (sim/pybullet/transition_guard.py)
+    "off-map",
     "selector-product",
     "selector-no-senses",
     "operator-call",  # not answered by a safe stop: the robot halts in place (runner.halt)
@@ -59,6 +61,11 @@ def _number(x: object) -> float | None:
 
 
 _PLANT_NAMED: tuple[FaultKind, ...] = ("tip-over", "stuck", "fall", "implausible-motion")
+GUARD_KINDS: tuple[FaultKind, ...] = ("transition-drift", "off-map")
+"""Faults the PyBullet plant's guards raise inside a primitive, having stopped it where it
+was (limbs held, brakes on): the ground no longer holds the robot where the graph expects
+(a transition sliding sideways off its anchor, a wheel at the terrain map's edge), so the
+safe stop holds it there too and commands no posture change."""
 
 
 def check_outcome(outcome: Any, primitive: str) -> Fault | None:
@@ -69,6 +76,16 @@ def check_outcome(outcome: Any, primitive: str) -> Fault | None:
         primitive: name of the primitive that produced it, for the record.
     """
     code = getattr(outcome, "fault", None)
+    if code in GUARD_KINDS:
+        guard: FaultKind = code
+        tel = getattr(outcome, "telemetry", None) or {}
+        at = _number(tel.get("guard_trip_s"))
+        when = f" {at:.2f} s into it" if at is not None else ""
+        return Fault(
+            guard,
+            f"{primitive} stopped{when} by the plant's '{code}' guard (limbs held, brakes on)",
+            {"code": str(code), "primitive": primitive, "trip_s": at},
+        )
     if code in _PLANT_NAMED:
         # a plant that judges terrain without an observation (the surrogate's capability
         # table) names the physics fault itself: the same fault as PyBullet's senses give

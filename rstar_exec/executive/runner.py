@@ -21,6 +21,7 @@ from rstar_exec.errors import OutputError
 from rstar_exec.executive.decisions import Emit
 from rstar_exec.executive.eventlog import Event, EventLog
 from rstar_exec.executive.faults import (
+    GUARD_KINDS,
     PHYSICS_KINDS,
     Fault,
     MotionBound,
@@ -259,7 +260,7 @@ class Executive:
             if all(isinstance(v, (int, float)) and math.isfinite(v) for v in (e, t)):
                 self.onboard.account(None, 0.0, max(e, 0.0), max(t, 0.0), unit_step=False)
             return outcome, implausible
-        if fault is None or fault.kind in ("primitive-fault", *PHYSICS_KINDS):
+        if fault is None or fault.kind in ("primitive-fault", *PHYSICS_KINDS, *GUARD_KINDS):
             usable = all(
                 isinstance(v, (int, float)) and math.isfinite(v)
                 for v in (outcome.distance_m, outcome.energy_j, outcome.duration_s)
@@ -344,9 +345,10 @@ class Executive:
     def _to_safe_posture(self, target: str, fault: Fault) -> tuple[bool, str]:
         if self.plant.posture == target:
             return True, ""
-        if fault.kind == "implausible-motion":
-            # The ground does not hold the robot: articulating would throw it further. The
-            # stop ends at once, the robot held where it is (no further command is sent).
+        if fault.kind == "implausible-motion" or fault.kind in GUARD_KINDS:
+            # The ground does not hold the robot (or the map ends): articulating would throw
+            # it further. The stop ends at once, the robot held where it is (the plant's
+            # guard already stopped it, brakes on; no further command is sent).
             return False, (
                 f"the ground does not hold the robot: no posture change tried, "
                 f"held in {self.plant.posture}"

@@ -54,7 +54,8 @@ if TYPE_CHECKING:
 
 XI_MIN_M = 0.01  # as episode.py: the J/m of a step that hardly moved is taken over 1 cm
 
-_PLANT_SHARED = frozenset({"scenario", "graph", "world", "_senses", "config"})
+# (``last_guard``: the last primitive's guard, a diagnostic holding the world: not copied)
+_PLANT_SHARED = frozenset({"scenario", "graph", "world", "_senses", "config", "last_guard"})
 _SENSES_SHARED = frozenset({"world", "spec", "_dirs", "_local_com"})
 _WORLD_FIELDS = ("t", "integral", "friction", "slope_deg", "external_force_n", "max_tick_jump_m")
 

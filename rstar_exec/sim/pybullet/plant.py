@@ -23,6 +23,7 @@ from rstar_exec.sim.pybullet.model import WHEEL_RADIUS
 from rstar_exec.sim.pybullet.motor import LIMB_SLOTS, WHEEL_HOLD, EnergyMeter, MotorModel
 from rstar_exec.sim.pybullet.posture_check import JOINT_TOLERANCE_RAD as JOINT_TOLERANCE_RAD
 from rstar_exec.sim.pybullet.senses import Senses, stance_height
+from rstar_exec.sim.pybullet.transition_guard import GuardedReference
 from rstar_exec.sim.pybullet.world import PhysicsWorld, WorldConfig
 from rstar_exec.sim.scenario import PatchSlip, PullSlip
 
@@ -148,6 +149,8 @@ class PybulletPlant:
         self._armed = [math.nan] * len(scenario.slips)
         self._fault_left = [f.count if f.count is not None else -1 for f in scenario.faults]
         self._ground = PerceivedGround()  # every DEM cell seen so far (the walk's footholds)
+        self.guard_check = True  # False: the guards record their trace but never trip
+        self.last_guard: GuardedReference | None = None  # the last primitive's guard
 
     @property
     def position_m(self) -> float:
@@ -350,6 +353,19 @@ class PybulletPlant:
 
             reference.live = True
 
+        guard = None
+        if self.scenario.terrain is not None:
+            # on shaped ground every primitive is guarded as it runs: off the map, and a
+            # transition's sideways drift off its anchor, stop it safe (transition_guard.py)
+            guard = GuardedReference(
+                reference,
+                self.world,
+                self.config.dt,
+                transition=primitive.kind == "transition",
+                check=self.guard_check,
+            )
+            reference = guard
+            self.last_guard = guard
         pulls = self._pull(x0)
 
         def force(t: float) -> float:
@@ -382,7 +398,10 @@ class PybulletPlant:
         loads = None  # a transition on shaped ground must end standing on its wheels
         if primitive.kind == "transition" and self.scenario.terrain is not None:
             loads = np.array([self.world.wheel_ground_contact(i)[0] for i in range(4)])
-        if posture_check.missed(err, tilt, loads, motion.target) is not None or missing:
+        if guard is not None and guard.fault is not None:
+            # stopped where the guard tripped (limbs held, brakes on): that is the fault
+            fault = guard.fault
+        elif posture_check.missed(err, tilt, loads, motion.target) is not None or missing:
             # never accepted short of its posture: a transition or stride that does not
             # reach it (or a probe that found no ground) is a fault
             fault = "joint-tracking"
@@ -421,6 +440,8 @@ class PybulletPlant:
         }
         if loads is not None:
             telemetry["wheel_load_min_n"] = float(loads.min())
+        if guard is not None and guard.fault is not None:
+            telemetry["guard_trip_s"] = guard.fault_t_s
         if prober is not None:
             telemetry["footholds_probed"] = float(len(prober.felt_m))
             telemetry["foothold_unreachable"] = float(prober.unreachable)
