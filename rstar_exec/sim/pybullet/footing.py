@@ -280,7 +280,13 @@ class ProbingReference:
         self.footing = footing
         self._replan, self._felt, self._ref_z = replan, felt, ref_z
         starts = np.cumsum([0.0] + [ph.duration_s for ph in motion.phases])
-        self._windows = [(float(starts[k]), float(starts[k + 1]), leg) for k, leg in motion.probes]
+        # one window per set-down: its consecutive guarded phases (straight down) merged
+        self._windows: list[tuple[float, float, int]] = []
+        for k, leg in motion.probes:
+            a, b = float(starts[k]), float(starts[k + 1])
+            if self._windows and self._windows[-1][2] == leg and self._windows[-1][1] == a:
+                a = self._windows.pop()[0]
+            self._windows.append((a, b, leg))
         self._frozen: tuple | None = None
         self._frozen_until = -1.0
         self.missing = False

@@ -469,6 +469,7 @@ WALK_GUARD_M = 0.08  # a seen foothold: lowered at most this far past its percei
 WALK_PROBE_DEPTH_M = 0.20  # an unseen one: sought down to this far below the current ground
 WALK_PROBE_LIFT_M = 0.25  # ... after a lift this high (its height is unknown while it swings)
 WALK_SETDOWN_WEIGHT = 2.0  # a guarded set-down takes twice a normal frame (slowly)
+WALK_SETDOWN_STEPS = 4  # ... in this many keyframes straight down over the foothold
 WALK_ROUGH_IK_ITERATIONS = 8  # the IK's residual is ~0.1 mm after 5 (the flat gait's 80)
 FLAT_FOOTING = Footing((0.0,) * 4, (0.0,) * 4, crouch_m=0.0)
 
@@ -577,19 +578,31 @@ def _walk_keyframes(
                 gz[leg] = ahead[leg] - WALK_GUARD_M
             else:
                 gz[leg] = now[leg] - WALK_PROBE_DEPTH_M
-            if rough:
-                guarded.append((len(frames), leg))
+            if not rough:
+                pose(None, 1.0)
+                continue
+            bottom = gz[leg]
             while True:
+                # a straight vertical set-down: keyframes down the line over the
+                # foothold, so the joint-space path between them keeps the wheel near it
+                n_frames, n_guarded = len(frames), len(guarded)
+                q_was, last_was = q.copy(), list(last)
                 try:
-                    pose(None, WALK_SETDOWN_WEIGHT if rough else 1.0)
+                    for j in range(1, WALK_SETDOWN_STEPS + 1):
+                        gz[leg] = lift_z + (bottom - lift_z) * j / WALK_SETDOWN_STEPS
+                        guarded.append((len(frames), leg))
+                        pose(None, WALK_SETDOWN_WEIGHT / WALK_SETDOWN_STEPS)
                     break
                 except ValueError:
+                    del frames[n_frames:], guarded[n_guarded:]
+                    q, last[:] = q_was, last_was
+                    gz[leg] = bottom
                     # a guarded set-down sought deeper than the limb reaches: seek only
                     # as deep as it does (never above the foothold it expects)
                     top = ahead[leg] if np.isfinite(ahead[leg]) else now[leg]
-                    if not rough or footing.felt[leg] or gz[leg] + 0.02 > top:
+                    if footing.felt[leg] or gz[leg] + 0.02 > top:
                         raise
-                    gz[leg] += 0.02
+                    bottom = gz[leg] = gz[leg] + 0.02
     body = ground.mean(axis=0)
     body_z = float(gz.mean()) - footing.crouch_m
     pose(None, 2.0)
