@@ -180,7 +180,29 @@ def test_the_limits_table_is_the_documented_one() -> None:
         MOTION_LIMITS.transition_factor,
         MOTION_LIMITS.transition_floor_m,
         MOTION_LIMITS.body_speed_mps,
-    ) == (2.5, 0.1, 2.0, 0.05, 1.0)
+        MOTION_LIMITS.walk_stride_m,
+    ) == (2.5, 0.1, 2.0, 0.05, 1.0, 0.32)
+
+
+def test_a_walk_step_may_gain_the_crawls_longest_stride() -> None:
+    # WALK_STEP: 0.1 m in 10 s; the crawl lengthens a step over an edge zone up to
+    # WALK_MAX_STEP_M and ends over its footholds' mean, so its forward bound is 0.32 m,
+    # not 2.5 x 0.1; every other mode, and the back and shift bounds, as before
+    from rstar_exec.sim.pybullet.footing import WALK_MAX_STEP_M
+
+    assert MOTION_LIMITS.walk_stride_m == WALK_MAX_STEP_M
+    walk = GRAPH.primitives["WALK_STEP"]
+    w = motion_bound("mobility", walk.distance_m, walk.duration_s, 0.0, mode="WALK")
+    assert (w.forward_m, w.back_m, w.shift_m) == pytest.approx((0.32, 1.0, 1.05))
+    for name in ("DRIVE_STEP", "INCHWORM_STEP", "SCULL_STEP"):
+        p = GRAPH.primitives[name]
+        assert motion_bound("mobility", p.distance_m, p.duration_s, 0.0, mode=p.mode) == (
+            motion_bound("mobility", p.distance_m, p.duration_s, 0.0)
+        )
+    # a measured 0.255 m climbing stride is believed; 0.33 m is not
+    assert check_motion(Outcome(0.255, 1.0, 1.0, {}), "WALK_STEP", w) is None
+    fault = check_motion(Outcome(0.33, 1.0, 1.0, {}), "WALK_STEP", w)
+    assert fault is not None and fault.kind == "implausible-motion"
 
 
 @pytest.mark.parametrize(

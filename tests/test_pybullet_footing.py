@@ -104,7 +104,12 @@ def test_level_footing_walk_is_the_flat_walk_exactly() -> None:
     flat = gaits.walk(WALK, 0.1, 10.0)
     assert flat.probes == () and np.array_equal(flat.target, WALK)
     rough = gaits.walk(WALK, 0.1, 10.0, gaits.Footing((0.0,) * 4, (0.0,) * 4))
-    assert len(rough.probes) == 4  # every set-down guarded
+    # every set-down guarded: each leg's in WALK_SETDOWN_STEPS consecutive phases
+    legs = [leg for _, leg in rough.probes]
+    assert legs == [leg for leg in (1, 0, 2, 3) for _ in range(gaits.WALK_SETDOWN_STEPS)]
+    for k in range(0, len(rough.probes), gaits.WALK_SETDOWN_STEPS):
+        phases = [ph for ph, _ in rough.probes[k : k + gaits.WALK_SETDOWN_STEPS]]
+        assert phases == list(range(phases[0], phases[0] + gaits.WALK_SETDOWN_STEPS))
     assert rough.duration_s == pytest.approx(flat.duration_s)
 
 
@@ -120,7 +125,41 @@ def test_stepping_up_and_down_keeps_the_feet_on_their_footholds(rise: float) -> 
     assert dz[0] - dz[1] == pytest.approx(rise, abs=2e-3)
     assert dz[3] - dz[2] == pytest.approx(rise, abs=2e-3)
     assert dz[1] == pytest.approx(-rise / 2 + footing.crouch_m, abs=2e-3)
-    assert [leg for _, leg in probes] == [1, 0, 2, 3]
+    assert [leg for _, leg in probes[:: gaits.WALK_SETDOWN_STEPS]] == [1, 0, 2, 3]
+
+
+@pytest.mark.parametrize("seen", [True, False])
+def test_a_guarded_set_down_goes_straight_down_over_its_foothold(seen: bool) -> None:
+    # The set-down's keyframes lie on the vertical through the foothold (torso frame,
+    # the body still during it): a joint-space phase from the lifted foot to its end
+    # bent the wheel off it (measured 0.8-1.3 cm seen, 7-13 cm unseen), and the felt
+    # re-plan then dragged the loaded foot back to it in one tick
+    ahead = 0.0 if seen else float("nan")
+    footing = gaits.Footing((0.0,) * 4, (ahead,) * 4)
+    frames, probes = gaits._walk_keyframes(tuple(WALK.tolist()), 0.1, footing)
+    for k in range(0, len(probes), gaits.WALK_SETDOWN_STEPS):
+        first, leg = probes[k]
+        down = [wheel_centres(frames[f][0])[leg] for f in range(first - 1, first + 4)]
+        xy = np.array([c[:2] for c in down])
+        # on the line to a few mm (the deepest keyframe of an unseen one is near the
+        # limb's reach, where the IK's residual grows: 2.3 mm) against 7-13 cm before
+        assert np.abs(xy - xy[-1]).max() < 5e-3, (leg, xy)
+        z = np.array([c[2] for c in down])
+        assert np.all(np.diff(z) < 0.0)  # and going down all the way
+
+
+def test_a_set_downs_consecutive_guarded_phases_are_one_probe_window() -> None:
+    footing = gaits.Footing((0.0,) * 4, (0.0,) * 4)
+    motion = gaits.walk(WALK, 0.1, 10.0, footing)
+    probe = ProbingReference(motion, footing, lambda f: motion, lambda _leg: (0.0, 0.0), 0.0)
+    starts = np.cumsum([0.0] + [ph.duration_s for ph in motion.phases])
+    n = gaits.WALK_SETDOWN_STEPS
+    expect = [
+        (starts[motion.probes[k][0]], starts[motion.probes[k + n - 1][0] + 1], motion.probes[k][1])
+        for k in range(0, len(motion.probes), n)
+    ]
+    assert [leg for *_, leg in probe._windows] == [leg for *_, leg in expect] == [1, 0, 2, 3]
+    assert np.allclose([w[:2] for w in probe._windows], [e[:2] for e in expect])
 
 
 def test_a_step_beyond_reach_is_refused() -> None:

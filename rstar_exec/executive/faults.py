@@ -129,6 +129,16 @@ class MotionLimits:
             two physics ticks. The fastest commanded wheel-centre speed in the graph is
             0.37 m/s (the walk's swing), the fastest body speed measured inside the
             limits 0.63 m/s (a walk step on +10 deg); thrown bodies reached 4 to 60 m/s.
+        walk_stride_m: a WALK step gains at most this (when it is more than
+            ``forward_units`` of its unit). The crawl is the one gait whose footholds
+            are not its unit apart: on shaped ground it lengthens a leg's step over an
+            edge zone up to ``footing.WALK_MAX_STEP_M`` = 0.32 m (a test holds the two
+            equal), and each stride ends with the body over the mean of its four
+            footholds, so an honest stride gains at most 0.32 m (all four feet on
+            their longest step). Measured (benchmarks/probe_walk_step.py, 0.2 m step,
+            edges 0.85-1.1 m, 2026-12-22): the largest honest gain 0.255 m, the stride
+            on which the front feet step 0.25-0.32 m onto the top (0.25 m, the
+            ``forward_units`` bound, faulted it); level strides 0.08-0.13 m.
     """
 
     forward_units: float = 2.5
@@ -136,6 +146,7 @@ class MotionLimits:
     transition_factor: float = 2.0
     transition_floor_m: float = 0.05
     body_speed_mps: float = 1.0
+    walk_stride_m: float = 0.32
 
 
 MOTION_LIMITS = MotionLimits()
@@ -164,6 +175,7 @@ def motion_bound(
     duration_s: float,
     geometry_m: float,
     limits: MotionLimits = MOTION_LIMITS,
+    mode: str | None = None,
 ) -> MotionBound:
     """Return the physical bound of one primitive from its graph figures.
 
@@ -174,9 +186,12 @@ def motion_bound(
         geometry_m: the largest change of a wheel centre between its start and end
             postures, torso frame (0 for a mobility step, which returns to its posture).
         limits: the plant-limits table.
+        mode: a mobility step's mode (``WALK``: the crawl's longest stride counts too).
     """
     if kind == "mobility":
         forward = limits.forward_units * distance_m
+        if mode == "WALK":
+            forward = max(forward, limits.walk_stride_m)
         back = limits.slide_mps * duration_s
         reach = max(forward, back) + limits.transition_floor_m
         return MotionBound(forward, back, reach, limits.body_speed_mps)

@@ -145,7 +145,11 @@ class Executive:
                     np.array(postures[primitive.to_posture].joints),
                 )
             bound = motion_bound(
-                primitive.kind, primitive.distance_m, primitive.duration_s, geometry
+                primitive.kind,
+                primitive.distance_m,
+                primitive.duration_s,
+                geometry,
+                mode=getattr(primitive, "mode", None),
             )
             self._bounds[primitive.name] = bound
         return bound

@@ -46,7 +46,9 @@ def step_fault(outcome: Any, primitive: Any) -> str | None:
 
     A plant's own fault code (``primitive-fault``) is named by that code.
     """
-    bound = motion_bound("mobility", primitive.distance_m, primitive.duration_s, 0.0)
+    bound = motion_bound(
+        "mobility", primitive.distance_m, primitive.duration_s, 0.0, mode=primitive.mode
+    )
     fault = (
         check_physics(outcome, primitive)
         or check_outcome(outcome, primitive.name)
