@@ -10,7 +10,8 @@ loads at the end (N, FR RR RL FL), the fewest wheels bearing >= 20 N in any 10 H
 of the stride (a crawl lifts one at a time, and the foot diagonal to it bears little
 at the sway's end: 2 is its normal on level ground), each leg's planned step (m, FR RR
 RL FL; ``choose_step`` keeps the wheels off edges), where each wheel stands at the end
-(x from the edge / z of its bottom, m) and the fault. docs/robot.md's straight set-down figures come from it, e.g.
+(x from the edge / z of its bottom, m) and the fault. docs/robot.md's straight set-down
+figures come from it, e.g.
 
     python benchmarks/probe_walk_step.py 0.95 0.2 20
 
