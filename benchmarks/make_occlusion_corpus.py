@@ -113,7 +113,7 @@ def main() -> None:
     from rstar_exec.sim.scenario import load_scenario
 
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--roam", type=int, default=150, help="generated terrains")
+    ap.add_argument("--roam", type=int, default=100, help="generated terrains")
     ap.add_argument("--roam-passes", type=int, default=2)
     ap.add_argument("--train-passes", type=int, default=8)
     ap.add_argument("--train-out", type=Path, default=None, help="default: the cache")
