@@ -16,19 +16,25 @@ Printed: microseconds per unit step and the ratios; the executive's own overhead
    observation over ``train-pallet``, the model's Q̄, the QPDF gate) then
    ``selection.learned_mode`` (eq. 2 among the permitted modes), with a model fitted in
    this process on the shipped small dataset; as a ratio to (1).
+   The same with seed 001's GP product (graded gate ``Φ(μ/σ)``).
 5. ``GUARDED``: the pure GUARDED step alone (``GuardedRStar.update``: R*'s update with
    ``I_t ∩ P``), and the whole GUARDED decision (``assess`` + that step); ratios to (1).
+6. With ``--forests F``: the GP product pinning the forests file ``F``, its activation and
+   its decisions on the observation as scanned and with the front half of its DEM hidden
+   (each a Gibbs reconstruction of the missing cells), first and median of 5, in ms.
 
 When the shipped dataset was collected against an older dictionary (its hash pin), the
 model is fitted on it re-stamped with this dictionary's hash, and the script says so: the
 timing does not depend on the pin, only the flight check does.
 
-Run: ``python benchmarks/bench_executive_overhead.py``.
+Run: ``python benchmarks/bench_executive_overhead.py [--forests F]``.
 """
 
 from __future__ import annotations
 
+import argparse
 import dataclasses
+import shutil
 import tempfile
 import time
 from pathlib import Path
@@ -42,6 +48,7 @@ from rstar_exec.executive.runner import Budgets, Executive, Step
 from rstar_exec.executive.telemetry import TelemetryWriter, columns
 from rstar_exec.feasibility_graph import load_graph
 from rstar_exec.policy import RStar, RStarConfig
+from rstar_exec.sim.observation import Observation
 from rstar_exec.sim.scenario import load_scenario
 from rstar_exec.sim.surrogate import SurrogatePlant
 
@@ -114,11 +121,14 @@ def executive(out_dir: Path | None) -> int:
     return ob.steps
 
 
-def learned_decisions(learner: str = "pwc") -> tuple[object, object]:
+def learned_decisions(learner: str = "pwc", forests: Path | None = None) -> tuple[object, object]:
     """Return (active LEARNED selector, one real PyBullet observation with a DEM).
 
     ``learner`` "gp": seed 001's GP Q on the same data (a graded gate) instead of seed 000's
-    piecewise-constant tables.
+    piecewise-constant tables; ``forests``: that GP model pinned to this forests file
+    (copied beside the model, as uplinked), so a DEM with missing cells is reconstructed by
+    Gibbs sampling at each decision. The activation (load, checks, the forests packed) is
+    timed and printed.
     """
     import warnings
 
@@ -136,19 +146,28 @@ def learned_decisions(learner: str = "pwc") -> tuple[object, object]:
         if ts.dictionary_sha256 != DICT.sha256:
             print("note: dataset-small pins another dictionary hash; re-stamped for timing")
             ts = dataclasses.replace(ts, dictionary_sha256=DICT.sha256)
-        if learner == "gp":
-            from rstar_exec.learn.gp_model import fit_gp_model
-
-            data = encode_model(fit_gp_model(ts), load_reward_config())
-        else:
-            data = encode_model(fit_model(ts), load_reward_config())
     with tempfile.TemporaryDirectory() as tmp:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", UserWarning)
+            if learner == "gp":
+                from rstar_exec.learn.gp_model import fit_gp_model, with_forests
+
+                fitted = fit_gp_model(ts)
+                if forests is not None:
+                    shutil.copyfile(forests, Path(tmp) / forests.name)
+                    fitted = with_forests(fitted, Path(tmp) / forests.name)
+                data = encode_model(fitted, load_reward_config())
+            else:
+                data = encode_model(fit_model(ts), load_reward_config())
         (Path(tmp) / "m.json").write_bytes(data)
         import json
 
         pin = json.loads(data)["sha256"]
         record = {"selector": "LEARNED", "product": "m.json", "sha256": pin}
+        t0 = time.perf_counter()
         active, fault = activate(Path(tmp), record, DICT, GRAPH)
+        if forests is not None:
+            print(f"activation of the GP product with forests: {time.perf_counter() - t0:.2f} s")
     assert fault is None, fault
     plant = make_plant(
         "pybullet", load_scenario("train-pallet", "pybullet"), GRAPH, 0, posture="DRIVE_STANCE"
@@ -158,13 +177,53 @@ def learned_decisions(learner: str = "pwc") -> tuple[object, object]:
     return active, obs
 
 
+def gibbs_decisions(forests: Path, obs: Observation) -> None:
+    """Time LEARNED decisions of a GP product with forests on ``obs``, its front half hidden.
+
+    Each decision reconstructs the hidden cells (Gibbs, burn-in 20, 50 samples) and gates
+    the mixture over the samples; printed against the same product's decision on the DEM
+    as scanned (fewer missing cells), in the same run.
+    """
+    from rstar_exec.executive.selection import assess, learned_mode
+    from rstar_exec.sim.dem import occlusion_mask
+
+    active, _ = learned_decisions("gp", forests)
+    assert obs.dem is not None
+    hidden = occlusion_mask("far", 0.5, np.random.default_rng(0))
+    half = dataclasses.replace(obs, dem=np.where(hidden, np.nan, obs.dem))
+    for name, o in (("as scanned", obs), ("front 50 % hidden", half)):
+        assert o.dem is not None
+        times = []
+        for _ in range(5):
+            t0 = time.perf_counter()
+            seen, _ = assess(active, o)
+            learned_mode(active, seen, "DRIVE", GRAPH.modes)  # type: ignore[arg-type]
+            times.append(time.perf_counter() - t0)
+        print(
+            f"LEARNED decision, GP product with forests, {name} "
+            f"({int(np.isnan(o.dem).sum())} cells missing): first {times[0] * 1e3:.0f} ms, "
+            f"median of 5 {sorted(times)[2] * 1e3:.0f} ms"
+        )
+
+
 def main() -> None:
     """Time the loops and print the ratios."""
     from rstar_exec.executive.selection import assess, learned_mode
     from rstar_exec.policy.guarded import GuardedRStar
 
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument(
+        "--forests",
+        type=Path,
+        default=None,
+        help="also time a GP product pinning this forests file (e.g. the scan corpus's "
+        "occlusion.cache_dir()/forests.npz) on the observation with its front half hidden",
+    )
+    args = ap.parse_args()
     active, obs = learned_decisions()
     active_gp, _ = learned_decisions("gp")
+    if args.forests is not None:
+        gibbs_decisions(args.forests, obs)
     costs = np.random.default_rng(0).normal(12.0, 0.5, 900).tolist()
 
     def learned() -> int:
