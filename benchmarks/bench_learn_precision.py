@@ -230,7 +230,7 @@ def main(argv: list[str] | None = None) -> int:
             for i in own["PWC"].learned.selected  # type: ignore[attr-defined]
         ],
         "own_reconstruction_s": round(t_own, 1),
-        "gp_features": len(gp.columns),
+        "gp_features": len(gp.learned.columns),
         "fit_s": round(t_fit, 1),
         "forest_s": round(t_forest, 1),
         "total_s": round(time.perf_counter() - t0, 1),
