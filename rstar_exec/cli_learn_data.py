@@ -19,6 +19,7 @@ from pathlib import Path
 import click
 
 from rstar_exec.cli_options import (
+    CONNECT_TIMEOUT_OPTION,
     GRAPH_OPTION,
     SCHEDULER_OPTION,
     WAIT_WORKERS_OPTION,
@@ -138,6 +139,7 @@ QUIET_OPTION = click.option("--quiet", is_flag=True, help="No progress bar.")
 @WORKERS_OPTION
 @SCHEDULER_OPTION
 @WAIT_WORKERS_OPTION
+@CONNECT_TIMEOUT_OPTION
 @QUIET_OPTION
 def collect(
     out_dir: str,
@@ -152,6 +154,7 @@ def collect(
     workers: int | None,
     scheduler: str | None,
     wait_workers: float,
+    connect_timeout: float,
     quiet: bool,
 ) -> None:
     """Collect episodes on PyBullet into --out (one .npz per episode; reruns continue)."""
@@ -213,6 +216,7 @@ def collect(
                 workers=workers or 1,
                 scheduler=scheduler,
                 wait_workers_s=wait_workers,
+                connect_timeout_s=connect_timeout,
                 progress=step,
             )
     click.echo(f"dataset: {out} ({len(tasks)} episodes)")
@@ -233,6 +237,7 @@ def collect(
 @WORKERS_OPTION
 @SCHEDULER_OPTION
 @WAIT_WORKERS_OPTION
+@CONNECT_TIMEOUT_OPTION
 @QUIET_OPTION
 def evaluate(
     model: str,
@@ -244,6 +249,7 @@ def evaluate(
     workers: int | None,
     scheduler: str | None,
     wait_workers: float,
+    connect_timeout: float,
     quiet: bool,
 ) -> None:
     """Run AC (MODEL), MC (the expert) and R* on PyBullet and write seed 000's tables."""
@@ -285,6 +291,7 @@ def evaluate(
         workers=workers or 1,
         scheduler=scheduler,
         wait_workers_s=wait_workers,
+        connect_timeout_s=connect_timeout,
     )
     with scheduler_errors(scheduler), shown:
         for k, (t, steps) in enumerate(runs, 1):

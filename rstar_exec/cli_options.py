@@ -54,13 +54,29 @@ WAIT_WORKERS_OPTION = click.option(
 )
 
 
+CONNECT_TIMEOUT_OPTION = click.option(
+    "--connect-timeout",
+    "connect_timeout",
+    type=click.FloatRange(0.1, 600.0),
+    default=10.0,
+    show_default=True,
+    metavar="SECONDS",
+    help="With --scheduler: how long to try to reach the scheduler before giving up.",
+)
+
+
 def check_cluster_options(scheduler: str | None, workers: int | None) -> None:
-    """Refuse ``--workers`` with ``--scheduler`` and ``--wait-workers`` without it (usage)."""
+    """Refuse ``--workers`` with ``--scheduler``, and the cluster options without it (usage)."""
     if scheduler is not None and workers is not None:
         raise click.UsageError("--workers applies to local processes; not with --scheduler")
-    given = click.get_current_context().get_parameter_source("wait_workers")
-    if scheduler is None and given == click.core.ParameterSource.COMMANDLINE:
-        raise click.UsageError("--wait-workers applies to --scheduler only")
+    ctx = click.get_current_context()
+    for name, flag in (
+        ("wait_workers", "--wait-workers"),
+        ("connect_timeout", "--connect-timeout"),
+    ):
+        given = ctx.get_parameter_source(name)
+        if scheduler is None and given == click.core.ParameterSource.COMMANDLINE:
+            raise click.UsageError(f"{flag} applies to --scheduler only")
 
 
 @contextmanager

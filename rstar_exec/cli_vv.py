@@ -17,6 +17,7 @@ from typing import TYPE_CHECKING
 import click
 
 from rstar_exec.cli_options import (
+    CONNECT_TIMEOUT_OPTION,
     SCHEDULER_OPTION,
     WAIT_WORKERS_OPTION,
     check_cluster_options,
@@ -82,6 +83,7 @@ def vv() -> None:
 )
 @SCHEDULER_OPTION
 @WAIT_WORKERS_OPTION
+@CONNECT_TIMEOUT_OPTION
 @click.option(
     "--plant",
     type=click.Choice(["surrogate", "pybullet"]),
@@ -111,6 +113,7 @@ def run(
     workers: int | None,
     scheduler: str | None,
     wait_workers: float,
+    connect_timeout: float,
     plant: str | None,
     out_dir: str | None,
     quiet: bool,
@@ -149,6 +152,7 @@ def run(
                 plant=plant,
                 progress=None if quiet else chunk_done,
                 wait_workers_s=wait_workers,
+                connect_timeout_s=connect_timeout,
             )
     elapsed = time.perf_counter() - started
     written = write_report(result, out)

@@ -10,6 +10,7 @@ from __future__ import annotations
 import json
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import numpy as np
@@ -68,12 +69,16 @@ def test_an_unreachable_scheduler_is_one_clear_line_and_writes_nothing(tmp_path:
     shipped = Path(__file__).resolve().parents[1] / "rstar_exec/learn/data/dataset-small"
     fit = rstar("learn", "fit", str(shipped), "--out", str(model), "--max-features", "1")
     assert fit.returncode == 0, fit.stderr
+    t0 = time.perf_counter()
     r = rstar(
         "learn", "evaluate", str(model), "--out", str(tmp_path / "ev"), *EVAL,
-        "--scheduler", "tcp://127.0.0.1:1",
+        "--scheduler", "tcp://127.0.0.1:1", "--connect-timeout", "1",
     )  # fmt: skip
+    took = time.perf_counter() - t0
     assert r.returncode == 1, r.stderr
     assert "cannot reach the Dask scheduler tcp://127.0.0.1:1" in r.stderr
+    assert "after 1 s" in r.stderr  # the timeout given, not the default 10 s
+    assert took < 10.0  # gave up on the given timeout (generous for a loaded machine)
     assert "Traceback" not in r.stderr
     assert not (tmp_path / "ev").exists()
     both = rstar(
@@ -81,3 +86,9 @@ def test_an_unreachable_scheduler_is_one_clear_line_and_writes_nothing(tmp_path:
         "--workers", "2", "--scheduler", "tcp://127.0.0.1:1",
     )  # fmt: skip
     assert both.returncode == 2 and "not with --scheduler" in both.stderr
+    alone = rstar(
+        "learn", "evaluate", str(model), "--out", str(tmp_path / "ev"), *EVAL,
+        "--connect-timeout", "1",
+    )  # fmt: skip
+    assert alone.returncode == 2 and "--connect-timeout applies to --scheduler only" in alone.stderr
+    assert not (tmp_path / "ev").exists()

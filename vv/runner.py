@@ -175,7 +175,11 @@ def _check_cluster(client: Any, address: str, wait_workers_s: float) -> None:
 
 
 def _run_dask(
-    tasks: Sequence[Task], address: str, progress: Progress, wait_workers_s: float
+    tasks: Sequence[Task],
+    address: str,
+    progress: Progress,
+    wait_workers_s: float,
+    connect_timeout_s: float = 10.0,
 ) -> list[list[ChunkSummary]]:
     try:  # the [dask] extra: only --scheduler needs it, so only here is it imported
         from distributed import Client
@@ -185,7 +189,7 @@ def _run_dask(
             "pip install 'rstar-exec[dask]'"
         ) from exc
 
-    with Client(address, set_as_default=False, timeout="10s") as client:
+    with Client(address, set_as_default=False, timeout=connect_timeout_s) as client:
         _check_cluster(client, address, wait_workers_s)
         futures = client.map(run_task, list(tasks), pure=False)
         out = []
@@ -205,6 +209,7 @@ def run_campaign(
     scalar: bool = False,
     progress: Progress | None = None,
     wait_workers_s: float = 30.0,
+    connect_timeout_s: float = 10.0,
 ) -> CampaignResult:
     """Run every cell of a loaded campaign and check its bounds.
 
@@ -217,6 +222,7 @@ def run_campaign(
         scalar: run the plain scalar loop even on the surrogate (same results, slower).
         progress: called with (tasks done, tasks in all) as tasks finish.
         wait_workers_s: with ``scheduler``, how long to wait for a first worker.
+        connect_timeout_s: with ``scheduler``, how long to try to reach it.
 
     Raises:
         ClusterError: no worker joined in time, or workers' versions differ.
@@ -230,7 +236,7 @@ def run_campaign(
     tasks = plan(campaign, loaded.scenario, scalar)
     report = progress or (lambda done, total: None)
     if scheduler is not None:
-        parts = _run_dask(tasks, scheduler, report, wait_workers_s)
+        parts = _run_dask(tasks, scheduler, report, wait_workers_s, connect_timeout_s)
     else:
         parts = _run_local(tasks, workers if workers is not None else (os.cpu_count() or 1), report)
     cells = cells_of(campaign)

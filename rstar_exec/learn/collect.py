@@ -217,11 +217,13 @@ def map_tasks(
     workers: int = 1,
     scheduler: str | None = None,
     wait_workers_s: float = 30.0,
+    connect_timeout_s: float = 10.0,
 ) -> Iterator[tuple[Any, Any]]:
     """Yield ``(task, fn(task))`` as each finishes: here, in ``workers`` processes, or on Dask.
 
-    Dask runs check the cluster as ``rstar vv run`` does (a worker within
-    ``wait_workers_s``, the same package versions as this client).
+    Dask runs check the cluster as ``rstar vv run`` does (reached within
+    ``connect_timeout_s``, a worker within ``wait_workers_s``, the same package versions
+    as this client).
     """
     if scheduler is not None:
         from vv.runner import _check_cluster  # the campaign's worker and version checks
@@ -236,7 +238,7 @@ def map_tasks(
                 "pip install 'rstar-exec[dask]'"
             ) from exc
 
-        with Client(scheduler, set_as_default=False, timeout="10s") as client:  # type: ignore[no-untyped-call]
+        with Client(scheduler, set_as_default=False, timeout=connect_timeout_s) as client:  # type: ignore[no-untyped-call]
             _check_cluster(client, scheduler, wait_workers_s)
             futures = client.map(fn, list(tasks), pure=False)
             for t, fut in zip(tasks, futures, strict=True):
@@ -264,6 +266,7 @@ def run_collection(
     workers: int = 1,
     scheduler: str | None = None,
     wait_workers_s: float = 30.0,
+    connect_timeout_s: float = 10.0,
     progress: Progress | None = None,
 ) -> int:
     """Run ``tasks`` and write each episode as it finishes; return how many were written."""
@@ -272,7 +275,12 @@ def run_collection(
     shown = progress or (lambda done, total, name: None)
     done = 0
     for t, data in map_tasks(
-        run_task, tasks, workers=workers, scheduler=scheduler, wait_workers_s=wait_workers_s
+        run_task,
+        tasks,
+        workers=workers,
+        scheduler=scheduler,
+        wait_workers_s=wait_workers_s,
+        connect_timeout_s=connect_timeout_s,
     ):
         write_episode(out, t.file_name, data)
         done += 1
