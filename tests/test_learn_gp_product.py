@@ -264,6 +264,11 @@ def test_a_pinned_forests_file_loads_with_the_model(gp_with_forests: Path, tiny_
     assert p["sha256"] == hashlib.sha256(tiny_forests.read_bytes()).hexdigest()
     product = load_model(gp_with_forests, D, G)
     assert product.forests is not None and sorted(product.forests) == list(range(360))
+    # the selector packs them when it is made (activation), not on its first Gibbs decision
+    from rstar_exec.learn.forest import ForestBank
+
+    sel = LearnedSelector.from_product(product)
+    assert isinstance(sel.forests, ForestBank) and sorted(sel.forests) == list(range(360))
 
 
 def test_a_changed_or_missing_forests_file_is_refused_at_its_pin(gp_with_forests: Path) -> None:

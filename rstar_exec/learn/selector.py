@@ -63,6 +63,12 @@ class LearnedSelector:
         self.q = q
         self.modes = tuple(modes)
         self.switch_margin = float(switch_margin)
+        if forests is not None:
+            from rstar_exec.learn.reconstruct import bank_of
+
+            # packed once here, when the product is activated, not on the first decision
+            # that meets a missing cell (seconds for 360 forests: a jitter in flight)
+            forests = bank_of(forests)
         self.forests = forests
 
     @classmethod
