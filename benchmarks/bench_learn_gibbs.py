@@ -10,9 +10,9 @@ under the wheels), with the front p % of the rows hidden. It measures, in one pr
   mean absolute error against the true heights next to the LSq plane's;
 - one QPDF decision for 4 modes: the reconstruction plus 4 GP Q-functions (N = 2,000
   training points each, fixed hyperparameters) on the 50 samples, and the gate; then its
-  two parts alone (median of 5): the reconstruction next to the previous one (kept below
-  as ``reference_gibbs``: a closure per forest, a dense CDF row per leaf, a level-wise
-  start per cell), and the GP + gate next to the previous prediction (kept below as
+  two parts alone (median of 5): the reconstruction next to the previous one
+  (``reconstruct.reference_gibbs``: a closure per forest, a dense CDF row per leaf, a
+  level-wise start per cell), and the GP + gate next to the previous prediction (kept below as
   ``reference_predict``) at the process's default BLAS threads and at one; and the whole
   decision both ways (median of 5), with the ratio.
 
@@ -33,9 +33,9 @@ from scipy.linalg import solve_triangular
 from threadpoolctl import threadpool_limits
 
 from rstar_exec.learn import GaussianProcessQ, rq_ard_kernel
-from rstar_exec.learn.forest import FeatureConditional, ForestBank, fit_conditional
+from rstar_exec.learn.forest import ForestBank, fit_conditional
 from rstar_exec.learn.gate import gate, qpdf_from_samples
-from rstar_exec.learn.reconstruct import GibbsResult, gibbs_reconstruct, lsq_plane_fill
+from rstar_exec.learn.reconstruct import gibbs_reconstruct, lsq_plane_fill, reference_gibbs
 
 ROWS, COLS, CELL = 18, 20, 0.1  # y by x, as the scanner's DEM
 XS = 0.35 + CELL * (np.arange(COLS) + 0.5)
@@ -75,30 +75,6 @@ def reference_predict(gp: GaussianProcessQ, S: np.ndarray) -> tuple[np.ndarray, 
     Ks = rq_ard_kernel(S, gp.X_train_, gp.sigma_f_, gp.alpha_, gp.lengthscales_)
     V = solve_triangular(gp.L_, Ks.T, lower=True)
     return Ks @ gp.a_, np.maximum(gp.sigma_f_**2 - (V * V).sum(0), 0.0)
-
-
-def reference_gibbs(
-    x: np.ndarray, models: dict[int, FeatureConditional], rng: np.random.Generator
-) -> GibbsResult:
-    """``gibbs_reconstruct(x, models, rng=rng)`` as it was before 2026-12-22 afternoon."""
-    burn_in, samples = 20, 50
-    state = np.asarray(x, dtype=float).reshape(-1).copy()
-    missing = tuple(int(i) for i in np.flatnonzero(np.isnan(state)))
-    start = state.copy()
-    for i in missing:
-        m = models[i]
-        state[i] = m.centres[int(np.argmax(m.probability_missing(start)))]
-    row = state.tolist()
-    uniforms = rng.random((burn_in + samples, len(missing), 3)).tolist()
-    order = [(i, models[i].sampler()) for i in missing]
-    kept = []
-    for sweep, us in enumerate(uniforms):
-        for (i, draw), u in zip(order, us, strict=True):
-            row[i] = draw(row, u)
-        if sweep >= burn_in:
-            kept.append(list(row))
-    out = np.array(kept)
-    return GibbsResult(out, out.mean(axis=0), missing)
 
 
 def resident_mib() -> float:
@@ -209,9 +185,9 @@ def main() -> None:
         f"  one QPDF decision, 4 modes: {t_dec * 1e3:7.1f} ms (aim: 100 ms); "
         f"chose {decision.mode}, P(Q>0) {np.round(decision.p_positive, 2).tolist()}"
     )
-    old = reference_gibbs(x, models, np.random.default_rng(2))
+    old = reference_gibbs(x, models, rng=np.random.default_rng(2))
     t_gibbs = median_ms(lambda: gibbs_reconstruct(x, bank, rng=np.random.default_rng(2)))
-    t_gibbs_ref = median_ms(lambda: reference_gibbs(x, models, np.random.default_rng(2)))
+    t_gibbs_ref = median_ms(lambda: reference_gibbs(x, models, rng=np.random.default_rng(2)))
     miss = tuple(int(i) for i in missing)
 
     def reference_start() -> list[int]:
@@ -250,7 +226,9 @@ def main() -> None:
     t_new = median_ms(
         whole(lambda: gibbs_reconstruct(x, bank, rng=np.random.default_rng(2)), predict)
     )
-    t_old = median_ms(whole(lambda: reference_gibbs(x, models, np.random.default_rng(2)), previous))
+    t_old = median_ms(
+        whole(lambda: reference_gibbs(x, models, rng=np.random.default_rng(2)), previous)
+    )
     print(
         f"  one QPDF decision (median of 5): {t_new:.1f} ms, the previous code {t_old:.1f} ms "
         f"(ratio {t_new / t_old:.2f}; aim: 100 ms)"

@@ -1,14 +1,11 @@
 """The Gibbs sampler's flat form (forest.ForestBank) against the per-forest reference.
 
-``reference_gibbs`` is :func:`gibbs_reconstruct` as it was before 2026-12-22 afternoon
-(one closure per forest, a dense CDF row per leaf, one forest's level-wise start per cell),
-kept verbatim: the new path must give the same samples from the same seed, bit for bit.
+``reconstruct.reference_gibbs`` is :func:`gibbs_reconstruct` as it was before 2026-12-22
+afternoon (one closure per forest, a dense CDF row per leaf, one forest's level-wise start
+per cell): the new path must give the same samples from the same seed, bit for bit.
 """
 
 from __future__ import annotations
-
-from collections.abc import Mapping
-from typing import Any
 
 import numpy as np
 import pytest
@@ -16,36 +13,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from rstar_exec.learn.forest import FeatureConditional, FlatTree, ForestBank, fit_conditional
-from rstar_exec.learn.reconstruct import GibbsResult, gibbs_reconstruct
-
-
-def reference_gibbs(
-    x: Any,
-    models: Mapping[int, FeatureConditional],
-    *,
-    burn_in: int = 20,
-    samples: int = 50,
-    rng: np.random.Generator,
-) -> GibbsResult:
-    state = np.asarray(x, dtype=float).reshape(-1).copy()
-    missing = tuple(int(i) for i in np.flatnonzero(np.isnan(state)))
-    if not missing:
-        return GibbsResult(state[None, :].copy(), state.copy(), ())
-    start = state.copy()
-    for i in missing:
-        m = models[i]
-        state[i] = m.centres[int(np.argmax(m.probability_missing(start)))]
-    row = state.tolist()
-    uniforms = rng.random((burn_in + samples, len(missing), 3)).tolist()
-    order = [(i, models[i].sampler()) for i in missing]
-    kept = []
-    for sweep, us in enumerate(uniforms):
-        for (i, draw), u in zip(order, us, strict=True):
-            row[i] = draw(row, u)
-        if sweep >= burn_in:
-            kept.append(list(row))
-    out = np.array(kept)
-    return GibbsResult(out, out.mean(axis=0), missing)
+from rstar_exec.learn.reconstruct import gibbs_reconstruct, reference_gibbs
 
 
 def _grid_rows(n: int, rng: np.random.Generator) -> np.ndarray:

@@ -109,6 +109,45 @@ def gibbs_reconstruct(
     return GibbsResult(out, out.mean(axis=0), missing)
 
 
+def reference_gibbs(
+    x: Any,
+    models: Mapping[int, FeatureConditional],
+    *,
+    burn_in: int = 20,
+    samples: int = 50,
+    rng: np.random.Generator,
+) -> GibbsResult:
+    """:func:`gibbs_reconstruct` the plain way: the oracle and the baseline of the fast one.
+
+    The sampler as it was before the ForestBank (2026-12-22): each missing feature starts
+    at the argmax of its own forest's ``probability_missing``, then each draw calls that
+    forest's ``FeatureConditional.sampler`` closure (a fixed-depth descent, a dense CDF
+    row per leaf). The same draw order and the same three uniforms per draw, so from the
+    same ``rng`` it gives the same samples as :func:`gibbs_reconstruct`, bit for bit
+    (``tests/test_learn_gibbs_bank.py``); ``benchmarks/bench_learn_gibbs.py`` times the
+    two against each other. Several times slower: not for flight.
+    """
+    state = np.asarray(x, dtype=float).reshape(-1).copy()
+    missing = tuple(int(i) for i in np.flatnonzero(np.isnan(state)))
+    if not missing:
+        return GibbsResult(state[None, :].copy(), state.copy(), ())
+    start = state.copy()
+    for i in missing:
+        m = models[i]
+        state[i] = m.centres[int(np.argmax(m.probability_missing(start)))]
+    row = state.tolist()
+    uniforms = rng.random((burn_in + samples, len(missing), 3)).tolist()
+    order = [(i, models[i].sampler()) for i in missing]
+    kept = []
+    for sweep, us in enumerate(uniforms):
+        for (i, draw), u in zip(order, us, strict=True):
+            row[i] = draw(row, u)
+        if sweep >= burn_in:
+            kept.append(list(row))
+    out = np.array(kept)
+    return GibbsResult(out, out.mean(axis=0), missing)
+
+
 _BANKS: list[tuple[Mapping[int, FeatureConditional], tuple[Any, ...], ForestBank]] = []
 _KEEP = 2
 
