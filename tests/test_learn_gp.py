@@ -91,6 +91,21 @@ def test_optimisation_raises_the_likelihood_and_finds_the_relevant_feature():
     assert np.mean(np.abs(opt.predict(Xt) - np.sin(2.0 * Xt[:, 0]))) < 0.1
 
 
+def test_the_lengthscale_bound_holds_and_binds_where_the_likelihood_would_collapse():
+    rng = np.random.default_rng(5)
+    X = rng.uniform(-1, 1, size=(30, 2))
+    y = rng.normal(size=30)  # white noise: the likelihood pulls some ℓ towards 0
+    free = GaussianProcessQ(sigma_n=0.01, optimize=True, restarts=0).fit(X, y)
+    bound = GaussianProcessQ(sigma_n=0.01, optimize=True, restarts=0, min_lengthscale=0.5)
+    bound.fit(X, y)
+    assert free.lengthscales_.min() < 0.5  # without the bound the search goes below it
+    assert bound.lengthscales_.min() >= 0.5 * (1 - 1e-12)
+    assert bound.log_marginal_likelihood_ <= free.log_marginal_likelihood_ + 1e-9
+    for bad in (0.0, 1e-5, math.inf, math.nan, 1e4):
+        with pytest.raises(ValueError, match="min_lengthscale"):
+            GaussianProcessQ(min_lengthscale=bad).fit(X, y)
+
+
 def test_refit_holds_hyperparameters_and_factorisation():
     rng = np.random.default_rng(0)
     X = rng.normal(size=(30, 2))

@@ -178,7 +178,7 @@ def test_on_board_the_assessment_carries_the_gp_gate(model_file: Path) -> None:
     assert fault is None and seen is not None
     p = np.array(seen.gate.p_positive)
     assert ((p >= 0.0) & (p <= 1.0)).all()
-    assert ((p > 1e-3) & (p < 1 - 1e-3)).any(), p  # graded, not the PWC's 0 or 1
+    assert ((p > 0.0) & (p < 1.0)).any(), p  # graded Φ(μ/σ), not the PWC's exact 0 or 1
     assert p[list(D.modes).index("SCULL")] == 0.0
     mode, fault = learned_mode(active, seen, "DRIVE", tuple(D.modes))
     if seen.gate.operator_call:

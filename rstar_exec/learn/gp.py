@@ -218,6 +218,10 @@ class GaussianProcessQ:
         ftol: L-BFGS-B's relative-reduction stop (:data:`FTOL`).
         start: where the search starts: ``"given"``, the values above; ``"data"``, from
             the training set (:func:`data_start`; α as given). Only with ``optimize``.
+        min_lengthscale: the search's lower bound on every ℓ_d (the other bounds are
+            1e-4 … 1e4 in each parameter). At the default 1e-4 a lengthscale can collapse:
+            the GP then sees white noise in that feature and predicts its prior off the
+            training points. On standardised inputs a bound near 0.1 keeps it smooth.
     """
 
     def __init__(
@@ -232,6 +236,7 @@ class GaussianProcessQ:
         seed: int = 0,
         ftol: float = FTOL,
         start: str = "given",
+        min_lengthscale: float = 1e-4,
     ) -> None:
         self.sigma_f = sigma_f
         self.alpha = alpha
@@ -243,11 +248,13 @@ class GaussianProcessQ:
         self.seed = seed
         self.ftol = ftol
         self.start = start
+        self.min_lengthscale = min_lengthscale
 
     def get_params(self, deep: bool = True) -> dict[str, Any]:
         """Return the constructor parameters (scikit-learn convention)."""
         keys = ("sigma_f", "alpha", "lengthscales", "sigma_n", "optimize", "restarts")
-        return {k: getattr(self, k) for k in (*keys, "max_points", "seed", "ftol", "start")}
+        more = ("max_points", "seed", "ftol", "start", "min_lengthscale")
+        return {k: getattr(self, k) for k in (*keys, *more)}
 
     def fit(self, X: Any, y: Any) -> Self:
         """Fit on ``(X, y)``; with ``optimize`` the hyperparameters first.
@@ -268,6 +275,8 @@ class GaussianProcessQ:
         raw = np.concatenate([[self.sigma_f, self.alpha], ell, [self.sigma_n]])
         if not (np.isfinite(raw).all() and (raw > 0).all()):
             raise ValueError("sigma_f, alpha, lengthscales and sigma_n must be finite and > 0")
+        if not (math.isfinite(self.min_lengthscale) and 1e-4 <= self.min_lengthscale < 1e4):
+            raise ValueError(f"min_lengthscale must be in [1e-4, 1e4), got {self.min_lengthscale}")
         if self.start not in ("given", "data"):
             raise ValueError(f"start must be 'given' or 'data', got {self.start!r}")
         theta = np.log(raw)
@@ -313,7 +322,9 @@ class GaussianProcessQ:
         starts = [theta0] + [
             theta0 + rng.normal(0.0, 1.0, theta0.size) for _ in range(self.restarts)
         ]
-        best = _search(starts, X, y, self.ftol)
+        bounds = [_LOG_BOUNDS] * theta0.size
+        bounds[2:-1] = [(math.log(self.min_lengthscale), _LOG_BOUNDS[1])] * (theta0.size - 3)
+        best = _search(starts, X, y, self.ftol, bounds)
         self.optimisation_ = best[1]  # evaluations, converged (benchmarks read it)
         return best[0]
 
@@ -344,9 +355,16 @@ class GaussianProcessQ:
 
 
 def _search(
-    starts: list[np.ndarray], X: np.ndarray, y: np.ndarray, ftol: float = FTOL
+    starts: list[np.ndarray],
+    X: np.ndarray,
+    y: np.ndarray,
+    ftol: float = FTOL,
+    bounds: list[tuple[float, float]] | None = None,
 ) -> tuple[np.ndarray, dict[str, Any]]:
-    """Return the best L-BFGS-B optimum of the log likelihood over ``starts`` and a record."""
+    """Return the best L-BFGS-B optimum of the log likelihood over ``starts`` and a record.
+
+    ``bounds``: per parameter of ``θ`` (log values); default :data:`_LOG_BOUNDS` for all.
+    """
 
     def nll(th: np.ndarray) -> tuple[float, np.ndarray]:
         try:
@@ -357,12 +375,14 @@ def _search(
             return 1e25, np.zeros_like(th)
         return -v, -g
 
-    bounds = [_LOG_BOUNDS] * starts[0].size
+    if bounds is None:
+        bounds = [_LOG_BOUNDS] * starts[0].size
+    lo, hi = np.array(bounds).T
     best, best_val, evaluations, converged = starts[0], math.inf, 0, False
     for start in starts:
         res = minimize(
             nll,
-            np.clip(start, *_LOG_BOUNDS),
+            np.clip(start, lo, hi),
             jac=True,
             method="L-BFGS-B",
             bounds=bounds,

@@ -7,7 +7,10 @@ constant in the data is dropped). The hyperparameters are fitted by maximum like
 the first iteration's targets (the rewards), σ_n floored at ``sigma_n_floor`` (on a small
 set the likelihood drives σ_n to 1e-4 for some modes and FQI through such an
 interpolating GP diverged, Q ~ 10⁴, measured), then held: later iterations only refit
-the targets on the same factorisation (``GaussianProcessQ.refit``). A mode no row took
+the targets on the same factorisation (``GaussianProcessQ.refit``). Each lengthscale is
+kept ≥ ``min_lengthscale`` (0.1 standard deviations) in that search: with the search's
+generic bound 1e-4 the small set's INCHWORM GP put one ℓ at the bound — white noise in
+that feature, P(Q > 0) ≈ 0.5 wherever it was asked (measured 2026-12-22). A mode no row took
 gets no Q (−∞, never chosen), as in :mod:`rstar_exec.learn.model`.
 
 What the product keeps of each mode is what a prediction needs and nothing it can
@@ -52,12 +55,14 @@ class GpFitConfig:
         gamma: discount factor γ (seed 000 §IV-A).
         iterations: most FQI iterations.
         sigma_n_floor: the smallest σ_n kept after the likelihood fit (module docstring).
+        min_lengthscale: the likelihood search's lower bound on each ℓ (module docstring).
         seed: the random stream of the likelihood's restarts.
     """
 
     gamma: float = 0.8
     iterations: int = 30
     sigma_n_floor: float = 0.1
+    min_lengthscale: float = 0.1
     seed: int = 0
 
 
@@ -69,14 +74,19 @@ class FlooredGP:
     factorisation held).
     """
 
-    def __init__(self, seed: int, sigma_n_floor: float) -> None:
-        self.seed, self.floor = seed, sigma_n_floor
+    def __init__(self, seed: int, sigma_n_floor: float, min_lengthscale: float = 1e-4) -> None:
+        self.seed, self.floor, self.min_ell = seed, sigma_n_floor, min_lengthscale
 
     def fit(self, X: np.ndarray, y: np.ndarray) -> FlooredGP:
         """Fit the hyperparameters on ``(X, y)``, floor σ_n and factor the kernel."""
         d = X.shape[1]
         ml = GaussianProcessQ(
-            lengthscales=np.sqrt(d), sigma_n=0.3, optimize=True, restarts=1, seed=self.seed
+            lengthscales=np.sqrt(d),
+            sigma_n=0.3,
+            optimize=True,
+            restarts=1,
+            seed=self.seed,
+            min_lengthscale=self.min_ell,
         ).fit(X, y)
         self.gp = GaussianProcessQ(
             sigma_f=ml.sigma_f_,
@@ -233,7 +243,7 @@ def fit_gp_model(ts: Any, config: GpFitConfig | None = None) -> GpFittedModel:
         Zn,
         ts.done,
         int(seen.size),
-        regressor=lambda: FlooredGP(cfg.seed, cfg.sigma_n_floor),
+        regressor=lambda: FlooredGP(cfg.seed, cfg.sigma_n_floor, cfg.min_lengthscale),
         gamma=cfg.gamma,
         iterations=cfg.iterations,
         tol=1e-6,

@@ -171,6 +171,9 @@ class GpFitRecord(_Strict):
     gamma: Annotated[float, Field(ge=0.0, lt=1.0)]
     iterations: Annotated[int, Field(ge=1)]
     sigma_n_floor: Annotated[float, Field(ge=0.0, allow_inf_nan=False)]
+    min_lengthscale: Annotated[float, Field(ge=1e-4, lt=1e4, allow_inf_nan=False)] = Field(
+        description="The likelihood search's lower bound on each ℓ (standardised units)."
+    )
     seed: Count
 
 
