@@ -28,16 +28,9 @@ import time
 
 import numpy as np
 
-OBSTACLES = (
-    "train-pallet",
-    "train-pallet-stairs",
-    "train-shoal",
-    "test-ditch",
-    "test-logs",
-    "test-mound-side-slope",
-    "test-parallel-logs",
-    "test-rock-field",
-)
+from rstar_exec.sim.scenario import TEST_OBSTACLES, TRAINING_OBSTACLES
+
+OBSTACLES = TRAINING_OBSTACLES + tuple(sorted(TEST_OBSTACLES))
 SETTLE_S = 1.0
 
 

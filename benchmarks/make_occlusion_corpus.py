@@ -30,14 +30,9 @@ from pathlib import Path
 
 import numpy as np
 
-TRAIN_OBSTACLES = ("train-pallet", "train-pallet-stairs", "train-shoal")
-TEST_OBSTACLES = (
-    "test-logs",
-    "test-rock-field",
-    "test-mound-side-slope",
-    "test-ditch",
-    "test-parallel-logs",
-)
+from rstar_exec.sim.scenario import TEST_OBSTACLES
+from rstar_exec.sim.scenario import TRAINING_OBSTACLES as TRAIN_OBSTACLES
+
 TEST_FILE = Path(__file__).with_name("data") / "occlusion" / "test-dems.npz"
 STEP_M = 0.1
 X_RANGE = (0.0, 5.6)

@@ -28,14 +28,10 @@ from pathlib import Path
 
 import numpy as np
 
+from rstar_exec.sim.scenario import TEST_OBSTACLES
+
 OUT = Path(__file__).resolve().parents[1] / "rstar_exec" / "learn" / "data" / "precision-states"
-TESTS = (
-    "test-ditch",
-    "test-logs",
-    "test-mound-side-slope",
-    "test-parallel-logs",
-    "test-rock-field",
-)
+TESTS = tuple(sorted(TEST_OBSTACLES))
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -264,7 +264,7 @@ def evaluate(
     from rstar_exec.learn.expert import plan_course
     from rstar_exec.learn.product import load_model
     from rstar_exec.progress import LineProgress
-    from rstar_exec.sim.scenario import load_scenario
+    from rstar_exec.sim.scenario import TEST_OBSTACLES, load_scenario
 
     check_cluster_options(scheduler, workers)
     out = Path(out_dir)
@@ -272,7 +272,7 @@ def evaluate(
         raise RunRefused(f"--out {out} already exists; give a new --out (never overwritten)")
     graph = load_graph()
     product = load_model(model, load_dictionary(), graph)  # refused, located, before any run
-    names = scenarios or TEST_SCENARIOS
+    names = scenarios or TEST_OBSTACLES
     windows = {}
     for name in names:
         sc = load_scenario(name, plant="pybullet")
@@ -303,12 +303,3 @@ def evaluate(
     episodes.sort(key=lambda e: order[(e.scenario, e.selector, e.seed)])
     written = write_report(measure(episodes, windows), episodes, out, model_sha256=product.sha256)
     click.echo(f"report: {written[-1]}")
-
-
-TEST_SCENARIOS = (
-    "test-logs",
-    "test-rock-field",
-    "test-mound-side-slope",
-    "test-ditch",
-    "test-parallel-logs",
-)

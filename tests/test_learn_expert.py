@@ -22,22 +22,13 @@ from rstar_exec.learn.expert import (
     window_figures,
 )
 from rstar_exec.sim.capability import AxisFigure, Cell, load_default, obstacles
-from rstar_exec.sim.scenario import load_scenario
+from rstar_exec.sim.scenario import TEST_OBSTACLES, TRAINING_OBSTACLES, load_scenario
 
 RSTAR = [str(Path(sys.executable).with_name("rstar"))]
 CFG = load_expert_config()
 GRAPH = load_graph()
 TABLE = load_default()
-SHIPPED = (
-    "train-pallet",
-    "train-pallet-stairs",
-    "train-shoal",
-    "test-ditch",
-    "test-logs",
-    "test-mound-side-slope",
-    "test-parallel-logs",
-    "test-rock-field",
-)
+SHIPPED = TRAINING_OBSTACLES + tuple(sorted(TEST_OBSTACLES))
 
 
 def _profiles(h):

@@ -14,7 +14,12 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from rstar_exec.errors import InputError
-from rstar_exec.sim.scenario import load_scenario, shipped_scenarios
+from rstar_exec.sim.scenario import (
+    TEST_OBSTACLES,
+    TRAINING_OBSTACLES,
+    load_scenario,
+    shipped_scenarios,
+)
 from rstar_exec.sim.terrain import resolve
 
 HEAD = """scenario: {name}
@@ -303,14 +308,19 @@ def test_box_volume_matches_its_footprint(at: float, length: float, width: float
 def test_shipped_training_and_test_obstacles_share_no_feature_kind() -> None:
     train = {n for n in shipped_scenarios() if n.startswith("train-")}
     test = {n for n in shipped_scenarios() if n.startswith("test-")}
+    assert train == set(TRAINING_OBSTACLES)
     assert train == {"train-pallet", "train-pallet-stairs", "train-shoal"}
-    assert test == {
-        "test-logs",
-        "test-rock-field",
-        "test-mound-side-slope",
-        "test-ditch",
-        "test-parallel-logs",
-    }
+    assert (
+        test
+        == {
+            "test-logs",
+            "test-rock-field",
+            "test-mound-side-slope",
+            "test-ditch",
+            "test-parallel-logs",
+        }
+        == set(TEST_OBSTACLES)
+    )
 
     def kinds(names: set[str]) -> set[str]:
         return {f.kind for n in names for f in load_scenario(n).terrain.features}

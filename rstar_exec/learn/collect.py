@@ -24,8 +24,10 @@ import numpy as np
 from rstar_exec.atomicfile import write_atomic
 from rstar_exec.diagnostics import Diagnostic
 from rstar_exec.errors import InputError
+from rstar_exec.sim.scenario import TRAINING_OBSTACLES
 
-TRAINING = ("train-pallet", "train-pallet-stairs", "train-shoal")
+TRAINING = TRAINING_OBSTACLES
+
 PLAN_FILE = "collection.json"
 
 

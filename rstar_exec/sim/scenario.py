@@ -372,6 +372,18 @@ def scenario_from_document(doc: Document, plant: str | None = None) -> Scenario:
     return sc
 
 
+TRAINING_OBSTACLES = ("train-pallet", "train-pallet-stairs", "train-shoal")
+"""The shipped obstacle courses the learners train on (seeds 000/001: training obstacles)."""
+TEST_OBSTACLES = (
+    "test-logs",
+    "test-rock-field",
+    "test-mound-side-slope",
+    "test-ditch",
+    "test-parallel-logs",
+)
+"""The held-out ones: results are reported here and nothing is tuned on them."""
+
+
 def shipped_scenarios() -> tuple[str, ...]:
     """Return the names of the scenarios shipped with the package."""
     return shipped_names(SCENARIO_DIR)
