@@ -40,17 +40,17 @@ def test_the_plants_agree_on_two_obstacles(name, mode):
     assert physics[0] == surrogate[0], (physics, surrogate)
 
 
-# Measured 2026-12-22 (docs/terrain.md, "What each mode can do"): the shipped table
-# (calibrated 2026-12-15) no longer predicts these. All but test-logs/WALK disagree with
-# the code from before that day's guards and straight set-down too; the sweep must be
-# rerun (benchmarks/bench_mode_capability.py --write-table) to bring them back.
-STALE = {
-    ("test-ditch", "SCULL"),
-    ("train-pallet", "SCULL"),
-    ("train-shoal", "SCULL"),
-    ("test-logs", "WALK"),
-    ("train-pallet", "WALK"),
-    ("test-rock-field", "WALK"),
+# Where the table, recalibrated 2026-12-22 (benchmarks/bench_mode_capability.py
+# --write-table), still cannot say what the physics does: its cells are one obstacle
+# kind and size each, and these shipped obstacles differ from their cell in shape.
+DISAGREE = {
+    ("train-pallet", "SCULL"): "the pallet is the 0.144 m track-box cell, which faulted "
+    "(implausible-motion at 2.74 m, coming off it); the pallet's sculling gets over",
+    ("train-shoal", "SCULL"): "the shoal's 10° ramps are 0.57 m long (0.1 m high), the "
+    "ramp cell's 1.2 m (0.21 m high): sculling stalls on the long one only",
+    ("test-rock-field", "WALK"): "the field (6 rocks/m², 3 m, seed 11) is the rubble-6 "
+    "cell in density but other rocks: the cell's walk faulted (joint-tracking), this "
+    "one sticks at 1.75 m",
 }
 
 
@@ -58,9 +58,7 @@ STALE = {
 @pytest.mark.parametrize("mode", MODES)
 @pytest.mark.parametrize("name", SHIPPED)
 def test_the_plants_agree_on_every_shipped_obstacle(name, mode, request):
-    if (name, mode) in STALE:
-        request.applymarker(
-            pytest.mark.xfail(reason="capability table older than the plant: recalibrate")
-        )
+    if (name, mode) in DISAGREE:
+        request.applymarker(pytest.mark.xfail(reason=DISAGREE[name, mode], strict=True))
     physics, surrogate = _outcomes(name, mode)
     assert physics[0] == surrogate[0], (physics, surrogate)

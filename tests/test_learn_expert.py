@@ -148,8 +148,8 @@ def test_where_the_table_lets_a_mode_over_the_expert_picks_one_that_gets_over(na
 def test_the_shipped_plans_today():
     """Golden, against the sweep of 2026-12-15 (docs/terrain.md, the shipped obstacles).
 
-    The pallet over by INCHWORM (measured over, 13,666 J), the shoal by DRIVE (422 J), the
-    rock field by INCHWORM (19,840 J); no mode over the other test obstacles.
+    The pallet over by INCHWORM (measured over, 13,668 J), the shoal by DRIVE (422 J), the
+    rock field by INCHWORM (22,306 J); no mode over the other test obstacles (2026-12-22).
     """
     pallet = plan_course(load_scenario("train-pallet"), GRAPH)
     assert pallet.impassable_from() is None
@@ -159,7 +159,7 @@ def test_the_shipped_plans_today():
     assert all(m == "INCHWORM" for x, m in modes if 0.4 - 1e-9 <= x < 3.4 - 1e-9)
     assert all(m == "DRIVE" for x, m in modes if x < 0.4 - 1e-9 or x >= 3.4 - 1e-9)
     assert pallet.dangerous(2.0, "DRIVE") and pallet.dangerous(2.0, "SCULL")
-    assert not pallet.dangerous(2.0, "WALK")  # over 0.144 under one track, 0.8 x 0.25 above
+    assert pallet.dangerous(2.0, "WALK")  # the walk faulted on the 0.144 m track-box cell
     shoal = plan_course(load_scenario("train-shoal"), GRAPH)
     assert {p.mode for p in shoal.pieces} == {"DRIVE"} and shoal.impassable_from() is None
     rocks = plan_course(load_scenario("test-rock-field"), GRAPH)
@@ -172,12 +172,15 @@ def test_the_shipped_plans_today():
 def test_the_expert_reads_the_table_not_a_copy_of_it(tmp_path):
     """One home: the expert's plan follows the table he is given.
 
-    Where INCHWORM never gets over a box under one track, WALK (over at 0.144 m, failing
-    at 0.25 m: 0.144 <= 0.8 x 0.25) takes the pallet; without WALK's cell nothing does.
+    Where INCHWORM never gets over a box under one track and WALK does (over at 0.144 m,
+    failing at 0.25 m: 0.144 <= 0.8 x 0.25), WALK takes the pallet; where WALK's box is
+    stuck too, nothing does.
     """
     inch = dict(TABLE.INCHWORM)
     inch["track-box"] = _fig((0.144, "stuck"), (0.25, "stuck"))
-    t1 = TABLE.model_copy(update={"INCHWORM": inch})
+    walk1 = dict(TABLE.WALK)
+    walk1["track-box"] = _fig((0.144, "over"), (0.25, "implausible-motion"))
+    t1 = TABLE.model_copy(update={"INCHWORM": inch, "WALK": walk1})
     p1 = plan_course(load_scenario("train-pallet"), GRAPH, table=t1)
     assert p1.mode_at(2.0) == "WALK"
     walk = dict(TABLE.WALK)
