@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import io
-import math
 import os
 import zipfile
 from pathlib import Path
@@ -138,23 +137,32 @@ SHIPPED = Path(__file__).parents[1] / "rstar_exec/learn/data/dataset-small"
 
 
 def test_a_rescore_under_the_collection_reward_gives_back_the_stored_one():
-    # the shipped set was scored before the tilt clip existed: a clip at 180° is that rule
-    unclipped = load_reward_config().model_copy(update={"tilt_clip_deg": 180.0})
+    # the shipped set was collected under the shipped reward (format 2, tilt clipped)
     for ep in load_episodes(SHIPPED):
-        R, comps = rescore(ep, unclipped)
+        R, comps = rescore(ep, load_reward_config())
         np.testing.assert_allclose(R, ep.arrays["R"], rtol=1e-6, atol=1e-8)
         np.testing.assert_allclose(comps, ep.arrays["reward_components"], rtol=1e-6, atol=1e-8)
 
 
-def test_the_default_load_scores_with_the_shipped_reward_and_its_clip():
+def test_the_load_scores_every_row_with_the_reward_it_is_given():
     stored, now = load_dataset(SHIPPED, reward="as-collected"), load_dataset(SHIPPED)
-    tilt = COMPONENTS.index("tilt")
-    assert stored.reward_components[:, tilt].min() < -1e4  # the upside-down transition
+    np.testing.assert_allclose(now.R, stored.R, rtol=1e-6, atol=1e-8)
     cfg = load_reward_config()
-    floor = -2 * cfg.tilt * math.expm1(cfg.tilt_clip_deg / cfg.tilt_scale_deg)
-    assert now.reward_components[:, tilt].min() >= floor - 1e-12
-    changed = np.flatnonzero(~np.isclose(now.R, stored.R, rtol=1e-6, atol=1e-8))
-    assert changed.tolist() == [int(np.argmin(stored.R))]  # only that row moves
+    heavier = cfg.model_copy(update={"progress_per_m": 2.0 * cfg.progress_per_m})
+    moved = load_dataset(SHIPPED, reward=heavier)
+    k = COMPONENTS.index("progress")
+    assert np.abs(stored.reward_components[:, k]).max() > 0.1  # the set makes progress
+    np.testing.assert_allclose(
+        moved.reward_components[:, k], 2.0 * stored.reward_components[:, k], rtol=1e-9, atol=1e-12
+    )
+    others = [i for i in range(len(COMPONENTS)) if i != k]
+    np.testing.assert_allclose(
+        moved.reward_components[:, others],
+        stored.reward_components[:, others],
+        rtol=1e-6,
+        atol=1e-8,
+    )
+    np.testing.assert_allclose(moved.R, moved.reward_components.sum(axis=1), rtol=1e-9, atol=1e-9)
 
 
 def _diag(tmp_path) -> str:

@@ -82,7 +82,7 @@ def test_the_payload_says_what_it_was_fitted_on(model_file: Path, fitted) -> Non
     assert (
         len(drive["inputs"]) == len(drive["targets"]) == int((load_dataset(SHIPPED).C == 0).sum())
     )
-    assert p["reward"]["version"] == 2 and p["training"]["rows"] == 83
+    assert p["reward"]["version"] == 2 and p["training"]["rows"] == load_dataset(SHIPPED).R.size
     assert p["fit"]["iterations"] == 8 and p["training"]["iterations_run"] <= 8
 
 
@@ -142,7 +142,8 @@ def test_the_cli_fits_and_validate_accepts_a_gp_product(tmp_path: Path, capsys) 
         capsys,
     )
     assert code == 0, err
-    assert "fitted a GP Q on 83 rows" in out and "no rows in mode(s) SCULL" in err
+    assert f"fitted a GP Q on {load_dataset(SHIPPED).R.size} rows" in out
+    assert "no rows in mode(s) SCULL" in err
     pin = json.loads((tmp_path / "gp.json").read_text())["sha256"]
     for selector in ("LEARNED", "GUARDED"):
         model, problems = check_selector_product(tmp_path, selector, "gp.json", pin, D, G)

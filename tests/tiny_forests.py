@@ -1,7 +1,8 @@
 """Small occlusion forests for tests: all 360 cells, 2 shallow trees each (about 2 s).
 
 Trained on the shipped dataset's scanned DEMs with synthetic front occlusions, the way
-``rstar_exec.learn.occlusion`` trains the real ones; good enough to exercise every path
+``rstar_exec.learn.occlusion`` trains the real ones (a cell no scan saw takes the ground
+truth, as the real forests' roaming corpus covers it); good enough to exercise every path
 that needs a forest per cell, not to reconstruct terrain well.
 """
 
@@ -20,10 +21,13 @@ def tiny_forests() -> dict[int, object]:
     from rstar_exec.learn.dataset import load_dataset, raw_dems
 
     ts = load_dataset(SHIPPED)
-    dems, _, _ = raw_dems(SHIPPED)
+    dems, truth, _ = raw_dems(SHIPPED)
+    dems = dems.astype(float)
+    never = np.isnan(dems).all(axis=0)  # cells no scan of the small set saw (a forest needs
+    dems[:, never] = truth[:, never]  # some known values): their ground truth stands in
     names = list(ts.feature_names)
     rows = occlusion.state_rows(
-        dems.astype(float),
+        dems,
         ts.S[:, names.index("pitch_mean_deg")],
         ts.S[:, names.index("roll_mean_deg")],
     )
