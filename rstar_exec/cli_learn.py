@@ -11,6 +11,7 @@ error. Nothing is written unless the fit succeeded, and then atomically.
 from __future__ import annotations
 
 import warnings
+from dataclasses import replace
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -20,8 +21,16 @@ from rstar_exec import cli_learn_data
 from rstar_exec.cli_options import DICTIONARY_OPTION, GRAPH_OPTION
 
 if TYPE_CHECKING:  # numpy and the learners stay out of `rstar --help`
+    from rstar_exec.learn.gp_model import GpFitConfig
     from rstar_exec.learn.model import FittedModel
     from rstar_exec.learn.transitions import TransitionSet
+
+
+def _finite(value: float | None, name: str) -> float | None:
+    """Refuse NaN (``FloatRange`` lets it through: no comparison with it is true)."""
+    if value is not None and value != value:
+        raise click.BadParameter(f"{name} must be a number, got nan")
+    return value
 
 
 def load_transitions(dataset: Path, reward: Any = None) -> TransitionSet:
@@ -119,6 +128,14 @@ def learn() -> None:
     help="With --learner gp: the occlusion forests file (rstar_exec.learn.occlusion) the "
     "model pins, for the QPDF over Gibbs samples on board; uplink it beside the model.",
 )
+@click.option(
+    "--min-lengthscale",
+    type=click.FloatRange(1e-4, 1e4, max_open=True),
+    default=None,
+    callback=lambda _c, _p, v: _finite(v, "--min-lengthscale"),
+    help="With --learner gp: the likelihood search's lower bound on each GP length scale, "
+    "standardised units (default 0.1; 1e-4 lets a length scale collapse).",
+)
 @click.option("--bins", type=click.IntRange(1, 100), default=10, show_default=True)
 @click.option("--max-features", type=click.IntRange(1, 1000), default=10, show_default=True)
 @click.option("--iterations", type=click.IntRange(1, 10_000), default=30, show_default=True)
@@ -132,6 +149,7 @@ def fit(
     reward_path: str | None,
     learner: str,
     forests_path: str | None,
+    min_lengthscale: float | None,
     bins: int,
     max_features: int,
     iterations: int,
@@ -142,6 +160,7 @@ def fit(
     """Fit a model on DATASET and write it to --out (one checksummed JSON file)."""
     from rstar_exec.dictionary import load_dictionary
     from rstar_exec.feasibility_graph import load_graph
+    from rstar_exec.learn.gp_model import GpFitConfig
     from rstar_exec.learn.model import FitConfig
     from rstar_exec.learn.product import save_model
     from rstar_exec.learn.reward import load_reward_config
@@ -152,10 +171,14 @@ def fit(
     reward = load_reward_config(reward_path)
     ts = load_transitions(Path(dataset), reward)
     check_pins(ts, dictionary, graph, dataset)
-    if forests_path is not None and learner != "gp":
-        raise click.UsageError("--forests goes with --learner gp")
+    for given, name in ((forests_path, "--forests"), (min_lengthscale, "--min-lengthscale")):
+        if given is not None and learner != "gp":
+            raise click.UsageError(f"{name} goes with --learner gp")
     if learner == "gp":
-        return _fit_gp(ts, dataset, target, reward, force, iterations, seed, forests_path)
+        gp_cfg = GpFitConfig(iterations=iterations, seed=seed)
+        if min_lengthscale is not None:
+            gp_cfg = replace(gp_cfg, min_lengthscale=min_lengthscale)
+        return _fit_gp(ts, dataset, target, reward, force, gp_cfg, forests_path)
     cfg = FitConfig(bins=bins, max_features=max_features, iterations=iterations, seed=seed)
     fitted = fit_dataset(ts, dataset, cfg)
     digest = save_model(target, fitted, reward, force=force)
@@ -177,14 +200,13 @@ def _fit_gp(
     target: Path,
     reward: Any,
     force: bool,
-    iterations: int,
-    seed: int,
+    config: GpFitConfig,
     forests_path: str | None,
 ) -> int:
     """``rstar learn fit --learner gp``: seed 001's GP Q, written as a model product."""
     from rstar_exec.diagnostics import Diagnostic
     from rstar_exec.errors import InputError
-    from rstar_exec.learn.gp_model import GpFitConfig, fit_gp_model, with_forests
+    from rstar_exec.learn.gp_model import fit_gp_model, with_forests
     from rstar_exec.learn.product import save_model
 
     if forests_path is not None and Path(forests_path).resolve().parent != target.resolve().parent:
@@ -196,7 +218,7 @@ def _fit_gp(
     try:
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always", UserWarning)
-            fitted = fit_gp_model(ts, GpFitConfig(iterations=iterations, seed=seed))
+            fitted = fit_gp_model(ts, config)
     except ValueError as exc:
         raise InputError([Diagnostic(where, 0, 0, "dataset-fit", str(exc))]) from None
     for w in caught:

@@ -298,6 +298,24 @@ def test_forests_with_cells_missing_are_refused_by_the_fit(tmp_path: Path, fitte
         with_forests(fitted, tmp_path / "f.npz")
 
 
+def test_the_cli_bounds_the_length_scales_as_told_and_records_it(tmp_path: Path, capsys) -> None:
+    from test_sequence_bad_files import run_cli
+
+    fit = ["learn", "fit", str(SHIPPED), "--out", str(tmp_path / "gp.json")]
+    code, _, err = run_cli([*fit, "--min-lengthscale", "0.5"], capsys)
+    assert code == 2 and "--min-lengthscale goes with --learner gp" in err
+    assert not (tmp_path / "gp.json").exists()
+    for bad in ("0", "1e4", "nan"):
+        code, _, _ = run_cli([*fit, "--learner", "gp", "--min-lengthscale", bad], capsys)
+        assert code == 2 and not (tmp_path / "gp.json").exists()
+    code, _, err = run_cli([*fit, "--learner", "gp", "--min-lengthscale", "0.5"], capsys)
+    assert code == 0, err
+    payload = json.loads((tmp_path / "gp.json").read_text())["payload"]
+    assert payload["fit"]["min_lengthscale"] == 0.5
+    ells = [min(g["lengthscales"]) for g in payload["gps"] if g["lengthscales"]]
+    assert ells and min(ells) >= 0.5 * (1 - 1e-12)
+
+
 def test_the_cli_pins_forests_only_beside_a_gp_model(
     tmp_path: Path, tiny_forests: Path, capsys
 ) -> None:
