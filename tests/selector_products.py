@@ -96,7 +96,10 @@ def first_switch(out: Path, selector: str) -> tuple[str, str]:
     events = read_events(out / "events.jsonl")
     switches = [e["args"] for e in events if e["event"] == "MODE_SWITCH"]
     assert switches and switches[0]["selector"] == selector, switches[:1]
-    return switches[0]["from_mode"], switches[0]["to_mode"]
+    # the gate that decided it is in the event, and permitted the mode switched to
+    to = switches[0]["to_mode"]
+    assert switches[0]["gate"]["p_positive"][to] > 0.8, switches[0]["gate"]
+    return switches[0]["from_mode"], to
 
 
 def fly_on_pybullet(seq: Path, out: Path, *extra: str | Path) -> Any:

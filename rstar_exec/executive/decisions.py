@@ -51,6 +51,7 @@ def policy_effects(
     odometer_m: float,
     traverse_m: float,
     selector: str = "RSTAR",
+    gate: dict[str, Any] | None = None,
 ) -> tuple[Emit, ...]:
     """Return the events one R* update caused.
 
@@ -62,6 +63,9 @@ def policy_effects(
         odometer_m: the sol's odometer (metres since the sol started), for the record.
         traverse_m: metres travelled in this command so far, for the record.
         selector: who chose (``RSTAR``, or ``GUARDED``: R* inside the model's permitted set).
+        gate: GUARDED: the terrain model's gate on what the step sensed, the decision's
+            other half (``{"p_positive": {mode: P}, "mean": {mode: Q̄}}``), put in the
+            ``MODE_SWITCH`` it causes.
 
     Returns:
         ``LOWER_BOUND_UPDATE`` when C̄(a_t) dropped (eq. 19-20 only lower it), then, when
@@ -99,6 +103,7 @@ def policy_effects(
                     "traverse_m": traverse_m,
                     "q": dict(after.q),
                     "lower_bounds": dict(after.lower_bounds),
+                    **({"gate": gate} if gate is not None else {}),
                 },
             )
         )

@@ -125,6 +125,7 @@ def _move(ex: Executive, goal_m: float, mode: str, agent: Any | None) -> Fault |
                     odometer_m=ob.distance_m,
                     traverse_m=d,
                     selector=kind,
+                    gate=seen.by_mode(graph.modes) if kind == "GUARDED" and seen else None,
                 )
             )
             if after.action != before.action:
@@ -216,6 +217,7 @@ def _guarded_enter(
             traverse_m=0.0,
             q=agent.q,
             lower_bounds=agent.lower_bounds,
+            gate=seen.by_mode(ex.graph.modes),
         )
         _count_switch(ex, str(now), agent.action)
     return seen, None
@@ -235,10 +237,20 @@ def _learned_choice(
 
 
 def _learned_switched(
-    ex: Executive, active: Any, chosen: str, traverse_m: float, **extra: Any
+    ex: Executive,
+    active: Any,
+    chosen: str,
+    traverse_m: float,
+    seen: selection.Assessment | None,
+    **extra: Any,
 ) -> None:
-    """Record a LEARNED change of mode: the ``MODE_SWITCH`` event and the switch count."""
+    """Record a LEARNED change of mode: the ``MODE_SWITCH`` event and the switch count.
+
+    The event carries the gate that chose it (``gate``: P(Q > 0) and Q̄ per mode).
+    """
     ob = ex.onboard
+    if seen is not None:
+        extra["gate"] = seen.by_mode(ex.graph.modes)
     ex.emit(
         Event.MODE_SWITCH,
         from_mode=ob.mode,
@@ -264,7 +276,7 @@ def _learned_enter(
     if fault is not None or chosen is None:
         return seen, reference, fault
     if chosen != reference and chosen != ex.onboard.mode:
-        _learned_switched(ex, active, chosen, 0.0, reference=reference)
+        _learned_switched(ex, active, chosen, 0.0, seen, reference=reference)
     return seen, chosen, None
 
 
@@ -275,7 +287,7 @@ def _learned_switch(
     seen, chosen, fault = _learned_choice(ex, active)
     if fault is not None or chosen is None or chosen == ex.onboard.mode:
         return seen, fault
-    _learned_switched(ex, active, chosen, traverse_m)
+    _learned_switched(ex, active, chosen, traverse_m, seen)
     # the same transition path R*'s switches walk (energy and time count)
     return seen, ex.goto_posture(ex.graph.mode_posture(chosen))
 
