@@ -18,7 +18,11 @@ Inputs:
   trained here on the training dataset's own DEMs with synthetic front occlusions
   (cached in ``--cache``).
 
-Writes ``benchmarks/data/precision_occlusion.json`` and ``docs/img/precision_occlusion.png``::
+Writes ``benchmarks/data/precision_occlusion.json`` and ``docs/img/precision_occlusion.png``,
+and seed 001's Fig. 4 with the QPDF (``docs/img/qpdf-fig4-<obstacle>.png``: for the last
+labelled state of each test obstacle, the deepest into it, with the front 50 % of the DEM
+hidden: the input, the forests' Gibbs mean, the truth, and each mode's QPDF under the
+GP trained on the reconstruction, the Q of the QPDF-GP curve)::
 
     flock /tmp/rstar-numeric.lock python benchmarks/bench_learn_precision.py
     flock /tmp/rstar-numeric.lock python benchmarks/bench_learn_precision.py --forests
@@ -125,6 +129,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--png", type=Path, default=PNG_OUT)
     ap.add_argument("--samples", type=int, default=50)
     ap.add_argument("--burn-in", type=int, default=20)
+    ap.add_argument("--img", type=Path, default=PNG_OUT.parent, help="folder of the Fig. 4 PNGs")
+    ap.add_argument("--fig4-only", action="store_true", help="draw Fig. 4 only (no curves)")
     a = ap.parse_args(argv)
 
     from rstar_exec.learn import precision as pr
@@ -169,6 +175,8 @@ def main(argv: list[str] | None = None) -> int:
         own = {"PWC": pr.PwcQ(fit_model(ts_own).q), "GP": pr.fit_gp_q(ts_own)}
     t_own = time.perf_counter() - t1
     print("Qs on the forests' reconstruction", round(t_own, 1), "s", flush=True)
+    if a.fig4_only:
+        return draw_fig4(st, own["GP"], forests, a)
 
     S, dems, P = st["S"], st["dem"].astype(float), st["permitted"]
     curves = {}
@@ -239,6 +247,7 @@ def main(argv: list[str] | None = None) -> int:
     a.json.parent.mkdir(parents=True, exist_ok=True)
     a.json.write_text(json.dumps(report, indent=1) + "\n")
     plot(report, a.png)
+    draw_fig4(st, own["GP"], forests, a)
     for k, c in curves.items():
         print(
             k,
@@ -283,6 +292,108 @@ def plot(report: dict, png: Path) -> None:
     fig.tight_layout()
     png.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(png)
+
+
+FIG4_LEVEL = 50
+
+
+def draw_fig4(st: dict, gp, forests, a: argparse.Namespace) -> int:  # noqa: ANN001
+    """Draw Fig. 4 for each obstacle's last state (:func:`fig4_states`); return 0."""
+    for i in fig4_states(st["scenario"]):
+        drawn = plot_fig4(st, i, gp, forests, a.img, burn_in=a.burn_in, samples=a.samples)
+        print("Fig. 4:", drawn, flush=True)
+    return 0
+
+
+def fig4_states(scenario: np.ndarray) -> list[int]:
+    """Return the index of each obstacle's last labelled state (a fixed rule, not a pick)."""
+    return [int(np.flatnonzero(scenario == name)[-1]) for name in np.unique(scenario)]
+
+
+def plot_fig4(  # noqa: PLR0913 - the state, the Q, the sampler's settings
+    st: dict, i: int, gp, forests, img: Path, *, burn_in: int, samples: int
+) -> Path:
+    """Draw seed 001's Fig. 4 for state ``i``: input, reconstruction, truth and the QPDF."""
+    import math
+
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from rstar_exec.executive.energyplot import MODE_COLOURS
+    from rstar_exec.learn import precision as pr
+    from rstar_exec.learn.occlusion import cell_centres
+
+    modes = ["DRIVE", "INCHWORM", "SCULL", "WALK"]
+    name, S = str(st["scenario"][i]), st["S"][i]
+    dem_in = pr.occlude(st["dem"][i].astype(float), FIG4_LEVEL)
+    truth = st["dem_truth"][i].astype(float)
+    rng = np.random.default_rng([0, FIG4_LEVEL, i])
+    draws = pr.gibbs_dems(S, dem_in, forests, rng, burn_in, samples)
+    mu, var = gp.predict(np.array([pr.state_with_dem(S, d) for d in draws]))
+    mu, sd = np.asarray(mu, float), np.sqrt(np.maximum(np.asarray(var, float), 1e-12))
+    g = pr.gate(pr.QPDF(mu, np.asarray(var, float)))
+    xs, ys = cell_centres()
+    ext = (ys[-1] + 0.05, ys[0] - 0.05, xs[0] - 0.05, xs[-1] + 0.05)  # left on the left
+    vals = np.concatenate([truth.ravel(), draws.mean(axis=0).ravel()])
+    lo, hi = 100 * float(np.nanmin(vals)), 100 * float(np.nanmax(vals))
+    fig = plt.figure(figsize=(13, 3.7), constrained_layout=True)
+    gs = fig.add_gridspec(1, 6, width_ratios=[1, 1, 1, 0.07, 0.12, 1.9])  # [4]: a gap
+    panels = [
+        ("input (white: missing)", dem_in),
+        (f"Gibbs mean ({len(draws)} samples)", draws.mean(axis=0)),
+        ("truth (height map)", truth),
+    ]
+    im = None
+    for k, (label, v) in enumerate(panels):
+        ax = fig.add_subplot(gs[0, k])
+        im = ax.imshow(
+            100 * v[:, ::-1], origin="lower", extent=ext, vmin=lo, vmax=hi, cmap="viridis"
+        )
+        ax.set_title(label, fontsize=9)
+        ax.set_xlabel("y (m, left)")
+        if k == 0:
+            ax.set_ylabel("x ahead of the body (m)")
+    fig.colorbar(im, cax=fig.add_subplot(gs[0, 3]), label="height (cm)")
+    ax = fig.add_subplot(gs[0, 5])
+    finite = np.isfinite(mu)
+    q_lo = float((mu - 4 * sd)[finite].min())
+    q_hi = float((mu + 4 * sd)[finite].max())
+    x = np.linspace(min(q_lo, -1.0), max(q_hi, 1.0), 600)
+    permitted = [m for j, m in enumerate(modes) if st["permitted"][i, j]]
+    for c, m in enumerate(modes):
+        if not finite[:, c].all():
+            ax.plot([], [], color=MODE_COLOURS.get(m, "k"), label=f"{m}: never in the data")
+            continue
+        z = (x[None, :] - mu[:, c, None]) / sd[:, c, None]
+        dens = (np.exp(-0.5 * z**2) / (sd[:, c, None] * math.sqrt(2 * math.pi))).mean(axis=0)
+        tag = "permitted" if c in g.permitted else "forbidden"
+        ax.plot(
+            x,
+            dens,
+            color=MODE_COLOURS.get(m, "k"),
+            label=f"{m}: P(Q > 0) = {g.p_positive[c]:.2f}, {tag}",
+        )
+    ax.axvline(0.0, color="0.3", lw=0.8, ls=":")
+    ax.set_xlabel("Q (the GP's Gaussians mixed over the samples)")
+    ax.set_ylabel("density")
+    chosen = "stop, call the operator" if g.mode is None else modes[g.mode]
+    ax.set_title(
+        f"QPDF per mode; gate: {chosen}; truth permits {', '.join(permitted) or 'nothing'}",
+        fontsize=9,
+    )
+    ax.legend(fontsize=7, loc="upper right")
+    fig.suptitle(
+        f"{name}, body at x = {float(st['position_m'][i]):.2f} m, "
+        f"in {st['mode_now'][i]}: front {FIG4_LEVEL} % of the DEM hidden",
+        fontsize=10,
+    )
+    out = img / f"qpdf-fig4-{name}.png"
+    out.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(out, dpi=80)
+    plt.close(fig)
+    return out
 
 
 if __name__ == "__main__":

@@ -177,14 +177,30 @@ def qpdf_gibbs(
     terrain features again (:func:`state_with_dem`). A DEM with nothing missing is one
     sample, the state itself.
     """
+    X = np.array([state_with_dem(S, d) for d in gibbs_dems(S, dem, forests, rng, burn_in, samples)])
+    mu, var = predict(X)
+    return QPDF(np.asarray(mu, float), np.asarray(var, float))
+
+
+def gibbs_dems(
+    S: np.ndarray,
+    dem: np.ndarray,
+    forests: Mapping[int, FeatureConditional],
+    rng: np.random.Generator,
+    burn_in: int = 20,
+    samples: int = 50,
+) -> np.ndarray:
+    """Return the Gibbs samples of ``dem``'s missing cells as DEMs ``(samples, *GRID.shape)``.
+
+    The sampler of :func:`qpdf_gibbs` (its conditional-argmax start, burn-in, samples); a
+    DEM with nothing missing is one sample, itself. The reconstruction is their mean.
+    """
     v = forest_vector(S, dem)
     if np.isnan(v[:N_DEM]).any():
         draws = gibbs_reconstruct(v, forests, burn_in=burn_in, samples=samples, rng=rng).samples
     else:
         draws = v[None, :]
-    X = np.array([state_with_dem(S, d[:N_DEM].reshape(GRID.shape)) for d in draws])
-    mu, var = predict(X)
-    return QPDF(np.asarray(mu, float), np.asarray(var, float))
+    return np.asarray(draws[:, :N_DEM], float).reshape(-1, *GRID.shape)
 
 
 def choose_qpdf(
