@@ -7,6 +7,7 @@ close to a seed configuration. Tests hold this against PyBullet's own link state
 
 from __future__ import annotations
 
+import functools
 import math
 
 import numpy as np
@@ -25,13 +26,65 @@ _PITCH = np.array([0.0, -1.0, 0.0])
 _HIP = np.array([0.0, 0.0, 1.0])
 _EYE3 = np.eye(3)  # (np.eye and np.cross cost more than the arithmetic on 3-vectors: the
 # walk's inverse kinematics calls them ~10^5 times a stride; the same values either way)
+_EYE3_FLAT = tuple(_EYE3.ravel().tolist())
+_EYE6, _EYE7 = np.eye(6), np.eye(7)
+
+
+def _rot_terms(axis: tuple[float, float, float]) -> tuple[tuple[float, ...], tuple[float, ...]]:
+    """Return Rodrigues' ``k`` and ``k @ k`` of the unit vector ``axis``, flattened.
+
+    Both depend on the axis alone: ``_rot`` of a fixed axis takes them once (``k @ k``
+    by numpy, as ``_rot`` always computed it).
+    """
+    x, y, z = axis
+    k = np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
+    return tuple(k.ravel().tolist()), tuple((k @ k).ravel().tolist())
+
+
+def _turn(terms: tuple[tuple[float, ...], tuple[float, ...]], angle: float) -> np.ndarray:
+    """Return ``eye + sin(angle) k + (1 - cos(angle)) (k @ k)`` for ``_rot_terms``' terms.
+
+    Element by element in Python floats: the same IEEE operations, in the same order, as
+    numpy's element-wise sum, so the same matrix bit for bit (a test), in a third of the
+    time (one array built instead of five).
+    """
+    k, kk = terms
+    s, c1 = math.sin(angle), 1.0 - math.cos(angle)
+    e = _EYE3_FLAT
+    return np.array([(e[i] + s * k[i]) + c1 * kk[i] for i in range(9)]).reshape(3, 3)
 
 
 def _rot(axis: np.ndarray, angle: float) -> np.ndarray:
     """Return the rotation matrix of ``angle`` about the unit vector ``axis`` (Rodrigues)."""
-    x, y, z = axis
-    k = np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
-    return _EYE3 + math.sin(angle) * k + (1.0 - math.cos(angle)) * (k @ k)
+    return _turn(_rot_terms(tuple(np.asarray(axis, float).tolist())), angle)
+
+
+# the limb's joints from the mount down: the Rodrigues terms of each axis and the link
+# below it (its offset along the link's own -z)
+_DOWN = np.array([0.0, 0.0, -1.0])
+_JOINTS = tuple(
+    (_rot_terms(tuple(axis.tolist())), _DOWN * length)
+    for axis, length in (
+        (_HIP, 0.0),
+        (_PITCH, LINK_LENGTHS[0]),
+        (_ROLL, 0.0),
+        (_PITCH, LINK_LENGTHS[1]),
+        (_ROLL, 0.0),
+        (_PITCH, LINK_LENGTHS[2]),
+        (_ROLL, LINK_LENGTHS[3]),
+    )
+)
+
+
+@functools.lru_cache(maxsize=len(LIMBS))
+def _mount(limb: str) -> tuple[np.ndarray, np.ndarray]:
+    """Return the first joint's position and the mount's rotation in the torso frame.
+
+    Constant per limb (callers never write into them: each joint makes new arrays).
+    """
+    r = _rot(np.array([0.0, 0.0, 1.0]), math.radians(MOUNT_YAW_DEG[limb]))
+    mx, my = MOUNT_XY[limb]
+    return np.array([mx, my, MOUNT_Z]) + r @ np.array([0.0, -MOUNT_TO_J1, 0.0]), r
 
 
 def _columns_cross_sum(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -41,6 +94,17 @@ def _columns_cross_sum(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     c[1] = a[2] * b[0] - a[0] * b[2]
     c[2] = a[0] * b[1] - a[1] * b[0]
     return (c[:, 0] + c[:, 1]) + c[:, 2]
+
+
+def _cross_sum_list(a: list[list[float]], b: list[list[float]]) -> list[float]:
+    """Return :func:`_columns_cross_sum` of two 3 x 3 nested lists, in Python floats."""
+    (a0, a1, a2), (b0, b1, b2) = a, b
+    c = [
+        [a1[k] * b2[k] - a2[k] * b1[k] for k in range(3)],
+        [a2[k] * b0[k] - a0[k] * b2[k] for k in range(3)],
+        [a0[k] * b1[k] - a1[k] * b0[k] for k in range(3)],
+    ]
+    return [(ci[0] + ci[1]) + ci[2] for ci in c]
 
 
 def limb_fk(limb: str, q7: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -56,25 +120,10 @@ def limb_fk(limb: str, q7: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 def limb_pose(limb: str, q7: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Return the wheel centre and the wheel link's rotation matrix in the torso frame."""
-    yaw = math.radians(MOUNT_YAW_DEG[limb])
-    r = _rot(np.array([0.0, 0.0, 1.0]), yaw)
-    mx, my = MOUNT_XY[limb]
-    p = np.array([mx, my, MOUNT_Z]) + r @ np.array([0.0, -MOUNT_TO_J1, 0.0])
-    l1, l2, l3, l4 = LINK_LENGTHS
-    down = np.array([0.0, 0.0, -1.0])
-    for k, (axis, length) in enumerate(
-        (
-            (_HIP, 0.0),
-            (_PITCH, l1),
-            (_ROLL, 0.0),
-            (_PITCH, l2),
-            (_ROLL, 0.0),
-            (_PITCH, l3),
-            (_ROLL, l4),
-        )
-    ):
-        r = r @ _rot(axis, float(q7[k]))
-        p = p + r @ (down * length)
+    p, r = _mount(limb)
+    for k, (terms, offset) in enumerate(_JOINTS):
+        r = r @ _turn(terms, float(q7[k]))
+        p = p + r @ offset
     return p, r
 
 
@@ -115,24 +164,42 @@ def limb_ik(
     q = np.array(seed7, float)
     r_goal = limb_pose(limb, q)[1] if orientation is None else orientation
     eps = 1e-6
+    p_mount, r_mount = _mount(limb)
 
-    def error(qq: np.ndarray) -> np.ndarray:
-        p, r = limb_pose(limb, qq)
-        rot = 0.5 * _columns_cross_sum(r, r_goal)
-        return np.concatenate([target - p, 0.3 * rot])
+    goal, aim = np.asarray(r_goal, float).tolist(), np.asarray(target, float).tolist()
+
+    def error(p: np.ndarray, r: np.ndarray) -> np.ndarray:
+        # target - p and 0.3 (0.5 _columns_cross_sum(r, r_goal)), element by element in
+        # Python floats: the same operations as numpy's, in the same order (a test)
+        (x, y, z), rot = p.tolist(), _cross_sum_list(r.tolist(), goal)
+        return np.array([aim[0] - x, aim[1] - y, aim[2] - z, *(0.3 * (0.5 * v) for v in rot)])
 
     for _ in range(iterations):
-        err = error(q)
+        # the pose joint by joint (limb_pose's operations, its frames kept): the
+        # Jacobian's column k moves joint k alone, so it starts from frame k and reuses
+        # the joints' rotations below it (the same values as a whole limb_pose of the
+        # moved angles, bit for bit, at 14 rotations an iteration instead of 56)
+        angles = q.tolist()
+        turns = [_turn(terms, a) for (terms, _), a in zip(_JOINTS, angles, strict=True)]
+        ps, rs = [p_mount], [r_mount]
+        for (_, offset), turn in zip(_JOINTS, turns, strict=True):
+            rs.append(rs[-1] @ turn)
+            ps.append(ps[-1] + rs[-1] @ offset)
+        err = error(ps[7], rs[7])
         if float(np.linalg.norm(err)) < tol:
             break
         jac = np.empty((6, 7))
         for k in range(7):
-            dq = q.copy()
-            dq[k] += eps
-            jac[:, k] = -(error(dq) - err) / eps
-        jjt = jac @ jac.T + damping**2 * np.eye(6)
+            terms, offset = _JOINTS[k]
+            r = rs[k] @ _turn(terms, angles[k] + eps)
+            p = ps[k] + r @ offset
+            for j in range(k + 1, 7):
+                r = r @ turns[j]
+                p = p + r @ _JOINTS[j][1]
+            jac[:, k] = -(error(p, r) - err) / eps
+        jjt = jac @ jac.T + damping**2 * _EYE6
         step = jac.T @ np.linalg.solve(jjt, err)
-        null = np.eye(7) - jac.T @ np.linalg.solve(jjt, jac)
+        null = _EYE7 - jac.T @ np.linalg.solve(jjt, jac)
         q = q + step + 0.1 * null @ (np.asarray(seed7) - q)
     residual = float(np.linalg.norm(target - limb_fk(limb, q)[0]))
     if residual > 5e-3:
