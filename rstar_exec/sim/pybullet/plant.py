@@ -356,7 +356,8 @@ class PybulletPlant:
         guard = None
         if self.scenario.terrain is not None:
             # on shaped ground every primitive is guarded as it runs: off the map, and a
-            # transition's sideways drift off its anchor, stop it safe (transition_guard.py)
+            # transition's sideways drift off its anchor, stop it safe (transition_guard.py;
+            # a table stays a table, the loop samples its guard)
             guard = GuardedReference(
                 reference,
                 self.world,
@@ -364,8 +365,9 @@ class PybulletPlant:
                 transition=primitive.kind == "transition",
                 check=self.guard_check,
             )
-            reference = guard
             self.last_guard = guard
+            if prober is not None:
+                reference = guard  # the live reference samples its own guard
         pulls = self._pull(x0)
 
         def force(t: float) -> float:
@@ -382,6 +384,7 @@ class PybulletPlant:
             force if pulls else None,
             motion.ki,
             monitor=self._senses.monitor,
+            guard=guard if prober is None else None,
         )
         n = self.world.ticks(motion.duration_s)
         self.steps += n

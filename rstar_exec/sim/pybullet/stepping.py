@@ -16,7 +16,11 @@ in between is taken out of the loop (docs/robot.md, Speed):
 - the torques and joint speeds of each step are written into the run's arrays and
   metered once at the end (``EnergyMeter.add_run``); the body positions are kept and
   the largest tick-to-tick move taken at the end;
-- the senses' monitor is called only at the steps it asked for (its 10 Hz samples).
+- the senses' monitor is called only at the steps it asked for (its 10 Hz samples);
+- a tabled primitive's in-primitive guard (``transition_guard``) is sampled by the loop
+  every ``every_ticks`` ticks, before that tick's step (as a live reference would be
+  asked there); the table stays a table, and only when the guard trips does the rest of
+  the run become its frozen row (a new segment from that tick on).
 
 The joint-state query (~9 us for 32 joints), the torque command (~3 us) and the body
 position (~2 us) are what remains of PyBullet's API around each step.
@@ -28,7 +32,7 @@ import itertools
 import math
 from collections.abc import Callable
 from time import perf_counter
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Protocol
 
 import numpy as np
 
@@ -54,6 +58,20 @@ Monitor = Callable[[float, np.ndarray], float]
 MONITOR_SLACK_S = 1e-9  # a monitor due at t is called at the first step with t_step + this >= t
 
 
+class TableGuard(Protocol):
+    """A guard of a tabled run, sampled by the loop (``transition_guard.GuardedReference``)."""
+
+    every_ticks: int  # sampled at ticks 0, every_ticks, 2 every_ticks, ...
+
+    def tick(self, i: int) -> bool:
+        """Sample the world at tick ``i`` (before its step); True: it tripped now."""
+        ...
+
+    def frozen(self, table: ReferenceTable, i: int) -> ReferenceTable:
+        """Return ``table`` with its rows from tick ``i`` on the guard's stop."""
+        ...
+
+
 def is_live(reference: object) -> bool:
     """Return whether ``reference`` must be asked tick by tick (its ``live`` flag)."""
     return not isinstance(reference, ReferenceTable) and bool(getattr(reference, "live", False))
@@ -68,6 +86,7 @@ def run(
     force_n: Callable[[float], float] | None = None,
     ki: np.ndarray | None = None,
     monitor: Monitor | None = None,
+    guard: TableGuard | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Step ``world`` for ``duration_s`` tracking ``reference``; meter; return the end (q, qd).
 
@@ -89,23 +108,29 @@ def run(
         monitor: called after a step with (t since the start of this run, the torques
             applied); it only reads the world (the senses), and returns when it is next
             due: the first step whose t + ``MONITOR_SLACK_S`` reaches that time.
+        guard: for a tabled ``reference`` only: sampled at every ``guard.every_ticks``-th
+            tick before its step (after the step before it and its monitor call, where
+            a live reference would be asked); once it trips, the rest of the run tracks
+            ``guard.frozen`` of the table.
 
     Raises:
-        ValueError: a reference table whose length is not the run's ticks.
+        ValueError: a reference table whose length is not the run's ticks, or a guard
+            given with a live reference (a live reference samples its own guard).
     """
     dt = world.config.dt
     n = world.ticks(duration_s)
     ki = ki_vector(world.config.motor) if ki is None else ki
     if callable(reference) and is_live(reference):
+        if guard is not None:
+            raise ValueError("a live reference samples its own guard")
         loop = _Loop(world, n, ki, monitor, force_n)
         charged = _Live(loop, reference, wheel_hold).run()
     else:
         table = sample(reference, dt, n) if callable(reference) else reference
         if len(table) != n:
             raise ValueError(f"reference table of {len(table)} ticks for a run of {n}")
-        loop = _Loop(world, n, ki, monitor, force_n)
-        _run_table(loop, table, wheel_hold)
-        charged = table.charged
+        loop = _Loop(world, n, ki, monitor, force_n, guard)
+        charged = _run_table(loop, table, wheel_hold)
     world.integral[WHEEL_SLOTS] = 0.0
     state = loop.state
     meter.add_run(loop.tau, state[1:, 1], charged, world.k_cu, dt)
@@ -113,15 +138,33 @@ def run(
     return state[n, 0].copy(), state[n, 1].copy()
 
 
-def _run_table(loop: _Loop, table: ReferenceTable, wheel_hold: np.ndarray) -> None:
-    """Step a tabled run: its segments' laws and reference rows set up before each."""
+def _run_table(loop: _Loop, table: ReferenceTable, wheel_hold: np.ndarray) -> np.ndarray:
+    """Step a tabled run: its segments' laws and reference rows set up before each.
+
+    A segment that a guard's trip ends early (``_Loop.steps``) is followed by one
+    segment of the guard's stop to the end of the run. Returns the run's (n, 32) charged
+    joints (the stop's from the trip on).
+    """
     prev_mode = np.full(4, WHEEL_FREE)
-    for first, end in segments(table):
+    cuts = segments(table)
+    k = 0
+    while k < len(cuts):
+        first, end = cuts[k]
+        if loop.guard_at(first):  # tripped at a segment's first tick: the stop begins there
+            table = loop.guard.frozen(table, first)  # type: ignore[union-attr]
+            cuts, k = [(first, loop.n)], 0
+            continue
         modes = table.wheel_mode[first]
         loop.begin_segment(first, modes, prev_mode, table.q[first], wheel_hold)
         loop.write_rows(first, end, table.q[first:end], table.qd[first:end])
-        loop.steps(first, end)
+        reached = loop.steps(first, end)
         prev_mode = modes
+        if reached < end and loop.guard is not None:  # tripped before tick ``reached``
+            table = loop.guard.frozen(table, reached)
+            cuts, k = [(reached, loop.n)], 0
+        else:
+            k += 1
+    return table.charged
 
 
 class _Live:
@@ -172,9 +215,12 @@ class _Loop:
         ki: np.ndarray,
         monitor: Monitor | None,
         force_n: Callable[[float], float] | None,
+        guard: TableGuard | None = None,
     ) -> None:
         self.world = world
         self.n = n
+        self.guard = guard
+        self.guard_due = 0 if guard is not None else n  # the next tick the guard samples
         self.motor = world.config.motor
         self.ki = ki  # the limbs' angle-error gains of this run (32)
         self.ki_dt = np.zeros((2, N_JOINTS))  # the segment's integral gains x dt (begin_segment)
@@ -236,6 +282,13 @@ class _Loop:
         self.ref[first:end, 1] = qd_ref
         np.multiply(self.motor.wheel_tau_ff * np.sign(qd_ref), self.drive, out=self.bias[first:end])
 
+    def guard_at(self, i: int) -> bool:
+        """Sample the guard at tick ``i`` if it is due there; return whether it tripped."""
+        if self.guard is None or i < self.guard_due:
+            return False
+        self.guard_due = i + self.guard.every_ticks
+        return self.guard.tick(i)
+
     def max_tick_jump(self) -> float:
         """Return the largest distance the body moved between two ticks of the run."""
         pos = np.fromiter(itertools.chain.from_iterable(self.bases), float).reshape(-1, 3)
@@ -245,7 +298,8 @@ class _Loop:
         """Step ticks ``first .. end-1`` under the segment's law; return the tick reached.
 
         ``live``: asked at every tick after the first (it writes the tick's reference
-        rows); True ends the segment before that tick's step (it is returned).
+        rows); True ends the segment before that tick's step (it is returned). The
+        table's guard, at its ticks: tripped, it ends the segment there too.
 
         ``pd_torques`` written out for the stacked errors: ``err = ref - (q, qd)``; the
         integral takes ``ki_dt[0] err_q + ki_dt[1] err_qd`` (``motor.integrate``: the
@@ -275,11 +329,17 @@ class _Loop:
         err_q, err_qd = err[0], err[1]
         force_n, monitor = self.force_n, self.monitor
         due_tick = _due_tick(self.due, dt)
+        guard, guard_due = self.guard, self.guard_due
         inside, t_world = w.physics_wall_s, w.t
         for i in range(first, end):
             if live is not None and i > first and live(i):
                 end = i
                 break
+            if i >= guard_due:
+                guard_due = i + guard.every_ticks  # type: ignore[union-attr]
+                if guard.tick(i):  # type: ignore[union-attr]
+                    end = i
+                    break
             sub(ref[i], state[i], err)
             mul(ki_q, err_q, tmp)
             add(integral, tmp, integral)
@@ -317,6 +377,7 @@ class _Loop:
                 self.due = monitor((i + 1) * dt, tau)  # type: ignore[misc]
                 due_tick = _due_tick(self.due, dt)
         w.physics_wall_s, w.t = inside, t_world
+        self.guard_due = guard_due
         return end
 
 

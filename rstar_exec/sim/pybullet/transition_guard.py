@@ -28,7 +28,10 @@ primitive, as a walk's probe does when it finds its foothold out of reach
 margins measured for them are in ``rstar_exec/sim/data/plant_limits.yaml``.
 
 :func:`verdict` is the pure rule (a sampled history in, a fault or None out);
-:class:`GuardedReference` is the live reference that samples the world and applies it.
+:class:`GuardedReference` samples the world and applies it: around a table, the stepping
+loop samples it (``stepping.TableGuard``: the table stays a table until it trips); around
+a live reference (the walk's probing set-down), it is the live reference, asked at every
+tick (the same samples at the same ticks either way).
 """
 
 from __future__ import annotations
@@ -135,12 +138,16 @@ def off_map(points_xy: np.ndarray, hmap: HeightMap, margin_m: float) -> bool:
 
 
 class GuardedReference:
-    """A live reference: a table (or another reference) played as is until a guard trips.
+    """A table (or a live reference) played as is until a guard trips.
 
     Every ``limits.every_ticks`` ticks it samples the world (body pose, wheel centres
     and, for a transition, the held wheels' normal forces) into ``trace`` and applies
-    :func:`off_map` (on a map) and :func:`verdict` (a transition). Once tripped, it returns
-    the frozen reference for the rest of the run and ``fault``/``message`` say why.
+    :func:`off_map` (on a map) and :func:`verdict` (a transition). Once tripped, the
+    frozen reference runs for the rest of the primitive and ``fault``/``message`` say why.
+
+    Around a table it is the stepping loop's guard (``PhysicsWorld.run(table, ...,
+    guard=this)``: :meth:`tick` at the due ticks, :meth:`frozen` once tripped); around a
+    live reference it is itself the live reference (called at every tick).
 
     ``check``: False records the trace without ever tripping (measurement).
     """
@@ -161,6 +168,7 @@ class GuardedReference:
         self.inner, self.world, self.dt = inner, world, dt
         self.transition, self.check = transition, check
         self.limits = load_limits() if limits is None else limits
+        self.every_ticks = self.limits.every_ticks
         self.hmap = world.terrain.hmap
         self.fault: str | None = None
         self.message = ""
@@ -196,15 +204,53 @@ class GuardedReference:
             if tripped is not None and self.check:
                 self.fault, self.message = tripped
                 self.fault_t_s = t
-                q, qd, modes, charged = ref
-                self._frozen = (
-                    np.asarray(q).copy(),
-                    np.zeros_like(qd),
-                    np.full(4, WHEEL_HOLD),
-                    np.asarray(charged).copy(),
-                )
+                q, qd, _, charged = ref
+                self._frozen = self._stop(q, qd, charged)
                 return self._frozen
         return ref
+
+    def tick(self, i: int) -> bool:
+        """Sample tick ``i`` of the table (before its step); return whether it tripped now.
+
+        The stepping loop calls it every ``every_ticks`` ticks from tick 0 (as
+        :meth:`__call__` samples); after a trip it only records.
+        """
+        t = i * self.dt
+        if self._frozen is not None:
+            self._sample(t, self._frozen[2])
+            return False
+        table = self.inner
+        tripped = self._sample(t, table.wheel_mode[i])
+        if tripped is None or not self.check:
+            return False
+        self.fault, self.message = tripped
+        self.fault_t_s = t
+        self._frozen = self._stop(table.q[i], table.qd[i], table.charged[i])
+        return True
+
+    def frozen(self, table: ReferenceTable, i: int) -> ReferenceTable:
+        """Return ``table`` with the stop (limbs held where they are, brakes on) from tick ``i``."""
+        from rstar_exec.sim.pybullet.reference import ReferenceTable
+
+        assert self._frozen is not None  # (called once tripped)
+        q, qd, modes, charged = self._frozen
+        m = len(table) - i
+        return ReferenceTable(
+            np.concatenate((table.q[:i], np.broadcast_to(q, (m, len(q))))),
+            np.concatenate((table.qd[:i], np.broadcast_to(qd, (m, len(qd))))),
+            np.concatenate((table.wheel_mode[:i], np.broadcast_to(modes, (m, 4)))),
+            np.concatenate((table.charged[:i], np.broadcast_to(charged, (m, len(charged))))),
+        )
+
+    @staticmethod
+    def _stop(q: np.ndarray, qd: np.ndarray, charged: np.ndarray) -> tuple:
+        """Return the frozen reference: ``q`` held at zero speed, all four wheels held."""
+        return (
+            np.asarray(q).copy(),
+            np.zeros_like(qd),
+            np.full(4, WHEEL_HOLD),
+            np.asarray(charged).copy(),
+        )
 
     def _sample(self, t: float, modes: np.ndarray) -> tuple[str, str] | None:
         w = self.world

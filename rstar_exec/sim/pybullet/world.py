@@ -29,7 +29,7 @@ from rstar_exec.sim.pybullet.motor import (
     copper_coefficients,
 )
 from rstar_exec.sim.pybullet.reference import Reference, ReferenceTable
-from rstar_exec.sim.pybullet.stepping import Monitor
+from rstar_exec.sim.pybullet.stepping import Monitor, TableGuard
 from rstar_exec.sim.pybullet.terrain_body import TerrainSlot
 
 GRAVITY = 9.81
@@ -340,6 +340,7 @@ class PhysicsWorld:
         force_n: Callable[[float], float] | None = None,
         ki: np.ndarray | None = None,
         monitor: Monitor | None = None,
+        guard: TableGuard | None = None,
     ) -> tuple[np.ndarray, np.ndarray]:
         """Step for ``duration_s`` tracking ``reference``; meter the energy; return (q, qd).
 
@@ -352,4 +353,6 @@ class PhysicsWorld:
         Raises:
             ValueError: a reference table whose length is not the run's ticks.
         """
-        return stepping.run(self, reference, duration_s, meter, wheel_hold, force_n, ki, monitor)
+        return stepping.run(
+            self, reference, duration_s, meter, wheel_hold, force_n, ki, monitor, guard
+        )
