@@ -96,17 +96,6 @@ def _columns_cross_sum(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return (c[:, 0] + c[:, 1]) + c[:, 2]
 
 
-def _cross_sum_list(a: list[list[float]], b: list[list[float]]) -> list[float]:
-    """Return :func:`_columns_cross_sum` of two 3 x 3 nested lists, in Python floats."""
-    (a0, a1, a2), (b0, b1, b2) = a, b
-    c = [
-        [a1[k] * b2[k] - a2[k] * b1[k] for k in range(3)],
-        [a2[k] * b0[k] - a0[k] * b2[k] for k in range(3)],
-        [a0[k] * b1[k] - a1[k] * b0[k] for k in range(3)],
-    ]
-    return [(ci[0] + ci[1]) + ci[2] for ci in c]
-
-
 def limb_fk(limb: str, q7: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Return the wheel centre and the wheel spin axis of ``limb`` in the torso frame.
 
@@ -166,37 +155,31 @@ def limb_ik(
     eps = 1e-6
     p_mount, r_mount = _mount(limb)
 
-    goal, aim = np.asarray(r_goal, float).tolist(), np.asarray(target, float).tolist()
-
-    def error(p: np.ndarray, r: np.ndarray) -> np.ndarray:
-        # target - p and 0.3 (0.5 _columns_cross_sum(r, r_goal)), element by element in
-        # Python floats: the same operations as numpy's, in the same order (a test)
-        (x, y, z), rot = p.tolist(), _cross_sum_list(r.tolist(), goal)
-        return np.array([aim[0] - x, aim[1] - y, aim[2] - z, *(0.3 * (0.5 * v) for v in rot)])
+    goal, aim = np.asarray(r_goal, float), np.asarray(target, float)
+    rs, ps = np.empty((8, 3, 3)), np.empty((8, 3))  # the pose, then moved joint k's: k + 1
 
     for _ in range(iterations):
-        # the pose joint by joint (limb_pose's operations, its frames kept): the
-        # Jacobian's column k moves joint k alone, so it starts from frame k and reuses
-        # the joints' rotations below it (the same values as a whole limb_pose of the
-        # moved angles, bit for bit, at 14 rotations an iteration instead of 56)
+        # the pose and the Jacobian's seven moved poses, joint by joint, as one stack
+        # (limb_pose's operations on each: a stack's products are each matrix's, bit for
+        # bit): moved joint k's pose is the pose's down to frame k, then turns joint k by
+        # eps, then takes the same rotations below it (14 rotations an iteration, not 56)
         angles = q.tolist()
-        turns = [_turn(terms, a) for (terms, _), a in zip(_JOINTS, angles, strict=True)]
-        ps, rs = [p_mount], [r_mount]
-        for (_, offset), turn in zip(_JOINTS, turns, strict=True):
-            rs.append(rs[-1] @ turn)
-            ps.append(ps[-1] + rs[-1] @ offset)
-        err = error(ps[7], rs[7])
+        rs[0], ps[0] = r_mount, p_mount
+        for j, ((terms, offset), angle) in enumerate(zip(_JOINTS, angles, strict=True)):
+            rs[j + 1] = rs[0] @ _turn(terms, angle + eps)
+            ps[j + 1] = ps[0]
+            rs[: j + 1] = rs[: j + 1] @ _turn(terms, angle)
+            ps[: j + 2] = ps[: j + 2] + rs[: j + 2] @ offset
+        # target - p and 0.3 (0.5 _columns_cross_sum(r, r_goal)) of each, element-wise
+        c0 = rs[:, 1] * goal[2] - rs[:, 2] * goal[1]
+        c1 = rs[:, 2] * goal[0] - rs[:, 0] * goal[2]
+        c2 = rs[:, 0] * goal[1] - rs[:, 1] * goal[0]
+        rot = np.stack([(c[:, 0] + c[:, 1]) + c[:, 2] for c in (c0, c1, c2)], axis=1)
+        errors = np.concatenate([aim - ps, 0.3 * (0.5 * rot)], axis=1)
+        err = errors[0].copy()
         if float(np.linalg.norm(err)) < tol:
             break
-        jac = np.empty((6, 7))
-        for k in range(7):
-            terms, offset = _JOINTS[k]
-            r = rs[k] @ _turn(terms, angles[k] + eps)
-            p = ps[k] + r @ offset
-            for j in range(k + 1, 7):
-                r = r @ turns[j]
-                p = p + r @ _JOINTS[j][1]
-            jac[:, k] = -(error(p, r) - err) / eps
+        jac = np.ascontiguousarray((-(errors[1:] - err) / eps).T)
         jjt = jac @ jac.T + damping**2 * _EYE6
         step = jac.T @ np.linalg.solve(jjt, err)
         null = _EYE7 - jac.T @ np.linalg.solve(jjt, jac)
