@@ -27,6 +27,7 @@ _HIP = np.array([0.0, 0.0, 1.0])
 _EYE3 = np.eye(3)  # (np.eye and np.cross cost more than the arithmetic on 3-vectors: the
 # walk's inverse kinematics calls them ~10^5 times a stride; the same values either way)
 _EYE3_FLAT = tuple(_EYE3.ravel().tolist())
+_EYE3_ROW = _EYE3.reshape(1, 9)
 _EYE6, _EYE7 = np.eye(6), np.eye(7)
 
 
@@ -74,6 +75,11 @@ _JOINTS = tuple(
         (_ROLL, LINK_LENGTHS[3]),
     )
 )
+
+
+# the joints' Rodrigues terms stacked twice (limb_ik: the angles, then the moved angles)
+_K2 = np.array([terms[0] for terms, _ in _JOINTS] * 2)
+_KK2 = np.array([terms[1] for terms, _ in _JOINTS] * 2)
 
 
 @functools.lru_cache(maxsize=len(LIMBS))
@@ -164,11 +170,16 @@ def limb_ik(
         # bit): moved joint k's pose is the pose's down to frame k, then turns joint k by
         # eps, then takes the same rotations below it (14 rotations an iteration, not 56)
         angles = q.tolist()
+        angles += [a + eps for a in angles]
+        # the 14 rotations at once: _turn's element-wise sum on a stack (libm's sin, cos)
+        sin = np.array([math.sin(a) for a in angles])[:, None]
+        cos1 = np.array([1.0 - math.cos(a) for a in angles])[:, None]
+        turns = ((_EYE3_ROW + sin * _K2) + cos1 * _KK2).reshape(14, 3, 3)
         rs[0], ps[0] = r_mount, p_mount
-        for j, ((terms, offset), angle) in enumerate(zip(_JOINTS, angles, strict=True)):
-            rs[j + 1] = rs[0] @ _turn(terms, angle + eps)
+        for j, (_, offset) in enumerate(_JOINTS):
+            rs[j + 1] = rs[0] @ turns[7 + j]
             ps[j + 1] = ps[0]
-            rs[: j + 1] = rs[: j + 1] @ _turn(terms, angle)
+            rs[: j + 1] = rs[: j + 1] @ turns[j]
             ps[: j + 2] = ps[: j + 2] + rs[: j + 2] @ offset
         # target - p and 0.3 (0.5 _columns_cross_sum(r, r_goal)) of each, element-wise
         c0 = rs[:, 1] * goal[2] - rs[:, 2] * goal[1]
