@@ -7,8 +7,9 @@ the run; a separate bare loop would not be the same motion, since a robot withou
 falls and touches the ground more). Every case runs the senses as an uplink does: the
 10 Hz proprioception always, and on the terrain scenarios the scanner too (its scans and
 DEMs are in the plant's wall time). Ratios only; absolute times depend on the machine.
-Each line ends with the ratio this script measured before the stepping loop took live
-references too (same machine, 2026-12-15), for comparison.
+Each line ends with the ratio this script measured with the code before the guards were
+sampled by the loop and the inverse kinematics stacked (commit 85b9aef, on this machine,
+2026-12-22), for comparison.
 
     python benchmarks/bench_pybullet_speed.py [--quick]
 """
@@ -22,10 +23,10 @@ import numpy as np
 
 # (label, scenario, mode, distance in metres, plant / bare stepSimulation measured before)
 CASES = (
-    ("drive 3 m", "flat", "DRIVE", 3.0, 1.30),
-    ("walk 1 m", "flat", "WALK", 1.0, 1.33),
-    ("drive 3 m", "train-pallet", "DRIVE", 3.0, 1.15),
-    ("walk 1 m", "test-rock-field", "WALK", 1.0, 2.17),
+    ("drive 3 m", "flat", "DRIVE", 3.0, 1.43),
+    ("walk 1 m", "flat", "WALK", 1.0, 1.48),
+    ("drive 3 m", "train-pallet", "DRIVE", 3.0, 1.26),
+    ("walk 1 m", "test-rock-field", "WALK", 1.0, 2.53),
 )
 
 
