@@ -186,3 +186,38 @@ def test_a_felt_foothold_out_of_reach_holds_the_stride_instead_of_raising() -> N
     assert probe.unreachable and not probe.missing
     later = probe(motion.duration_s - 1e-3)
     assert np.array_equal(later[0], held[0]) and not later[1].any()  # held, at rest
+
+
+def _probing(dt: float | None, ticks: int) -> tuple[ProbingReference, list]:
+    footing = gaits.Footing((0.0,) * 4, (0.0,) * 4)
+    motion = gaits.walk(WALK, 0.1, 10.0, footing)
+    asked: list = []
+
+    def felt(leg: int) -> tuple[float, float]:
+        # each foot touches on its 40th tick inside its window, 2 cm below the plan
+        asked.append(leg)
+        return (100.0 if asked.count(leg) == 40 else 0.0), -0.02
+
+    def replan(f: gaits.Footing) -> gaits.Motion:
+        return gaits.walk(WALK, 0.1, 10.0, f)
+
+    return ProbingReference(motion, footing, replan, felt, 0.0, dt=dt, ticks=ticks), asked
+
+
+def test_a_probing_reference_served_from_its_table_is_the_motions_bit_for_bit() -> None:
+    # Outside its set-down windows the probing walk serves the rows of its motion's
+    # table (re-computed after each re-plan) instead of asking Motion.reference at every
+    # tick: the same reference at every tick of the run, through the four felt feet and
+    # their re-plans, as the one that asks the motion.
+    dt = 0.002
+    ticks = int(round(10.0 / dt))
+    asking, asked_a = _probing(None, ticks)
+    tabled, asked_t = _probing(dt, ticks)
+    for i in range(ticks):
+        a, b = asking(i * dt), tabled(i * dt)
+        for x, y in zip(a, b, strict=True):
+            x, y = np.asarray(x), np.asarray(y)
+            assert x.dtype == y.dtype and x.tobytes() == y.tobytes(), i
+    assert asked_a == asked_t and len(tabled.felt_m) == 4
+    assert tabled.felt_m == asking.felt_m and not tabled.missing and not asking.missing
+    assert tabled._table_of is tabled.motion  # the last re-plan's table was the one served

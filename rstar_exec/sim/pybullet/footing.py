@@ -12,12 +12,16 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from rstar_exec.sim import dem as demlib
 from rstar_exec.sim.pybullet.gaits import Footing
 from rstar_exec.sim.pybullet.model import WHEEL_RADIUS
+
+if TYPE_CHECKING:
+    from rstar_exec.sim.pybullet.reference import ReferenceTable
 
 MEMORY_CELL_M = 0.02  # the memory's cells: a fifth of a DEM cell (edges to ~2 cm)
 
@@ -270,13 +274,31 @@ class ProbingReference:
 
     ``live``: the world's stepping loop must call it tick by tick as it runs (it reads
     the contacts), never table it ahead (``PhysicsWorld.run``).
+
+    ``dt`` and ``ticks`` (the run's tick and length): outside the set-down windows the
+    reference is served from the motion's ``reference_table`` (computed once per plan,
+    again after each re-plan) instead of asking ``Motion.reference`` at every tick; the
+    table equals it tick by tick, bit for bit, at ``t = i * dt`` (``gaits`` test). Without
+    them, every tick asks the motion.
     """
 
     live = True
 
-    def __init__(self, motion, footing: Footing, replan, felt, ref_z: float) -> None:  # noqa: ANN001
+    def __init__(  # noqa: ANN001
+        self,
+        motion,
+        footing: Footing,
+        replan,
+        felt,
+        ref_z: float,
+        dt: float | None = None,
+        ticks: int = 0,
+    ) -> None:
         """``replan``: Footing -> Motion; ``felt``: leg -> (N, z); ``ref_z``: heights' zero."""
         self.motion = motion
+        self._dt, self._ticks = dt, ticks
+        self._table: ReferenceTable | None = None  # the table of ``_table_of``'s motion
+        self._table_of: object = None
         self.footing = footing
         self._replan, self._felt, self._ref_z = replan, felt, ref_z
         starts = np.cumsum([0.0] + [ph.duration_s for ph in motion.phases])
@@ -327,4 +349,18 @@ class ProbingReference:
                 self.missing = True
                 del self._windows[k]
                 break
-        return self.motion.reference(t)
+        return self._row(t)
+
+    def _row(self, t: float):  # noqa: ANN202 - the reference tuple
+        """Return the current motion's reference at ``t``, from its table when there is one."""
+        if self._dt is None:
+            return self.motion.reference(t)
+        if self._table_of is not self.motion:
+            self._table = self.motion.reference_table(self._dt, self._ticks)
+            self._table_of = self.motion
+        i = int(round(t / self._dt))
+        table = self._table
+        assert table is not None
+        if i >= len(table) or i * self._dt != t:  # (not a tick of the run: ask the motion)
+            return self.motion.reference(t)
+        return table.q[i], table.qd[i], table.wheel_mode[i], table.charged[i]

@@ -273,7 +273,13 @@ class PybulletPlant:
 
         motion = plan(footing)
         return motion, ProbingReference(
-            motion, footing, plan, w.wheel_ground_contact, float(contacts[:, 2].mean())
+            motion,
+            footing,
+            plan,
+            w.wheel_ground_contact,
+            float(contacts[:, 2].mean()),
+            dt=self.config.dt,
+            ticks=w.ticks(motion.duration_s),
         )
 
     def _conformed(self, q_stance: np.ndarray, primitive: Primitive) -> gaits.Motion:
