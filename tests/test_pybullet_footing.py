@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -221,3 +222,26 @@ def test_a_probing_reference_served_from_its_table_is_the_motions_bit_for_bit() 
     assert asked_a == asked_t and len(tabled.felt_m) == 4
     assert tabled.felt_m == asking.felt_m and not tabled.missing and not asking.missing
     assert tabled._table_of is tabled.motion  # the last re-plan's table was the one served
+
+
+def test_a_replanned_strides_stored_solutions_are_the_ik_bit_for_bit() -> None:
+    # A stride re-planned on a felt left foot solves the right side's poses again with
+    # the same targets and seeds: the stored solutions make the same keyframes, bit for
+    # bit, as solving all of them afresh.
+    key = tuple(WALK.tolist())
+    planned = gaits.Footing((0.0,) * 4, (0.01, -0.02, 0.03, 0.0))
+    felt = dataclasses.replace(
+        planned, next=(0.01, -0.02, -0.01, 0.0), felt=(True, True, True, False)
+    )
+
+    def frames(f: gaits.Footing) -> list[bytes]:
+        gaits._walk_keyframes.cache_clear()
+        return [q.tobytes() for q, _ in gaits._walk_keyframes(key, 0.1, f)[0]]
+
+    gaits._ROUGH_IK.clear()
+    frames(planned)
+    stored = len(gaits._ROUGH_IK)
+    warm = frames(felt)
+    assert len(gaits._ROUGH_IK) - stored < stored  # some of its poses were stored ones
+    gaits._ROUGH_IK.clear()
+    assert frames(felt) == warm

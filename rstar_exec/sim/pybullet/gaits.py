@@ -472,6 +472,36 @@ WALK_SETDOWN_WEIGHT = 2.0  # a guarded set-down takes twice a normal frame (slow
 WALK_SETDOWN_STEPS = 4  # ... in this many keyframes straight down over the foothold
 WALK_ROUGH_IK_ITERATIONS = 8  # the IK's residual is ~0.1 mm after 5 (the flat gait's 80)
 FLAT_FOOTING = Footing((0.0,) * 4, (0.0,) * 4, crouch_m=0.0)
+# The rough crawl's solutions by their exact inputs: a stride re-planned on a felt foot
+# solves the poses before the change again with the same targets and seeds (the right
+# side's, once a left foot is felt); limb_ik is a pure function of its inputs, so the
+# stored solution is the one it would give, bit for bit
+_ROUGH_IK: dict[tuple, np.ndarray] = {}
+_ROUGH_IK_SIZE = 4096
+
+
+def _rough_limb_ik(
+    limb: str, target: np.ndarray, seed: np.ndarray, goal: np.ndarray, iterations: int
+) -> np.ndarray:
+    """Return ``limb_ik(limb, target, seed, orientation=goal, iterations=iterations)``, stored.
+
+    Raises:
+        ValueError: as ``limb_ik`` (a refusal is not stored: it is asked again).
+    """
+    key = (
+        limb,
+        np.asarray(target, float).tobytes(),
+        np.asarray(seed, float).tobytes(),
+        np.asarray(goal, float).tobytes(),
+        iterations,
+    )
+    hit = _ROUGH_IK.get(key)
+    if hit is None:
+        hit = limb_ik(limb, target, seed, orientation=goal, iterations=iterations)
+        if len(_ROUGH_IK) >= _ROUGH_IK_SIZE:
+            _ROUGH_IK.clear()
+        _ROUGH_IK[key] = hit
+    return hit.copy()
 
 
 @functools.lru_cache(maxsize=64)
@@ -520,9 +550,12 @@ def _walk_keyframes(
             solved[i] = target
             seed = q[8 * i : 8 * i + 7]
             try:
-                out[8 * i : 8 * i + 7] = limb_ik(
-                    limb, target, seed, orientation=goal[i], iterations=iterations
-                )
+                if rough:
+                    out[8 * i : 8 * i + 7] = _rough_limb_ik(limb, target, seed, goal[i], iterations)
+                else:
+                    out[8 * i : 8 * i + 7] = limb_ik(
+                        limb, target, seed, orientation=goal[i], iterations=iterations
+                    )
             except ValueError:
                 if not rough:
                     raise
