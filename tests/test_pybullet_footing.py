@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -186,3 +187,61 @@ def test_a_felt_foothold_out_of_reach_holds_the_stride_instead_of_raising() -> N
     assert probe.unreachable and not probe.missing
     later = probe(motion.duration_s - 1e-3)
     assert np.array_equal(later[0], held[0]) and not later[1].any()  # held, at rest
+
+
+def _probing(dt: float | None, ticks: int) -> tuple[ProbingReference, list]:
+    footing = gaits.Footing((0.0,) * 4, (0.0,) * 4)
+    motion = gaits.walk(WALK, 0.1, 10.0, footing)
+    asked: list = []
+
+    def felt(leg: int) -> tuple[float, float]:
+        # each foot touches on its 40th tick inside its window, 2 cm below the plan
+        asked.append(leg)
+        return (100.0 if asked.count(leg) == 40 else 0.0), -0.02
+
+    def replan(f: gaits.Footing) -> gaits.Motion:
+        return gaits.walk(WALK, 0.1, 10.0, f)
+
+    return ProbingReference(motion, footing, replan, felt, 0.0, dt=dt, ticks=ticks), asked
+
+
+def test_a_probing_reference_served_from_its_table_is_the_motions_bit_for_bit() -> None:
+    # Outside its set-down windows the probing walk serves the rows of its motion's
+    # table (re-computed after each re-plan) instead of asking Motion.reference at every
+    # tick: the same reference at every tick of the run, through the four felt feet and
+    # their re-plans, as the one that asks the motion.
+    dt = 0.002
+    ticks = int(round(10.0 / dt))
+    asking, asked_a = _probing(None, ticks)
+    tabled, asked_t = _probing(dt, ticks)
+    for i in range(ticks):
+        a, b = asking(i * dt), tabled(i * dt)
+        for x, y in zip(a, b, strict=True):
+            x, y = np.asarray(x), np.asarray(y)
+            assert x.dtype == y.dtype and x.tobytes() == y.tobytes(), i
+    assert asked_a == asked_t and len(tabled.felt_m) == 4
+    assert tabled.felt_m == asking.felt_m and not tabled.missing and not asking.missing
+    assert tabled._table_of is tabled.motion  # the last re-plan's table was the one served
+
+
+def test_a_replanned_strides_stored_solutions_are_the_ik_bit_for_bit() -> None:
+    # A stride re-planned on a felt left foot solves the right side's poses again with
+    # the same targets and seeds: the stored solutions make the same keyframes, bit for
+    # bit, as solving all of them afresh.
+    key = tuple(WALK.tolist())
+    planned = gaits.Footing((0.0,) * 4, (0.01, -0.02, 0.03, 0.0))
+    felt = dataclasses.replace(
+        planned, next=(0.01, -0.02, -0.01, 0.0), felt=(True, True, True, False)
+    )
+
+    def frames(f: gaits.Footing) -> list[bytes]:
+        gaits._walk_keyframes.cache_clear()
+        return [q.tobytes() for q, _ in gaits._walk_keyframes(key, 0.1, f)[0]]
+
+    gaits._ROUGH_IK.clear()
+    frames(planned)
+    stored = len(gaits._ROUGH_IK)
+    warm = frames(felt)
+    assert len(gaits._ROUGH_IK) - stored < stored  # some of its poses were stored ones
+    gaits._ROUGH_IK.clear()
+    assert frames(felt) == warm
