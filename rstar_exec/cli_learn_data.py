@@ -159,7 +159,6 @@ def collect(
 ) -> None:
     """Collect episodes on PyBullet into --out (one .npz per episode; reruns continue)."""
     from rstar_exec.learn.collect import (
-        TRAINING,
         CollectSettings,
         pending,
         plan_collection,
@@ -167,10 +166,10 @@ def collect(
         run_collection,
     )
     from rstar_exec.progress import LineProgress
-    from rstar_exec.sim.scenario import load_scenario
+    from rstar_exec.sim.scenario import TRAINING_OBSTACLES, load_scenario
 
     check_cluster_options(scheduler, workers)
-    names = scenarios or TRAINING
+    names = scenarios or TRAINING_OBSTACLES
     for name in names:
         load_scenario(name, plant="pybullet")  # refused here, located, before anything runs
     if model is not None:

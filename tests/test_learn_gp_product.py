@@ -59,6 +59,13 @@ def _refusal(path: Path) -> str:
     return "\n".join(d.format() for d in info.value.diagnostics)
 
 
+def test_bad_fit_tunables_are_refused_before_any_fit() -> None:
+    ts = load_dataset(SHIPPED)
+    for bad in ({"min_lengthscale": 0.0}, {"min_lengthscale": float("nan")}, {"gamma": 1.0}):
+        with pytest.raises(ValueError, match=next(iter(bad))):
+            fit_gp_model(ts, GpFitConfig(**bad))
+
+
 def test_the_loaded_gp_predicts_what_the_fitted_one_did(model_file: Path, fitted) -> None:
     loaded = load_model(model_file, D, G)
     ts = load_dataset(SHIPPED)

@@ -26,8 +26,6 @@ from rstar_exec.diagnostics import Diagnostic
 from rstar_exec.errors import InputError
 from rstar_exec.sim.scenario import TRAINING_OBSTACLES
 
-TRAINING = TRAINING_OBSTACLES
-
 PLAN_FILE = "collection.json"
 
 
@@ -35,7 +33,7 @@ PLAN_FILE = "collection.json"
 class CollectSettings:
     """What a collection runs (recorded in ``collection.json``; a rerun must match)."""
 
-    scenarios: tuple[str, ...] = TRAINING
+    scenarios: tuple[str, ...] = TRAINING_OBSTACLES
     seeds: int = 2
     perturbed: int = 1
     p: float = 0.2

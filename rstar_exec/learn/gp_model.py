@@ -74,7 +74,7 @@ class FlooredGP:
     factorisation held).
     """
 
-    def __init__(self, seed: int, sigma_n_floor: float, min_lengthscale: float = 1e-4) -> None:
+    def __init__(self, seed: int, sigma_n_floor: float, min_lengthscale: float) -> None:
         self.seed, self.floor, self.min_ell = seed, sigma_n_floor, min_lengthscale
 
     def fit(self, X: np.ndarray, y: np.ndarray) -> FlooredGP:
@@ -225,6 +225,8 @@ def fit_gp_model(ts: Any, config: GpFitConfig | None = None) -> GpFittedModel:
     cfg = config or GpFitConfig()
     if not (0.0 <= cfg.gamma < 1.0 and cfg.iterations >= 1 and cfg.sigma_n_floor >= 0.0):
         raise ValueError("gamma must be in [0, 1), iterations >= 1, sigma_n_floor >= 0")
+    if not 1e-4 <= cfg.min_lengthscale < 1e4:  # (NaN fails it too)
+        raise ValueError(f"min_lengthscale must be in [1e-4, 1e4), got {cfg.min_lengthscale}")
     names = list(ts.feature_names)
     missing = [n for n in GP_FEATURES if n not in names]
     if missing:
