@@ -91,6 +91,48 @@ def test_choose_step_rules() -> None:
     assert footing.choose_step(np.zeros(31, bool), 0.1) == pytest.approx(0.1)
 
 
+def test_choose_step_falls_back_to_a_foothold_borne_square() -> None:
+    # nothing in reach off edges (a log or a rock wider than a step and its margins):
+    # the same rule over the borne-square advances (its top, or the floor short of it)
+    nothing = np.zeros(33, bool)
+    borne = np.array([True] * 3 + [False] * 11 + [True] * 7 + [False] * 12)  # 0-2, 14-20 cm
+    assert footing.choose_step(nothing, 0.1, lambda: borne) == pytest.approx(0.14)
+    short = nothing.copy()
+    short[:2] = True  # only a 1 cm step is off edges: the borne top is taken instead
+    assert footing.choose_step(short, 0.1, lambda: borne) == pytest.approx(0.14)
+    assert footing.choose_step(short, 0.1, lambda: nothing) == pytest.approx(0.01)
+    assert footing.choose_step(nothing, 0.1, lambda: nothing) == pytest.approx(0.1)
+    assert footing.choose_step(nothing, 0.1) == pytest.approx(0.1)
+    safe = nothing.copy()
+    safe[:6] = True  # a safe step of 5 cm: the borne fallback is not asked
+    assert footing.choose_step(safe, 0.1, lambda: 1 / 0) == pytest.approx(0.05)
+
+
+def test_a_wheel_on_an_obstacles_flank_is_not_borne_square() -> None:
+    # a 0.1 m high, 0.2 m long block (a log as the DEM sees it): a wheel whose rest is
+    # on its flank is not borne square; on the floor short of it and on its top it is
+    g = demlib.GRID
+    lx, _ = g.centres()
+    dem = np.where((lx >= 1.05) & (lx < 1.25), 0.1, 0.0)
+    mem = PerceivedGround()
+    mem.add(dem, demlib.Pose2(0.0, 0.0, 0.0), np.zeros(3))
+    xs = np.arange(0.8, 1.6, 0.01)
+    top = xs[[mem.height_at(x, 0.0) > 0.05 for x in xs]]
+    near, far = float(top.min()), float(top.max())
+    foot = np.array([0.8, 0.0, 0.0])
+    borne = footing.borne_steps(mem, foot, 0.0, 0.6)
+    at = foot[0] + np.arange(len(borne)) * 0.01
+
+    def ok(x: float) -> bool:
+        return bool(borne[int(np.argmin(np.abs(at - x)))])
+
+    assert ok(near - footing.WHEEL_RADIUS - 0.03)  # the floor short of it
+    assert not ok(near - 0.05)  # the flank: the wheel rests on the block's edge
+    assert ok(0.5 * (near + far))  # its top
+    assert not ok(far + 0.05)  # the far flank
+    assert ok(far + footing.WHEEL_RADIUS + 0.03)  # the floor past it
+
+
 def test_stride_footing_is_relative_to_the_ground_under_the_body() -> None:
     mem = _memory_with_a_step(1.05, 0.2)
     contacts = np.array([[1.4, -0.5, 0.25], [0.4, -0.5, 0.05], [0.4, 0.5, 0.05], [1.4, 0.5, 0.25]])

@@ -11,7 +11,9 @@ steps before. Nothing here reads the height map: a foothold nobody saw stays unk
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
+from collections.abc import Callable
 
 import numpy as np
 
@@ -185,25 +187,72 @@ def safe_steps(ground: PerceivedGround, p: np.ndarray, yaw: float, max_step_m: f
     return out
 
 
-def choose_step(safe: np.ndarray, distance_m: float) -> float:
+def borne_steps(
+    ground: PerceivedGround, p: np.ndarray, yaw: float, max_step_m: float
+) -> np.ndarray:
+    """Return, for each advance 0, 1 cm, ... ``max_step_m``, whether a wheel there is borne square.
+
+    A wheel is borne square when the perceived ground under its centre bears it: its rest
+    (``foothold_at``, the sphere over the cells within a radius) is within
+    ``EDGE_RISE_M`` of the rest on the cells within a memory cell of its centre, so no
+    higher ground beside it (a rock's or a log's flank, a riser's edge) takes its weight
+    at a slant. A floor short of an obstacle and an obstacle's top both are; a flank is
+    not (measured: a wheel set down on a 0.1 m log's flank, 9 cm short of its crest,
+    slid 3 cm back and unloaded, and the next stride was out of reach). Unseen ground
+    under the centre is taken at the foot's own height (as ``safe_steps`` does).
+    """
+    c, s = math.cos(yaw), math.sin(yaw)
+    out = np.zeros(round(max_step_m / _SAMPLE_M) + 1, bool)
+    for j in range(len(out)):
+        x, y = float(p[0]) + c * j * _SAMPLE_M, float(p[1]) + s * j * _SAMPLE_M
+        rest = ground.foothold_at(x, y, yaw)
+        if not math.isfinite(rest):
+            out[j] = True  # nothing seen within reach: unconstrained (the guard probes)
+            continue
+        under = ground.foothold_at(x, y, yaw, reach_m=ground.cell_m)
+        if not math.isfinite(under):
+            under = float(p[2])
+        out[j] = rest <= under + EDGE_RISE_M
+    return out
+
+
+def _nearest(ok: np.ndarray, k: int) -> int | None:
+    """Return the ``choose_step`` pick among the advances ``ok`` (index), None if none."""
+    if ok[k]:
+        return k
+    shorter = np.flatnonzero(ok[:k])
+    longer = np.flatnonzero(ok[k + 1 :]) + k + 1
+    if shorter.size and shorter[-1] * _SAMPLE_M >= WALK_MIN_STEP_M:
+        return int(shorter[-1])
+    if longer.size:
+        return int(longer[0])
+    if shorter.size:
+        return int(shorter[-1])
+    return None
+
+
+def choose_step(
+    safe: np.ndarray, distance_m: float, borne: Callable[[], np.ndarray] | None = None
+) -> float:
     """Return the advance nearest ``distance_m`` whose wheel is off edges (``safe_steps``).
 
     The nominal step if it is safe; else the longest shorter safe one, unless that gains
     under ``WALK_MIN_STEP_M`` (then the shortest longer one: over the edge zone in one
-    step); ``distance_m`` when nothing in reach is safe (the set-down's guard decides).
+    step). When nothing in reach is safe but such a short step (an obstacle wider than
+    a step with its margins: a log, a rock), the same rule over the advances whose
+    wheel is borne square (``borne()``, ``borne_steps``) picks onto its top or short of
+    it, never onto its flank (a short safe step stays when that gives nothing longer);
+    ``distance_m`` when neither gives one (the set-down's guard decides).
     """
     k = min(round(distance_m / _SAMPLE_M), len(safe) - 1)
-    if safe[k]:
+    pick = _nearest(safe, k)
+    if pick is None or (pick != k and pick * _SAMPLE_M < WALK_MIN_STEP_M):
+        square = None if borne is None else _nearest(borne(), k)
+        if square is not None and (pick is None or square > pick):
+            pick = square
+    if pick is None or pick == k:
         return distance_m
-    shorter = np.flatnonzero(safe[:k])
-    longer = np.flatnonzero(safe[k + 1 :]) + k + 1
-    if shorter.size and shorter[-1] * _SAMPLE_M >= WALK_MIN_STEP_M:
-        return float(shorter[-1] * _SAMPLE_M)
-    if longer.size:
-        return float(longer[0] * _SAMPLE_M)
-    if shorter.size:
-        return float(shorter[-1] * _SAMPLE_M)
-    return distance_m
+    return float(pick * _SAMPLE_M)
 
 
 def stride_footing(
@@ -228,12 +277,19 @@ def stride_footing(
     """
     ref = float(contacts[:, 2].mean())
     c, s = math.cos(yaw), math.sin(yaw)
-    steps = [
-        choose_step(safe_steps(ground, p, yaw, max(max_step_m, distance_m)), distance_m)
-        if max_step_m > 0.0
-        else distance_m
-        for p in contacts
-    ]
+    reach = max(max_step_m, distance_m)
+    steps = []
+    for p in contacts:
+        if max_step_m <= 0.0:
+            steps.append(distance_m)
+            continue
+        steps.append(
+            choose_step(
+                safe_steps(ground, p, yaw, reach),
+                distance_m,
+                functools.partial(borne_steps, ground, p, yaw, reach),
+            )
+        )
     ahead, swing = [], []
     for p, d in zip(contacts, steps, strict=True):
         ahead.append(ground.foothold_at(float(p[0] + c * d), float(p[1] + s * d), yaw) - ref)
