@@ -30,6 +30,7 @@ import bench_mode_capability as cap  # noqa: E402
 from rstar_exec.executive.traverse import step_fault  # noqa: E402
 from rstar_exec.feasibility_graph import load_graph  # noqa: E402
 from rstar_exec.sim.capability import TRAVERSE_RULE, footprint  # noqa: E402
+from rstar_exec.sim.pybullet import footing  # noqa: E402
 from rstar_exec.sim.pybullet.footing import stride_footing  # noqa: E402
 from rstar_exec.sim.pybullet.model import LIMBS, WHEEL_RADIUS  # noqa: E402
 from rstar_exec.sim.pybullet.motor import LIMB_SLOTS  # noqa: E402
@@ -66,6 +67,7 @@ def main(argv: list[str]) -> int:
         motion, prober = stride(q_stance, primitive)  # type: ignore[arg-type]
         probers.append(prober)
         if verbose:
+            print(f"    tiers [FR RR RL FL]: {' '.join(tiers(primitive))}", flush=True)
             felt = prober._felt
             state: dict[str, object] = {}
 
@@ -110,6 +112,28 @@ def main(argv: list[str]) -> int:
                 f" swing=[{_fmt(f.swing)}]"
             )
         return "planned now"
+
+    def tiers(primitive: object) -> list[str]:
+        """Which rule gave each leg's step: safe, borne (square), short safe, nominal."""
+        centres = np.array([wheel(k) for k in range(4)])
+        yaw = float(w._p.getEulerFromQuaternion(w.base_pose()[1])[2])
+        d = primitive.distance_m  # type: ignore[attr-defined]
+        reach = max(footing.WALK_MAX_STEP_M, d)
+        out = []
+        for c in centres - np.array([0.0, 0.0, WHEEL_RADIUS]):
+            safe = footing.safe_steps(plant._ground, c, yaw, reach)
+            k = round(d / 0.01)
+            pick = footing._nearest(safe, k)
+            if pick is not None and (pick == k or pick * 0.01 >= footing.WALK_MIN_STEP_M):
+                out.append("safe")
+                continue
+            borne = footing.borne_steps(plant._ground, c, yaw, reach)
+            square = footing._nearest(borne, k)
+            if square is not None and (pick is None or square > pick):
+                out.append(f"borne({square * 0.01:.2f})")
+            else:
+                out.append("short" if pick is not None else "nominal")
+        return out
 
     def footing_now(primitive: object) -> object:
         centres = np.array([wheel(k) for k in range(4)])
