@@ -26,6 +26,7 @@ from dataclasses import dataclass
 from typing import Any, cast
 
 import numpy as np
+from scipy.sparse import csr_matrix
 
 
 @dataclass(frozen=True)
@@ -536,7 +537,6 @@ class ForestBank(Mapping[int, FeatureConditional]):
         start = np.concatenate(lo)
         tree = self.tree_of[start]
         r_lo, r_hi = self.leaf_rank[start], self.leaf_rank[self.end[start]]
-        sums = self.prefix[r_hi + tree] - self.prefix[r_lo + tree]
         n_trees = self.tree_of[-1] + 1
         reached = np.bincount(tree, weights=r_hi - r_lo, minlength=n_trees)
         cell_pos = np.full(n_trees, -1, dtype=np.intp)
@@ -544,10 +544,17 @@ class ForestBank(Mapping[int, FeatureConditional]):
             cell_pos[f : f + c] = k
         pos = cell_pos[tree]
         w = 1.0 / (reached[tree] * count[pos])
-        order = np.argsort(pos, kind="stable")
-        bounds = np.searchsorted(pos[order], np.arange(len(cells)))
-        p = np.add.reduceat(sums[order] * w[order, None], bounds, axis=0)
-        return np.asarray(np.argmax(p, axis=1))
+        # p[k] = sum over the subtrees reached for cell k of w (prefix[hi] - prefix[lo]):
+        # one sparse (cells x prefix rows) product, not a (subtrees x bins) array gathered,
+        # sorted by cell and reduced (a third of the time at 255 missing cells)
+        mix = csr_matrix(
+            (
+                np.concatenate([w, -w]),
+                (np.tile(pos, 2), np.concatenate([r_hi, r_lo]) + np.tile(tree, 2)),
+            ),
+            shape=(len(cells), self.prefix.shape[0]),
+        )
+        return np.asarray(np.argmax(mix @ self.prefix, axis=1))
 
 
 def _preorder(
