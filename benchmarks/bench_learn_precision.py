@@ -331,7 +331,7 @@ def plot_fig4(  # noqa: PLR0913 - the state, the Q, the sampler's settings
     truth = st["dem_truth"][i].astype(float)
     rng = np.random.default_rng([0, FIG4_LEVEL, i])
     draws = pr.gibbs_dems(S, dem_in, forests, rng, burn_in, samples)
-    mu, var = gp.predict(np.array([pr.state_with_dem(S, d) for d in draws]))
+    mu, var = gp.predict(pr.states_with_dems(S, draws))
     mu, sd = np.asarray(mu, float), np.sqrt(np.maximum(np.asarray(var, float), 1e-12))
     g = pr.gate(pr.QPDF(mu, np.asarray(var, float)))
     xs, ys = cell_centres()

@@ -135,3 +135,45 @@ def test_an_empty_trace_and_a_wrong_grid():
 def test_always_finite(dem):
     v = features(_obs(dem))
     assert v.shape == (N_FEATURES,) and np.isfinite(v).all()
+
+
+@settings(max_examples=40, deadline=None)
+@given(
+    hnp.arrays(
+        np.float64,
+        st.tuples(st.integers(1, 4), st.just(20), st.just(18)),
+        elements=st.floats(-0.5, 0.5, allow_nan=False, allow_infinity=False),
+    )
+)
+def test_the_stacked_terrain_is_the_scalar_terrain_of_each_dem(dems):
+    from rstar_exec.learn.features import terrain_stack
+    from rstar_exec.learn.precision import N_TERRAIN
+
+    stacked = terrain_stack(dems)
+    scalar = np.array([features(_obs(d))[:N_TERRAIN] for d in dems])
+    assert stacked.shape == scalar.shape
+    np.testing.assert_allclose(stacked, scalar, rtol=0, atol=1e-12)
+
+
+def test_the_stacked_terrain_refuses_a_missing_cell_and_another_shape():
+    from rstar_exec.learn.features import terrain_stack
+
+    dems = np.zeros((2, 20, 18))
+    dems[1, 3, 4] = np.nan
+    with pytest.raises(ValueError, match="complete"):
+        terrain_stack(dems)
+    with pytest.raises(ValueError, match="shape"):
+        terrain_stack(np.zeros((2, 18, 20)))
+
+
+def test_the_qpdf_states_of_gibbs_samples_are_the_scalar_states():
+    from rstar_exec.learn.precision import state_with_dem, states_with_dems
+
+    rng = np.random.default_rng(3)
+    S = rng.normal(size=N_FEATURES)
+    dems = rng.normal(0, 0.1, (5, 20, 18))
+    one = np.array([state_with_dem(S, d) for d in dems])
+    np.testing.assert_allclose(states_with_dems(S, dems), one, rtol=0, atol=1e-12)
+    dems[2, 0, 0] = np.nan  # a stack with a missing cell goes DEM by DEM: the same rows
+    one = np.array([state_with_dem(S, d) for d in dems])
+    np.testing.assert_array_equal(states_with_dems(S, dems), one)

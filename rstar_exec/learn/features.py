@@ -164,6 +164,60 @@ def _terrain(obs: Observation) -> np.ndarray:
     ).astype(np.float64)
 
 
+def terrain_stack(dems: np.ndarray) -> np.ndarray:
+    """Return the terrain part of the state vector for a stack of *complete* DEMs at once.
+
+    ``dems``: ``(S, ROWS, COLS)``, every cell finite (Gibbs samples of a DEM: every missing
+    cell drawn). The same features as the scalar path (``_terrain``) on each DEM, in the
+    same order, computed for the whole stack in one vectorised pass: with nothing missing
+    every coverage is 1, the fill is the DEM itself, the plane is one least-squares solve
+    with ``S`` right-hand sides and each box's medians come from one sort. Equal to the
+    scalar path to rounding (``tests/test_learn_features.py``). Seed 001's QPDF needs the
+    features of its 50 samples each decision: 51 scalar passes cost ~40 ms, this ~1 ms.
+
+    Raises:
+        ValueError: not a stack of DEMs of the grid's shape, or a cell not finite.
+    """
+    d = np.asarray(dems, np.float64)
+    if d.ndim != 3 or d.shape[1:] != GRID.shape:
+        raise ValueError(f"DEM stack of shape {d.shape}, the features expect (S, *{GRID.shape})")
+    if not np.isfinite(d).all():
+        raise ValueError("terrain_stack takes complete DEMs (no missing cell)")
+    n = d.shape[0]
+    xs, ys = cell_centres()
+    per = ROWS // BANDS
+    cov = np.ones((n, 1 + BANDS + 2))
+    blocks = np.stack(
+        [
+            np.stack([d[:, b * per : (b + 1) * per, s].mean(axis=(1, 2)) for _, s in STRIPS], 1)
+            for b in range(BANDS)
+        ],
+        1,
+    )  # (S, bands, strips)
+    fwd = (blocks[:, 1:, :] - blocks[:, :-1, :]).transpose(0, 2, 1).reshape(n, -1)
+    lr = blocks[:, :, 2] - blocks[:, :, 0]
+    centre = blocks[:, :, 1] - 0.5 * (blocks[:, :, 0] + blocks[:, :, 2])
+    gx, gy = np.meshgrid(xs, ys, indexing="ij")
+    a = np.column_stack([np.ones(gx.size), gx.ravel() - xs.mean(), gy.ravel() - ys.mean()])
+    z = d.reshape(n, -1)
+    coef = np.linalg.lstsq(a, z.T, rcond=None)[0]  # (3, S)
+    rms = np.sqrt(np.mean((a @ coef - z.T) ** 2, axis=0))
+    plane = np.column_stack([coef[1], coef[2], coef[0], rms])
+    boxes = []
+    for _, rows in BOXES:
+        vals = np.sort(d[:, rows, BOX_COLS].reshape(n, -1), axis=1)
+        k = min(BOX_K, vals.shape[1])
+        boxes += [
+            np.median(vals, axis=1),
+            np.median(vals[:, :k], axis=1),
+            np.median(vals[:, -k:], axis=1),
+            np.ones(n),
+        ]
+    return np.concatenate([z, cov, fwd, lr, centre, plane, np.column_stack(boxes)], axis=1).astype(
+        np.float64
+    )
+
+
 def _proprio(obs: Observation) -> np.ndarray:
     trace = np.asarray(obs.trace, np.float64)
     if trace.ndim != 2 or len(trace) == 0:

@@ -42,7 +42,7 @@ from typing import Any
 import numpy as np
 
 from rstar_exec.learn import gp_model
-from rstar_exec.learn.features import DEM_SLICE, FEATURE_NAMES, features
+from rstar_exec.learn.features import DEM_SLICE, FEATURE_NAMES, features, terrain_stack
 from rstar_exec.learn.forest import FeatureConditional
 from rstar_exec.learn.gate import QPDF, gate
 from rstar_exec.learn.reconstruct import gibbs_reconstruct
@@ -93,6 +93,20 @@ def state_with_dem(S: np.ndarray, dem: np.ndarray) -> np.ndarray:
     x = np.array(S, dtype=float, copy=True)
     x[:N_TERRAIN] = terrain_features(dem)
     return neutral_coverage(x)
+
+
+def states_with_dems(S: np.ndarray, dems: np.ndarray) -> np.ndarray:
+    """Return one state vector per DEM of ``dems``: ``S`` with the terrain of that DEM.
+
+    :func:`state_with_dem` for each, but a stack of complete DEMs (Gibbs samples) in one
+    vectorised pass (``features.terrain_stack``); a stack with a missing cell goes DEM by DEM.
+    """
+    d = np.asarray(dems, float).reshape(-1, *GRID.shape)
+    if not np.isfinite(d).all():
+        return np.array([state_with_dem(S, one) for one in d])
+    X = np.repeat(np.asarray(S, dtype=float).reshape(1, -1), len(d), axis=0)
+    X[:, :N_TERRAIN] = terrain_stack(d)
+    return neutral_coverage(X)
 
 
 def forest_vector(S: np.ndarray, dem: np.ndarray) -> np.ndarray:
@@ -177,7 +191,7 @@ def qpdf_gibbs(
     terrain features again (:func:`state_with_dem`). A DEM with nothing missing is one
     sample, the state itself.
     """
-    X = np.array([state_with_dem(S, d) for d in gibbs_dems(S, dem, forests, rng, burn_in, samples)])
+    X = states_with_dems(S, gibbs_dems(S, dem, forests, rng, burn_in, samples))
     mu, var = predict(X)
     return QPDF(np.asarray(mu, float), np.asarray(var, float))
 
