@@ -40,17 +40,18 @@ def test_the_plants_agree_on_two_obstacles(name, mode):
     assert physics[0] == surrogate[0], (physics, surrogate)
 
 
-# Where the table, recalibrated 2026-12-22 (benchmarks/bench_mode_capability.py
-# --write-table), still cannot say what the physics does: its cells are one obstacle
-# kind and size each, and these shipped obstacles differ from their cell in shape.
+# Where the table, recalibrated 2026-12-22 after the borne-square footholds
+# (benchmarks/bench_mode_capability.py --write-table), still cannot say what the physics
+# does: its cells are one obstacle kind and size each, and these shipped obstacles differ
+# from their cell in shape.
 DISAGREE = {
     ("train-pallet", "SCULL"): "the pallet is the 0.144 m track-box cell, which faulted "
     "(implausible-motion at 2.74 m, coming off it); the pallet's sculling gets over",
     ("train-shoal", "SCULL"): "the shoal's 10° ramps are 0.57 m long (0.1 m high), the "
     "ramp cell's 1.2 m (0.21 m high): sculling stalls on the long one only",
-    ("test-rock-field", "WALK"): "the field (6 rocks/m², 3 m, seed 11) is the rubble-6 "
-    "cell in density but other rocks: the cell's walk faulted (joint-tracking), this "
-    "one sticks at 1.75 m",
+    ("train-pallet-stairs", "WALK"): "the walk gets up the first 0.144 m layer and sticks "
+    "against the second at 1.74 m; the table's 0.08 m step cell sticks, so its 0.144 m "
+    "steps take the next failing cell's outcome (joint-tracking, 0.3 m), not a stuck",
 }
 
 

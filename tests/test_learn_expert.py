@@ -226,9 +226,13 @@ def test_manual_sequence_stops_before_impassable_ground(tmp_path):
         timeout=120,
     )
     assert r.returncode == 0, r.stderr
-    assert "impassable from 0.40 m" in r.stdout
-    assert out.read_text().count("cmd: SET_DISTANCE_GOAL") == 1
-    assert "distance_m: 0.4}" in out.read_text()
+    # the 0.1 m log is walked (the table's WALK log cell is over since the borne-square
+    # footholds); the 0.18 m one, seen from 1.4 m, no mode gets over
+    assert "DRIVE 0.0-0.4 m, WALK 0.4-1.4 m" in r.stdout
+    assert "impassable from 1.40 m" in r.stdout
+    text = out.read_text()
+    assert text.count("cmd: SET_DISTANCE_GOAL") == 2
+    assert "{mode: DRIVE, distance_m: 0.4}" in text and "{mode: WALK, distance_m: 1.0}" in text
     v = subprocess.run([*RSTAR, "validate", str(out)], capture_output=True, timeout=120)
     assert v.returncode == 0
 

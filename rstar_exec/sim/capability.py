@@ -7,7 +7,8 @@ One home for three things both plants and the capability sweep share:
   a margin (every wheel is past it) within a step budget; *stuck* = the plant's ``stuck``
   fault, or progress over the last ``stuck_steps`` unit steps below ``stuck_fraction`` of
   the unit distance per step, or the budget ran out short of the goal; *faulted* = any
-  other plant fault (``fall``, ``tip-over``, ``joint-tracking``, ``implausible-motion``);
+  other plant fault (``fall``, ``tip-over``, ``joint-tracking``, ``implausible-motion``,
+  or the guard's ``off-map``: slid sideways to the map's edge);
 - **the obstacles of a terrain** (:func:`obstacles`): each feature of a scenario's
   ``terrain:`` section as the sizes the table is measured along (``AXES``), in metres along
   the traverse;
@@ -66,7 +67,7 @@ AXIS_UNITS: dict[str, str] = {
     "track-box": "m high (under one track)",
 }
 
-Beyond = Literal["stuck", "tip-over", "fall", "joint-tracking", "implausible-motion"]
+Beyond = Literal["stuck", "tip-over", "fall", "joint-tracking", "implausible-motion", "off-map"]
 OUTCOMES = ("over", "stuck", "faulted")
 
 

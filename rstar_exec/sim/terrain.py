@@ -29,14 +29,16 @@ FAULT_CODES: tuple[str | None, ...] = (
     "tip-over",
     "fall",
     "implausible-motion",
+    "off-map",
 )
 """Integer fault codes of the vectorised plant: index -> the ``Outcome.fault`` string.
 
-The last four are the capability table's outcomes of meeting an obstacle a mode cannot
-get over (:mod:`rstar_exec.sim.capability`), named as the executive names the PyBullet
-plant's physics faults."""
+From ``stuck`` on they are the capability table's outcomes of meeting an obstacle a mode
+cannot get over (:mod:`rstar_exec.sim.capability`), named as the executive names the
+PyBullet plant's faults (``off-map``: its guard stopped a robot sliding sideways to the
+terrain map's edge, as WALK does across a 20° side slope)."""
 
-CAPABILITY_CODES: tuple[int, ...] = (5, 6, 7, 8)
+CAPABILITY_CODES: tuple[int, ...] = (5, 6, 7, 8, 9)
 STUCK_CODE = 5
 
 _FAULT_INDEX = {name: i for i, name in enumerate(FAULT_CODES) if name is not None}

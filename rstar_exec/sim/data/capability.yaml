@@ -31,11 +31,11 @@ SCULL:
   rubble: {cells: [{size: 3.0, outcome: stuck}, {size: 6.0, outcome: stuck}]}
   track-box: {cells: [{size: 0.144, outcome: implausible-motion}, {size: 0.25, outcome: stuck}]}
 WALK:
-  step-up: {cells: [{size: 0.08, outcome: stuck}, {size: 0.144, outcome: over}, {size: 0.2, outcome: joint-tracking}, {size: 0.3, outcome: joint-tracking}, {size: 0.4, outcome: joint-tracking}]}
+  step-up: {cells: [{size: 0.08, outcome: stuck}, {size: 0.144, outcome: over}, {size: 0.2, outcome: over}, {size: 0.3, outcome: joint-tracking}, {size: 0.4, outcome: stuck}]}
   step-down: {cells: [{size: 0.1, outcome: joint-tracking}, {size: 0.2, outcome: joint-tracking}, {size: 0.4, outcome: joint-tracking}, {size: 0.6, outcome: tip-over}]}
   ramp: {cells: [{size: 10.0, outcome: over}, {size: 20.0, outcome: joint-tracking}, {size: 30.0, outcome: joint-tracking}]}
-  side-slope: {cells: [{size: 10.0, outcome: joint-tracking}, {size: 20.0, outcome: fall}, {size: 30.0, outcome: joint-tracking}]}
-  log: {cells: [{size: 0.1, outcome: joint-tracking}, {size: 0.18, outcome: fall}, {size: 0.25, outcome: joint-tracking}]}
-  ditch: {cells: [{size: 0.2, outcome: joint-tracking}, {size: 0.4, outcome: joint-tracking}]}
+  side-slope: {cells: [{size: 10.0, outcome: over}, {size: 20.0, outcome: off-map}, {size: 30.0, outcome: joint-tracking}]}
+  log: {cells: [{size: 0.1, outcome: over}, {size: 0.18, outcome: fall}, {size: 0.25, outcome: joint-tracking}]}
+  ditch: {cells: [{size: 0.2, outcome: joint-tracking}, {size: 0.4, outcome: implausible-motion}]}
   rubble: {cells: [{size: 3.0, outcome: stuck}, {size: 6.0, outcome: joint-tracking}]}
   track-box: {cells: [{size: 0.144, outcome: joint-tracking}, {size: 0.25, outcome: implausible-motion}]}
