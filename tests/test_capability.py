@@ -192,6 +192,23 @@ def test_a_fault_outcome_comes_on_the_step_that_meets_it(tmp_path):
     assert contact < res.reached_m <= contact + 0.1 + 1e-9
 
 
+def test_off_map_is_an_outcome_the_surrogate_reports_as_the_guard_does(tmp_path):
+    # the walk slides across a 20° side slope to the map's edge (the 2026-12-22 sweep):
+    # the table takes the guard's off-map like any fault, and the surrogate raises it
+    cells = "[{size: 5.0, outcome: over}, {size: 10.0, outcome: off-map}]"
+    table = _table(tmp_path, {("DRIVE", "side-slope"): cells})
+    assert table.verdict("DRIVE", "side-slope", 5.0) is None
+    assert table.verdict("DRIVE", "side-slope", 15.0) == "off-map"
+    sc = _scenario(
+        tmp_path, [{"kind": "side-slope", "at_m": 2.0, "length_m": 1.0, "angle_deg": 15.0}]
+    )
+    plant = SurrogatePlant(
+        sc, GRAPH, np.random.default_rng(0), posture="DRIVE_STANCE", capability=table
+    )
+    res = traverse(plant, GRAPH.mobility_primitive("DRIVE"), 4.0)
+    assert (res.outcome, res.code) == ("faulted", "off-map")
+
+
 def _drive_energies(sc, table, n: int = 40) -> list[float]:
     plant = SurrogatePlant(
         sc, GRAPH, np.random.default_rng(0), posture="DRIVE_STANCE", capability=table
