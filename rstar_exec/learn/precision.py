@@ -188,8 +188,8 @@ def qpdf_gibbs(
     """The QPDF of seed 001 §III-C: Gibbs samples of the missing cells, a Gaussian each.
 
     ``predict(X) -> (μ (N, M), σ² (N, M))`` on raw state rows; every sample's DEM gives its
-    terrain features again (:func:`state_with_dem`). A DEM with nothing missing is one
-    sample, the state itself.
+    terrain features again (:func:`states_with_dems`: the samples in one vectorised pass).
+    A DEM with nothing missing is one sample, the state itself.
     """
     X = states_with_dems(S, gibbs_dems(S, dem, forests, rng, burn_in, samples))
     mu, var = predict(X)
