@@ -12,6 +12,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -89,9 +90,21 @@ def test_a_rotation_is_rodrigues_in_numpy_bit_for_bit(axis: np.ndarray, angle: f
     assert _same(kinematics._rot(axis, angle), _rot(axis, angle))
 
 
-@settings(max_examples=200, deadline=None)
+@settings(max_examples=80, deadline=None)
 @given(st.integers(0, 2**32 - 1))
 def test_the_pose_and_the_ik_are_the_previous_code_bit_for_bit(seed: int) -> None:
+    _pose_and_ik_match(seed)
+
+
+@pytest.mark.slow
+@settings(max_examples=1000, deadline=None)
+@given(st.integers(0, 2**32 - 1))
+def test_the_pose_and_the_ik_are_the_previous_code_bit_for_bit_at_length(seed: int) -> None:
+    # the default run's 80 examples keep CI inside its ten minutes; here, many more
+    _pose_and_ik_match(seed)
+
+
+def _pose_and_ik_match(seed: int) -> None:
     rng = np.random.default_rng(seed)
     posture = list(GRAPH.postures.values())[int(rng.integers(len(GRAPH.postures)))]
     i = int(rng.integers(4))
